@@ -1,0 +1,54 @@
+"""segrocket: equivalent mass-spring models of multibody spacecraft for wave-based control.
+
+The numeric core (modal form, chains, control) imports no SymPy; the
+symbolic layer (:func:`derive`, :class:`SymbolicRocket`) is loaded on first
+use, so ``import segrocket`` stays light.
+"""
+
+from importlib import import_module
+
+from .errors import (
+    NameLookupError,
+    ParameterError,
+    SegmentCountError,
+    SegrocketError,
+    ShapeError,
+    SignConditionError,
+    SpectrumError,
+    TuningError,
+)
+from .numeric_rocket import NumericRocket
+from .parameters import VEGA
+
+__version__ = "0.1.0"
+
+_LAZY = {
+    "derive": "segrocket.rocket",
+    "SymbolicRocket": "segrocket.rocket",
+}
+
+__all__ = [
+    "VEGA",
+    "NumericRocket",
+    "SegrocketError",
+    "ParameterError",
+    "SegmentCountError",
+    "NameLookupError",
+    "ShapeError",
+    "SpectrumError",
+    "SignConditionError",
+    "TuningError",
+    *_LAZY,
+]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        value = getattr(import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'segrocket' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

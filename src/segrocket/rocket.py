@@ -1,0 +1,231 @@
+"""The symbolic rocket: :func:`derive` and :class:`SymbolicRocket`."""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import sympy as sp
+
+from .closed_form import closed_form_matrices
+from .kane import KANE_METHODS, kane_linear_matrices
+from .numeric_rocket import NumericRocket
+from .parameters import PARAMETER_NAMES, check_segments, resolve_parameters
+from .symbols import ModelSymbols, model_symbols
+
+__all__ = ["SymbolicRocket", "derive", "DERIVATION_METHODS"]
+
+#: ``"kane"`` (default) and ``"straightforward"`` use Kane's method;
+#: ``"closed-form"`` is the independent hand-derived route (test oracle).
+DERIVATION_METHODS = (*KANE_METHODS, "closed-form")
+
+
+class SymbolicRocket:
+    """Linearised equations of motion ``M q'' + K q = B u``, ``alpha = C q`` (Eq. 32, 33).
+
+    Do not construct directly: use :func:`derive`.
+
+    Attributes
+    ----------
+    M, K, B, C : sympy.Matrix
+        Shapes (N, N), (N, N), (N, N + 1), (N, N).
+    coordinates : tuple of str
+        ``("theta", "phi1", ..., "phi{N-1}")``: attitude of the bottom segment,
+        then each joint angle (segment j+1 relative to segment j).
+    inputs : tuple of str
+        ``("delta", "f1", ..., "fN")``: gimbal angle, lateral thruster forces.
+    outputs : tuple of str
+        ``("alpha1", ..., "alphaN")``: absolute attitude of each segment.
+    coordinate_symbols, input_symbols : tuple of sympy.Function
+        The dynamic symbols behind those names.
+    parameters : tuple of sympy.Symbol
+        The model's parameter symbols, in the order of the numeric call
+        signature (see :attr:`lambdified`).
+    """
+
+    def __init__(self, symbols: ModelSymbols, matrices, method: str):
+        self._symbols = symbols
+        self.M, self.K, self.B, self.C = matrices
+        self.method = method
+        n = symbols.n
+        self.coordinates = ("theta", *(f"phi{j}" for j in range(1, n)))
+        self.inputs = ("delta", *(f"f{i}" for i in range(1, n + 1)))
+        self.outputs = tuple(f"alpha{i}" for i in range(1, n + 1))
+        self.coordinate_symbols = symbols.q
+        self.input_symbols = symbols.inputs
+        self.output_symbols = tuple(sp.Symbol(f"alpha_{i}") for i in range(1, n + 1))
+        self.parameters = symbols.parameters
+
+    @property
+    def n_segments(self) -> int:
+        return self._symbols.n
+
+    @property
+    def uniform(self) -> bool:
+        return self._symbols.uniform
+
+    @functools.cached_property
+    def lambdified(self):
+        """The numeric form of ``M, K, B, C``: the one symbolic-to-numeric call signature.
+
+        ``f = rocket.lambdified`` is built once per model and reused::
+
+            M, K, B, C = f(*values)
+
+        ``values`` are the parameter values in the order of
+        :attr:`parameters` (uniform: ``m, I, h, k, T``, without ``k`` for
+        N = 1; non-uniform: ``m_1..m_N, I_1..I_N, h_1..h_N, k_1..k_{N-1},
+        T``). Each value is a float or an array; arrays broadcast together
+        to a batch shape ``S`` and the matrices come back with shape
+        ``S + (rows, cols)``. No validation is done here: use
+        :meth:`numeric` for checked input.
+        """
+        return _MatrixEvaluator(self.parameters, (self.M, self.K, self.B, self.C))
+
+    def parameter_values(self, params=None) -> tuple:
+        """Validated parameter values in the order of :attr:`parameters`."""
+        n = self.n_segments
+        resolved = resolve_parameters(params, n, uniform=self.uniform)
+        if self.uniform:
+            return tuple(resolved[name] for name in PARAMETER_NAMES if n > 1 or name != "k")
+        return (*resolved["m"], *resolved["I"], *resolved["h"], *resolved["k"], resolved["T"])
+
+    def numeric(self, params=None) -> NumericRocket:
+        """Evaluate the matrices at ``params`` (default :data:`segrocket.VEGA`).
+
+        Parameters
+        ----------
+        params : mapping, optional
+            Keys among ``m, I, h, k, T``; missing keys take the Table 1
+            value. For a non-uniform model ``m, I, h`` may be sequences of
+            length N, ``k`` of length N - 1; scalars are broadcast.
+
+        Returns
+        -------
+        NumericRocket
+
+        Raises
+        ------
+        ParameterError
+            Unknown, non-finite or non-positive values, or wrong lengths.
+        """
+        values = self.parameter_values(params)
+        M, K, B, C = self.lambdified(*values)
+        resolved = resolve_parameters(params, self.n_segments, uniform=self.uniform)
+        return NumericRocket(M, K, B, C, self.coordinates, self.inputs, self.outputs, resolved)
+
+    def _matrices_latex(self) -> str:
+        q = sp.Matrix(self.coordinate_symbols)
+        u = sp.Matrix(self.input_symbols)
+        lat = sp.latex
+        qdd = r"\begin{bmatrix}" + r"\\".join(r"\ddot{" + lat(s).replace(r"{\left(t \right)}", "")
+                                               + "}" for s in self.coordinate_symbols) + r"\end{bmatrix}"
+        strip = lambda s: s.replace(r"{\left(t \right)}", "")  # noqa: E731
+        eom = f"{lat(self.M)} {qdd} + {lat(self.K)} {strip(lat(q))} = {lat(self.B)} {strip(lat(u))}"
+        out = f"{lat(sp.Matrix(self.output_symbols))} = {lat(self.C)} {strip(lat(q))}"
+        return eom, out
+
+    def _repr_latex_(self) -> str:
+        eom, out = self._matrices_latex()
+        return f"$\\displaystyle {eom}$\n\n$\\displaystyle {out}$"
+
+    def __repr__(self) -> str:
+        kind = "uniform" if self.uniform else "non-uniform"
+        lines = [f"SymbolicRocket(N={self.n_segments}, {kind}, method={self.method!r})",
+                 f"  q     = {list(self.coordinates)}",
+                 f"  u     = {list(self.inputs)}",
+                 f"  alpha = {list(self.outputs)}",
+                 f"  parameters = {[str(p) for p in self.parameters]}"]
+        for name in ("M", "K", "B", "C"):
+            lines.append(f"  {name} = {getattr(self, name).tolist()}")
+        return "\n".join(lines)
+
+
+class _MatrixEvaluator:
+    """Lambdified evaluation of several sympy matrices, broadcasting over batches."""
+
+    def __init__(self, parameters, matrices):
+        self.parameters = tuple(parameters)
+        self.shapes = [A.shape for A in matrices]
+        flat = [e for A in matrices for e in A]
+        self._nonzero = [i for i, e in enumerate(flat) if e != 0]
+        self._func = sp.lambdify(self.parameters, [flat[i] for i in self._nonzero],
+                                 modules="numpy", cse=True)
+
+    def __call__(self, *values):
+        if len(values) != len(self.parameters):
+            raise TypeError(f"expected {len(self.parameters)} values "
+                            f"({', '.join(map(str, self.parameters))}), got {len(values)}")
+        arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in values))
+        batch = arrays[0].shape if arrays else ()
+        entries = self._func(*arrays)
+        total = sum(r * c for r, c in self.shapes)
+        flat = np.zeros(batch + (total,))
+        for i, e in zip(self._nonzero, entries):
+            flat[..., i] = e
+        out, start = [], 0
+        for r, c in self.shapes:
+            out.append(flat[..., start:start + r * c].reshape(batch + (r, c)))
+            start += r * c
+        return tuple(out)
+
+
+@functools.lru_cache(maxsize=64)
+def _derive_cached(n: int, uniform: bool, method: str) -> SymbolicRocket:
+    symbols = model_symbols(n, uniform)
+    if method == "closed-form":
+        matrices = closed_form_matrices(symbols)
+    else:
+        matrices = kane_linear_matrices(symbols, method)
+    return SymbolicRocket(symbols, matrices, method)
+
+
+def derive(n_segments: int, *, uniform: bool = True, method: str = "kane") -> SymbolicRocket:
+    """Derive the linearised planar N-segment rocket with Kane's method.
+
+    Parameters
+    ----------
+    n_segments : int
+        Number of rigid segments N >= 1 (N = 1 is a single rigid body).
+    uniform : bool, default True
+        ``True``: every segment has ``m, I, h`` and every spring ``k``.
+        ``False``: per-segment ``m_i, I_i, h_i`` (i = 1..N, bottom first)
+        and ``k_j`` (j = 1..N-1, between segments j and j+1).
+    method : {"kane", "straightforward", "closed-form"}
+        ``"kane"``: Kane's equations, Jacobians taken at the operating
+        point. ``"straightforward"``: ``KanesMethod.linearize``.
+        ``"closed-form"``: the independent hand-derived formulas (oracle).
+        All three give identical matrices.
+
+    Returns
+    -------
+    SymbolicRocket
+        With ``M q'' + K q = B u`` and ``alpha = C q``; results are cached in
+        memory per ``(n_segments, uniform, method)``.
+
+    Raises
+    ------
+    SegmentCountError
+        If ``n_segments`` is not an integer >= 1.
+    ValueError
+        If ``method`` is unknown.
+
+    References
+    ----------
+    Eq. 32 and 33 of the paper (N = 3, uniform); Kane & Levinson (1980).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from segrocket import derive
+    >>> rocket = derive(3)
+    >>> m, I, h = sp.symbols("m I h", positive=True)
+    >>> sp.simplify(rocket.M[0, 0] - (3*I + 2*h**2*m))
+    0
+    >>> rocket.inputs
+    ('delta', 'f1', 'f2', 'f3')
+    """
+    n = check_segments(n_segments)
+    if method not in DERIVATION_METHODS:
+        raise ValueError(f"method must be one of {DERIVATION_METHODS}, got {method!r}")
+    return _derive_cached(n, bool(uniform), method)
