@@ -1,0 +1,139 @@
+"""Command-line interface: ``segrocket <command> ...``.
+
+Every error caused by the user's input is printed as one line on stderr
+(``segrocket: error: ...``) with exit code 2, never as a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .errors import SegrocketError
+
+__all__ = ["main"]
+
+
+class CLIError(Exception):
+    """A user error detected by the CLI itself (bad file, bad option)."""
+
+
+def _load_params(path):
+    if path is None:
+        return None
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise CLIError(f"cannot read parameter file {path!r}: {exc.strerror}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise CLIError(f"parameter file {path!r} is not valid JSON: {exc.msg} "
+                       f"(line {exc.lineno}, column {exc.colno})") from None
+    if not isinstance(data, dict):
+        raise CLIError(f"parameter file {path!r} must hold a JSON object such as "
+                       f'{{"m": 5e4, "k": 6e7}}, got {type(data).__name__}')
+    return data
+
+
+def _progress(args):
+    quiet = getattr(args, "quiet", False) or getattr(args, "json", False) \
+        or getattr(args, "format", None) == "json"
+
+    def report(message):
+        if not quiet:
+            print(f"[segrocket] {message}", file=sys.stderr, flush=True)
+    return report
+
+
+def _add_model_options(p):
+    p.add_argument("--segments", "-N", type=int, default=3, metavar="N",
+                   help="number of segments (default 3)")
+    p.add_argument("--nonuniform", action="store_true",
+                   help="per-segment parameters m_i, I_i, h_i, k_j")
+    p.add_argument("--params", metavar="FILE.json",
+                   help='JSON object of parameters, e.g. {"m": 5e4, "k": [6e7, 5e7]}; '
+                        "missing keys take the Vega values of Table 1")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress messages on stderr")
+
+
+def _model(args, report):
+    from .parameters import check_segments
+    from .rocket import derive
+    params = _load_params(args.params)
+    check_segments(args.segments)
+    report(f"deriving the N = {args.segments} rocket with Kane's method")
+    rocket = derive(args.segments, uniform=not args.nonuniform)
+    return rocket, rocket.numeric(params)
+
+
+def _cmd_derive(args):
+    report = _progress(args)
+    rocket, numeric = _model(args, report)
+    if args.format == "json":
+        print(json.dumps(numeric.to_dict()))
+    elif args.format == "latex":
+        eom, out = rocket._matrices_latex()
+        print(eom)
+        print(out)
+    else:
+        print(repr(rocket))
+        print()
+        print(repr(numeric))
+    return 0
+
+
+def _cmd_records(args):
+    from .records import write_records
+    for path in write_records(args.out, progress=_progress(args)):
+        print(path)
+    return 0
+
+
+EXAMPLES = {
+    "derive": "example:\n  segrocket derive --segments 3 --format json | python -m json.tool",
+    "records": "example:\n  segrocket records --out derivation/records",
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+    parser = argparse.ArgumentParser(
+        prog="segrocket",
+        description="Equivalent mass-spring models of multibody spacecraft for wave-based control.")
+    parser.add_argument("--version", action="version", version=f"segrocket {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def command(name, help_):
+        return sub.add_parser(name, help=help_, description=help_, epilog=EXAMPLES.get(name),
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    p = command("derive", "derive the linearised N-segment rocket (Kane's method)")
+    _add_model_options(p)
+    p.add_argument("--format", choices=("text", "latex", "json"), default="text",
+                   help="text (default), latex (symbolic equations) or json (numeric matrices)")
+    p.set_defaults(func=_cmd_derive)
+
+    p = command("records", "regenerate the Markdown derivation records")
+    p.add_argument("--out", default="derivation/records", help="output folder")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress messages on stderr")
+    p.set_defaults(func=_cmd_records)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (SegrocketError, CLIError) as exc:
+        print(f"segrocket: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # e.g. piped into `head`
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,82 @@
+"""`segrocket derive` and `segrocket records` from the command line."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from segrocket import derive
+from segrocket.cli import main
+
+
+def test_derive_json_matches_python_api(capsys):
+    assert main(["derive", "--segments", "3", "--format", "json"]) == 0
+    out, err = capsys.readouterr()
+    data = json.loads(out)
+    num = derive(3).numeric()
+    for name in "MKBC":
+        np.testing.assert_allclose(data[name], getattr(num, name), rtol=1e-15)
+    assert data["coordinates"] == ["theta", "phi1", "phi2"]
+    assert data["inputs"] == ["delta", "f1", "f2", "f3"]
+    assert data["outputs"] == ["alpha1", "alpha2", "alpha3"]
+    assert err == ""  # JSON mode is silent on stderr
+
+
+def test_derive_json_with_param_file(tmp_path, capsys):
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps({"m": [4e4, 5e4, 6e4], "k": 5e7}))
+    assert main(["derive", "-N", "3", "--nonuniform", "--params", str(path), "--format", "json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    expected = derive(3, uniform=False).numeric({"m": [4e4, 5e4, 6e4], "k": 5e7})
+    np.testing.assert_allclose(data["M"], expected.M, rtol=1e-15)
+
+
+def test_derive_text_and_latex(capsys):
+    assert main(["derive", "-N", "2"]) == 0
+    out, err = capsys.readouterr()
+    assert "SymbolicRocket(N=2" in out and "NumericRocket(N=2" in out
+    assert "deriving" in err
+    assert main(["derive", "-N", "2", "--format", "latex", "--quiet"]) == 0
+    out, err = capsys.readouterr()
+    assert r"\ddot{\theta}" in out and err == ""
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["derive", "-N", "0"], "n_segments must be >= 1"),
+    (["derive", "--params", "/nonexistent/p.json"], "cannot read parameter file"),
+])
+def test_derive_errors_are_one_line(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("segrocket: error:") and message in err
+    assert err.count("\n") == 1
+
+
+def test_bad_json_and_bad_values(tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    assert main(["derive", "--params", str(bad)]) == 2
+    assert "is not valid JSON" in capsys.readouterr().err
+    neg = tmp_path / "neg.json"
+    neg.write_text('{"k": -1}')
+    assert main(["derive", "--params", str(neg)]) == 2
+    assert "parameter 'k' must be positive" in capsys.readouterr().err
+    arr = tmp_path / "arr.json"
+    arr.write_text("[1, 2]")
+    assert main(["derive", "--params", str(arr)]) == 2
+    assert "must hold a JSON object" in capsys.readouterr().err
+
+
+def test_records_command_writes_files(tmp_path, monkeypatch, capsys):
+    import segrocket.records as records
+    monkeypatch.setattr(records, "RECORD_SET", ((2, True),))
+    assert main(["records", "--out", str(tmp_path), "-q"]) == 0
+    assert (tmp_path / "uniform_N2.md").read_text() == records.render_record(derive(2))
+
+
+def test_console_script_runs_as_module():
+    proc = subprocess.run([sys.executable, "-m", "segrocket", "derive", "-N", "1", "--format", "json"],
+                          capture_output=True, text=True, check=True)
+    assert json.loads(proc.stdout)["M"] == [[5e5]]

@@ -1,0 +1,138 @@
+"""The symbolic rocket: Kane's method against the paper (Eq. 32, 33) and the closed-form route."""
+
+import sympy as sp
+import pytest
+
+import segrocket
+from segrocket import derive
+
+
+def _is_zero(matrix):
+    return matrix.applyfunc(sp.simplify).is_zero_matrix
+
+
+@pytest.fixture(scope="module")
+def eq32(paper_symbols):
+    """Eq. 32 and Eq. 33 as printed in the paper (N = 3, uniform)."""
+    m, I, h, k, T = paper_symbols
+    R = sp.Rational
+    M = sp.Matrix([
+        [3 * I + 2 * h**2 * m, 2 * I + R(3, 2) * m * h**2, I + h**2 * m / 2],
+        [2 * I + R(3, 2) * m * h**2, 2 * I + R(7, 6) * m * h**2, I + R(5, 12) * m * h**2],
+        [I + h**2 * m / 2, I + R(5, 12) * m * h**2, I + h**2 * m / 6],
+    ])
+    K = sp.Matrix([
+        [0, -R(2, 3) * T * h, -T * h / 6],
+        [0, -R(2, 3) * T * h + k, -T * h / 6],
+        [0, -T * h / 6, -T * h / 6 + k],
+    ])
+    B = sp.Matrix([
+        [R(3, 2) * T * h, h / 2, -h / 2, -R(3, 2) * h],
+        [R(2, 3) * T * h, R(2, 3) * h, -h / 3, -R(4, 3) * h],
+        [T * h / 6, h / 6, h / 6, -R(5, 6) * h],
+    ])
+    C = sp.Matrix([[1, 0, 0], [1, 1, 0], [1, 1, 1]])
+    return {"M": M, "K": K, "B": B, "C": C}
+
+
+@pytest.mark.parametrize("name", ["M", "K", "B"])
+def test_eq32_kane_equals_paper_exactly(eq32, name):
+    """Eq. 32: M, K and B of derive(3) equal the printed matrices exactly."""
+    rocket = derive(3)
+    assert _is_zero(getattr(rocket, name) - eq32[name])
+
+
+def test_eq33_output_matrix_equals_paper_exactly(eq32):
+    """Eq. 33: alpha_i = theta + sum_{j<i} phi_j."""
+    assert _is_zero(derive(3).C - eq32["C"])
+
+
+def test_eq32_straightforward_linearizer_equals_paper(eq32):
+    """Eq. 32 from KanesMethod.linearize (sign convention and input order normalised)."""
+    rocket = derive(3, method="straightforward")
+    for name in "MKBC":
+        assert _is_zero(getattr(rocket, name) - eq32[name]), name
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5])
+def test_kane_equals_closed_form_uniform(n):
+    """Second route (Lagrange + virtual work, closed form) agrees exactly, uniform N = 1..5."""
+    kane, oracle = derive(n), derive(n, method="closed-form")
+    for name in "MKBC":
+        assert _is_zero(getattr(kane, name) - getattr(oracle, name)), name
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+def test_kane_equals_closed_form_nonuniform(n):
+    """Second route agrees exactly for per-segment parameters, N = 2..4."""
+    kane, oracle = derive(n, uniform=False), derive(n, uniform=False, method="closed-form")
+    for name in "MKBC":
+        assert _is_zero(getattr(kane, name) - getattr(oracle, name)), name
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 5])
+def test_fast_kane_equals_straightforward_kane(n):
+    """The Jacobian-at-the-operating-point path equals KanesMethod.linearize, N <= 5."""
+    a, b = derive(n), derive(n, method="straightforward")
+    for name in "MKBC":
+        assert _is_zero(getattr(a, name) - getattr(b, name)), name
+
+
+def test_single_segment_is_a_rigid_body(paper_symbols):
+    """N = 1: I theta'' = (T h / 2) delta - (h / 2) f1, no stiffness."""
+    m, I, h, k, T = paper_symbols
+    rocket = derive(1)
+    assert rocket.M == sp.Matrix([[I]])
+    assert rocket.K == sp.zeros(1, 1)
+    assert _is_zero(rocket.B - sp.Matrix([[T * h / 2, -h / 2]]))
+    assert rocket.coordinates == ("theta",)
+    assert rocket.inputs == ("delta", "f1")
+    assert rocket.outputs == ("alpha1",)
+    assert rocket.numeric().M.shape == (1, 1)
+
+
+def test_structure_for_any_n():
+    """K has a zero theta column (rigid-body mode) and M is symmetric, for N = 6."""
+    rocket = derive(6)
+    assert rocket.K[:, 0].is_zero_matrix
+    assert _is_zero(rocket.M - rocket.M.T)
+    assert rocket.B.shape == (6, 7)
+
+
+def test_inputs_keep_their_order_beyond_nine_segments():
+    """f10 must come after f9 (the linearizer sorts inputs by name)."""
+    rocket = derive(10, method="closed-form")
+    assert rocket.inputs[-2:] == ("f9", "f10")
+    assert rocket.input_symbols[-1].name == "f_10"
+
+
+def test_symbol_names_nonuniform():
+    rocket = derive(3, uniform=False)
+    assert [str(p) for p in rocket.parameters] == [
+        "m_1", "m_2", "m_3", "I_1", "I_2", "I_3", "h_1", "h_2", "h_3", "k_1", "k_2", "T"]
+
+
+def test_symbol_names_uniform():
+    assert [str(p) for p in derive(3).parameters] == ["m", "I", "h", "k", "T"]
+
+
+def test_repr_and_latex():
+    rocket = derive(2)
+    assert "SymbolicRocket(N=2, uniform" in repr(rocket)
+    latex = rocket._repr_latex_()
+    assert latex.startswith("$") and r"\ddot{\theta}" in latex and r"\phi_{1}" in latex
+
+
+def test_derive_is_cached_in_memory():
+    assert derive(3) is derive(3)
+
+
+@pytest.mark.parametrize("bad", [0, -2, 2.5, 3.0, "3", None, True])
+def test_bad_segment_count(bad):
+    with pytest.raises(segrocket.SegmentCountError, match="n_segments"):
+        derive(bad)
+
+
+def test_unknown_method():
+    with pytest.raises(ValueError, match="method must be one of"):
+        derive(3, method="lagrange")

@@ -1,0 +1,112 @@
+"""Lambdified numeric models and parameter validation."""
+
+import math
+
+import numpy as np
+import pytest
+
+import segrocket
+from segrocket import VEGA, derive
+
+
+def test_vega_defaults_are_table1():
+    """Table 1: m = 5e4 kg, k = 6e7 N m, I = 5e5 kg m^2, h = 10 m, T = 2.3e6 N."""
+    assert dict(VEGA) == {"m": 5e4, "I": 5e5, "h": 10.0, "k": 6e7, "T": 2.3e6}
+
+
+def test_numeric_matches_eq32_with_table1_values():
+    """Eq. 32 evaluated by hand at Table 1 values equals the lambdified model."""
+    m, I, h, k, T = (VEGA[x] for x in "mIhkT")
+    M = np.array([[3 * I + 2 * h**2 * m, 2 * I + 1.5 * m * h**2, I + h**2 * m / 2],
+                  [2 * I + 1.5 * m * h**2, 2 * I + 7 / 6 * m * h**2, I + 5 / 12 * m * h**2],
+                  [I + h**2 * m / 2, I + 5 / 12 * m * h**2, I + h**2 * m / 6]])
+    K = np.array([[0, -2 / 3 * T * h, -T * h / 6], [0, -2 / 3 * T * h + k, -T * h / 6],
+                  [0, -T * h / 6, -T * h / 6 + k]])
+    num = derive(3).numeric()
+    np.testing.assert_allclose(num.M, M, rtol=1e-14)
+    np.testing.assert_allclose(num.K, K, rtol=1e-14)
+    assert num.coordinates == ("theta", "phi1", "phi2")
+
+
+def test_nonuniform_with_equal_values_equals_uniform():
+    uni = derive(4).numeric()
+    non = derive(4, uniform=False).numeric()
+    for name in "MKBC":
+        np.testing.assert_allclose(getattr(non, name), getattr(uni, name), rtol=1e-13)
+
+
+def test_nonuniform_sequences_are_used():
+    rocket = derive(3, uniform=False)
+    a = rocket.numeric({"m": [4e4, 5e4, 6e4], "k": [5e7, 7e7]})
+    assert a.params["m"] == (4e4, 5e4, 6e4)
+    assert a.params["I"] == (5e5,) * 3
+    assert a.K[2, 2] > a.K[1, 1] - 2e7  # k_2 > k_1 shows in the diagonal
+    assert not np.allclose(a.M, derive(3).numeric().M)
+
+
+def test_lambdified_broadcasts_over_batches():
+    """One documented signature f(*values): arrays broadcast to a batch shape."""
+    rocket = derive(3)
+    values = list(rocket.parameter_values())
+    values[4] = np.linspace(1e6, 3e6, 7)  # T
+    M, K, B, C = rocket.lambdified(*values)
+    assert M.shape == (7, 3, 3) and B.shape == (7, 3, 4) and C.shape == (7, 3, 3)
+    single = rocket.numeric({"T": values[4][3]})
+    np.testing.assert_allclose(K[3], single.K, rtol=1e-14)
+    np.testing.assert_allclose(M[5], single.M, rtol=1e-14)
+
+
+def test_lambdified_is_built_once():
+    rocket = derive(3)
+    assert rocket.lambdified is rocket.lambdified
+
+
+def test_lambdified_wrong_arity():
+    with pytest.raises(TypeError, match="expected 5 values"):
+        derive(3).lambdified(1.0, 2.0)
+
+
+def test_input_output_lookup():
+    num = derive(3).numeric()
+    assert num.input_index("f3") == 3 and num.output_index("alpha1") == 0
+    with pytest.raises(segrocket.NameLookupError, match="unknown input 'f4'.*delta, f1, f2, f3"):
+        num.input_index("f4")
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"mass": 1.0}, "unknown parameter.*'mass'"),
+    ({"m": -1.0}, "parameter 'm' must be positive"),
+    ({"k": 0.0}, "parameter 'k' must be positive"),
+    ({"T": -2.0}, "parameter 'T' must be positive"),
+    ({"h": math.nan}, "parameter 'h' must be finite"),
+    ({"I": math.inf}, "parameter 'I' must be finite"),
+    ({"m": "heavy"}, "parameter 'm' must be a positive finite number"),
+    ({"m": [1.0, 2.0, 3.0]}, "parameter 'm' is a sequence, but the model is uniform"),
+    ({"m": None}, "parameter 'm' must be a positive finite number"),
+])
+def test_bad_parameters_uniform(params, match):
+    with pytest.raises(segrocket.ParameterError, match=match):
+        derive(3).numeric(params)
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"m": [1.0, 2.0]}, r"parameter 'm' must have length 3 \(N segments, N = 3\)"),
+    ({"k": [1.0, 2.0, 3.0]}, r"parameter 'k' must have length 2 \(N - 1 springs"),
+    ({"h": [1.0, -2.0, 3.0]}, r"parameter 'h\[1\]' must be positive"),
+    ({"I": [1.0, 2.0, math.nan]}, r"parameter 'I\[2\]' must be finite"),
+    ({"T": [1.0, 2.0, 3.0]}, "parameter 'T' .* must be a scalar"),
+    ({"m": [[1.0, 2.0, 3.0]]}, "parameter 'm' must have length 3"),
+])
+def test_bad_parameters_nonuniform(params, match):
+    with pytest.raises(segrocket.ParameterError, match=match):
+        derive(3, uniform=False).numeric(params)
+
+
+def test_parameters_must_be_a_mapping():
+    with pytest.raises(segrocket.ParameterError, match="must be a mapping"):
+        derive(3).numeric([1, 2, 3])
+
+
+def test_parameter_error_is_a_value_error():
+    with pytest.raises(ValueError):
+        derive(2).numeric({"m": 0})
