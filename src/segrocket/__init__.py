@@ -17,8 +17,12 @@ from .errors import (
     SpectrumError,
     TuningError,
 )
+from .chain import EquivalentChain, equivalent_chain, rocket_chain
+from .jacobi import jacobi_from_spectrum
+from .modal import ModalSystem, modal_form
 from .numeric_rocket import NumericRocket
 from .parameters import VEGA
+from .screening import PairScreen, Screening, screen
 
 __version__ = "0.1.0"
 
@@ -30,6 +34,15 @@ _LAZY = {
 __all__ = [
     "VEGA",
     "NumericRocket",
+    "ModalSystem",
+    "modal_form",
+    "PairScreen",
+    "Screening",
+    "screen",
+    "jacobi_from_spectrum",
+    "EquivalentChain",
+    "equivalent_chain",
+    "rocket_chain",
     "SegrocketError",
     "ParameterError",
     "SegmentCountError",

@@ -1,0 +1,46 @@
+"""Input checks shared by the numeric core (private)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import ShapeError
+
+__all__ = ["as_finite_vector", "as_finite_matrix"]
+
+
+def as_finite_vector(name: str, value, length: int | None = None) -> np.ndarray:
+    """A 1-D float array, finite, of the given length; otherwise a clear error."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ShapeError(f"{name} must be a 1-D array of real numbers, got {value!r}") from None
+    if arr.ndim != 1:
+        raise ShapeError(f"{name} must be 1-D, got shape {arr.shape}")
+    if length is not None and arr.shape[0] != length:
+        raise ShapeError(f"{name} must have length {length}, got {arr.shape[0]}")
+    if arr.shape[0] == 0:
+        raise ShapeError(f"{name} must not be empty")
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size:
+        raise ValueError(f"{name} must be finite; entries {bad.tolist()} are {arr[bad].tolist()}")
+    return arr
+
+
+def as_finite_matrix(name: str, value, shape=None) -> np.ndarray:
+    """A 2-D float array, finite, of the given shape (None entries are free)."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ShapeError(f"{name} must be a 2-D array of real numbers") from None
+    if arr.ndim != 2:
+        raise ShapeError(f"{name} must be 2-D, got shape {arr.shape}")
+    if shape is not None:
+        for axis, want in enumerate(shape):
+            if want is not None and arr.shape[axis] != want:
+                raise ShapeError(f"{name} must have shape "
+                                 f"{tuple('any' if s is None else s for s in shape)}, "
+                                 f"got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite; it holds NaN or inf")
+    return arr
