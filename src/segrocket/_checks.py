@@ -6,7 +6,15 @@ import numpy as np
 
 from .errors import ShapeError
 
-__all__ = ["as_finite_vector", "as_finite_matrix"]
+__all__ = ["as_finite_vector", "as_finite_matrix", "describe_entries"]
+
+
+def describe_entries(indices, values, limit: int = 5) -> str:
+    """``"entries [3, 7] are [nan, -1.0]"``, shortened to ``limit`` entries."""
+    idx = [int(i) for i in indices]
+    vals = [float(v) for v in np.asarray(values)[idx]]
+    more = f" (and {len(idx) - limit} more)" if len(idx) > limit else ""
+    return f"entries {idx[:limit]} are {vals[:limit]}{more}"
 
 
 def as_finite_vector(name: str, value, length: int | None = None) -> np.ndarray:
@@ -23,7 +31,7 @@ def as_finite_vector(name: str, value, length: int | None = None) -> np.ndarray:
         raise ShapeError(f"{name} must not be empty")
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
-        raise ValueError(f"{name} must be finite; entries {bad.tolist()} are {arr[bad].tolist()}")
+        raise ValueError(f"{name} must be finite; {describe_entries(bad, arr)}")
     return arr
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from ._checks import as_finite_vector
+from ._checks import as_finite_vector, describe_entries
 from .errors import ShapeError, SpectrumError
 
 __all__ = ["jacobi_from_spectrum", "JACOBI_METHODS"]
@@ -85,8 +85,7 @@ def jacobi_from_spectrum(eigenvalues, weights, *, method="rkpw"):
                          f"got {lam.shape[0]} and {w.shape[0]}")
     bad = np.flatnonzero(w <= 0)
     if bad.size:
-        raise ValueError(f"weights must be positive; entries {bad.tolist()} are "
-                         f"{w[bad].tolist()}")
+        raise ValueError(f"weights must be positive; {describe_entries(bad, w)}")
     steps = np.flatnonzero(np.diff(lam) <= 0)
     if steps.size:
         i = int(steps[0])

@@ -1,0 +1,114 @@
+"""Modal form of the rocket (Eq. 34, 35) and spectrum errors."""
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+import segrocket
+from segrocket import derive, modal_form
+from segrocket.paper_data import EIGENVALUES, EQ34_B, EQ35_C, within_printed
+
+
+@pytest.fixture(scope="module")
+def vega_modal():
+    return modal_form(derive(3).numeric())
+
+
+def test_eq34_eigenvalues_exact_fractions(vega_modal):
+    """Eq. 34 eigenvalues are 0, 674/11 and 5244/17 with Table 1 values."""
+    exact = [0.0, float(Fraction(674, 11)), float(Fraction(5244, 17))]
+    np.testing.assert_allclose(vega_modal.eigenvalues, exact, rtol=1e-12, atol=0)
+    assert vega_modal.eigenvalues[0] == 0.0  # the rigid-body mode is exactly zero
+
+
+def test_eq34_eigenvalues_vs_printed_and_the_309_misprint(vega_modal):
+    """Eq. 34 prints 0, 61.3, 309.0: the first two agree; 309.0 is a misprint for 308.47.
+
+    No reading of the model gives both 61.3 and 309.0, and Table 2 is only reproduced
+    with 308.47 (see test_chain.py), so the printed third eigenvalue is wrong.
+    """
+    lam = vega_modal.eigenvalues
+    assert within_printed(lam[0], EIGENVALUES[0]) and within_printed(lam[1], EIGENVALUES[1])
+    assert not within_printed(lam[2], EIGENVALUES[2])
+    assert within_printed(lam[2], "308.5")
+
+
+def test_eq34_b_to_printed_digits(vega_modal):
+    """Eq. 34: all 12 entries of b = V^-1 M^-1 B, to the printed digits."""
+    for i, row in enumerate(EQ34_B):
+        for j, text in enumerate(row):
+            assert within_printed(vega_modal.b[i, j], text), (i, j, vega_modal.b[i, j], text)
+
+
+def test_eq35_c_to_printed_digits(vega_modal):
+    """Eq. 35: all 9 entries of c = C V, to the printed digits."""
+    for i, row in enumerate(EQ35_C):
+        for j, text in enumerate(row):
+            assert within_printed(vega_modal.c[i, j], text), (i, j, vega_modal.c[i, j], text)
+
+
+def test_modes_are_unit_norm_with_last_component_positive(vega_modal):
+    V = vega_modal.modes
+    np.testing.assert_allclose(np.linalg.norm(V, axis=0), 1.0, rtol=1e-14)
+    assert np.all(V[-1] > 0) or np.all(V[-1][V[-1] != 0] > 0)
+
+
+def test_modal_form_diagonalises_independently():
+    """Check against a dense route: V^-1 M^-1 K V is diagonal with the eigenvalues."""
+    rocket = derive(4).numeric()
+    modal = modal_form(rocket)
+    V = modal.modes
+    D = np.linalg.solve(V, np.linalg.solve(rocket.M, rocket.K) @ V)
+    scale = modal.eigenvalues.max()
+    np.testing.assert_allclose(D, np.diag(modal.eigenvalues), atol=1e-9 * scale)
+
+
+def test_modal_statespace_matches_modal_sum(vega_modal):
+    ss = vega_modal.to_statespace()
+    s = 1j * 3.7
+    G = ss.C @ np.linalg.solve(s * np.eye(6) - ss.A, ss.B)
+    expected = vega_modal.c @ np.diag(1 / (s**2 + vega_modal.eigenvalues)) @ vega_modal.b
+    np.testing.assert_allclose(G, expected, rtol=1e-10)
+
+
+def test_generic_arrays_and_names():
+    modal = modal_form(np.eye(2), [[1.0, -1.0], [-1.0, 1.0]], [1.0, 0.0], [1.0, 0.0])
+    np.testing.assert_allclose(modal.eigenvalues, [0.0, 2.0], atol=1e-15)
+    assert modal.inputs == ("u1",) and modal.outputs == ("y1",)
+    assert "ModalSystem(n=2" in repr(modal) and "<table>" in modal._repr_html_()
+
+
+def test_divergence_is_named():
+    """N = 3 with T above 6 k / h = 3.6e7 N: an eigenvalue crosses zero (divergence)."""
+    with pytest.raises(segrocket.SpectrumError, match="negative: divergence"):
+        modal_form(derive(3).numeric({"T": 3.7e7}))
+    modal_form(derive(3).numeric({"T": 3.5e7}))  # still stable just below
+
+
+def test_flutter_is_named():
+    """N = 4: the first loss of stability is a complex pair (flutter), near T = 2.45e7 N."""
+    modal_form(derive(4).numeric({"T": 2.4e7}))
+    with pytest.raises(segrocket.SpectrumError, match="complex: flutter"):
+        modal_form(derive(4).numeric({"T": 2.5e7}))
+
+
+def test_repeated_eigenvalues_rejected():
+    with pytest.raises(segrocket.SpectrumError, match="repeated"):
+        modal_form(np.eye(2), np.eye(2), np.ones((2, 1)), np.ones((1, 2)))
+
+
+@pytest.mark.parametrize("args, error, match", [
+    ((np.eye(2), np.eye(3), np.ones((2, 1)), np.ones((1, 2))), segrocket.ShapeError, "K must have shape"),
+    ((np.eye(2), np.eye(2), np.ones((3, 1)), np.ones((1, 2))), segrocket.ShapeError, "B must have shape"),
+    ((np.eye(2), np.diag([1.0, np.nan]), np.ones((2, 1)), np.ones((1, 2))), ValueError, "K must be finite"),
+    ((np.eye(2), np.diag([1.0, 2.0]), np.ones((2, 1)), np.ones((1, 3))), segrocket.ShapeError, "C must have shape"),
+])
+def test_bad_shapes_and_values(args, error, match):
+    with pytest.raises(error, match=match):
+        modal_form(*args)
+
+
+def test_name_count_mismatch():
+    with pytest.raises(segrocket.ShapeError, match="input names"):
+        modal_form(np.eye(2), np.diag([1.0, 2.0]), np.ones((2, 1)), np.ones((1, 2)), inputs=["a", "b"])
