@@ -12,7 +12,7 @@ __all__ = ["PairScreen", "Screening", "screen", "sign_condition", "ZERO_RTOL"]
 
 #: A product b_i c_i is "zero" (uncontrollable or unobservable mode) when its magnitude
 #: is at most ZERO_RTOL times the largest |b_j c_j| of the pair.
-ZERO_RTOL = 1e-9
+ZERO_RTOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -112,7 +112,7 @@ def screen(modal: ModalSystem, *, zero_rtol: float = ZERO_RTOL) -> Screening:
     Parameters
     ----------
     modal : ModalSystem
-    zero_rtol : float, default 1e-9
+    zero_rtol : float, default 1e-12
         A product ``b_i c_i`` is zero when ``|b_i c_i| <= zero_rtol *
         max_j |b_j c_j|``.
 
