@@ -18,11 +18,15 @@ from .errors import (
     TuningError,
 )
 from .chain import EquivalentChain, equivalent_chain, rocket_chain
+from .closed_loop import ClosedLoop, MechanicalPlant, chain_plant, close_loop, rocket_plant
 from .jacobi import jacobi_from_spectrum
 from .modal import ModalSystem, modal_form
 from .numeric_rocket import NumericRocket
 from .parameters import VEGA
 from .screening import PairScreen, Screening, screen
+from .simulate import RobustnessStudy, robustness_study, simulate
+from .step import StepResponse, step_response
+from .wbc import WBCController, wbc
 
 __version__ = "0.1.0"
 
@@ -43,6 +47,18 @@ __all__ = [
     "EquivalentChain",
     "equivalent_chain",
     "rocket_chain",
+    "WBCController",
+    "wbc",
+    "MechanicalPlant",
+    "ClosedLoop",
+    "chain_plant",
+    "rocket_plant",
+    "close_loop",
+    "StepResponse",
+    "step_response",
+    "simulate",
+    "RobustnessStudy",
+    "robustness_study",
     "SegrocketError",
     "ParameterError",
     "SegmentCountError",
