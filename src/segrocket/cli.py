@@ -92,9 +92,87 @@ def _cmd_records(args):
     return 0
 
 
+def _json_safe(value):
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items() if not k.startswith("_")}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, float) and value != value:
+        return None
+    if isinstance(value, float) and value in (float("inf"), float("-inf")):
+        return None
+    return value
+
+
+def _cmd_paper(args):
+    from .report import format_report, reproduce_paper
+    result = reproduce_paper(args.out, figures=not args.no_figures, progress=_progress(args))
+    if args.json:
+        print(json.dumps(_json_safe(result)))
+    else:
+        print(format_report(result))
+    return 0 if result["passed"] else 1
+
+
+def _cmd_screen(args):
+    from .modal import modal_form
+    from .screening import screen
+    report = _progress(args)
+    _, numeric = _model(args, report)
+    pairs = screen(modal_form(numeric))
+    if args.json:
+        print(json.dumps([{"input": p.input, "output": p.output, "feasible": p.feasible,
+                           "sign": p.sign, "reason": p.reason} for p in pairs]))
+    else:
+        print(pairs.table())
+    return 0
+
+
+def _pair_args(args):
+    if not args.input or not args.output:
+        raise CLIError("--input and --output are required, e.g. --input delta --output alpha1")
+    return args.input, args.output
+
+
+def _cmd_chain(args):
+    from .chain import rocket_chain
+    report = _progress(args)
+    _, numeric = _model(args, report)
+    chain = rocket_chain(numeric, *_pair_args(args))
+    if args.json:
+        print(json.dumps({"input": chain.input, "output": chain.output, "sign": chain.sign,
+                          "masses": chain.masses.tolist(), "springs": chain.springs.tolist(),
+                          "ground_spring": chain.ground_spring, "P": chain.P.tolist(),
+                          "coordinates": list(chain.coordinates), "residual": chain.residual}))
+    else:
+        print(repr(chain))
+    return 0
+
+
+def _cmd_simulate(args):
+    from .simulate import simulate
+    report = _progress(args)
+    _, numeric = _model(args, report)
+    report("closing the WBC loop and simulating the step response")
+    resp = simulate(numeric, *_pair_args(args), omega=args.omega, k0=args.k0,
+                    actuator_lag=args.lag, sensor_delay=args.delay)
+    if args.json:
+        print(json.dumps(_json_safe({"sensor": resp.sensor, "stable": resp.stable,
+                                     "at_rest": resp.at_rest, "final": resp.final,
+                                     "settling_time": resp.settling_time,
+                                     "overshoot": resp.overshoot, "t_end": float(resp.t[-1])})))
+    else:
+        print(resp.summary())
+    return 0
+
+
 EXAMPLES = {
     "derive": "example:\n  segrocket derive --segments 3 --format json | python -m json.tool",
     "records": "example:\n  segrocket records --out derivation/records",
+    "paper": "example:\n  segrocket paper --out segrocket-paper\n  segrocket paper --json | python -m json.tool",
+    "screen": "example:\n  segrocket screen --segments 4 --json",
+    "chain": "example:\n  segrocket chain --segments 3 --input=-f2 --output alpha2",
+    "simulate": "example:\n  segrocket simulate --segments 3 --input delta --output alpha1 --delay 0.002",
 }
 
 
@@ -115,6 +193,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", choices=("text", "latex", "json"), default="text",
                    help="text (default), latex (symbolic equations) or json (numeric matrices)")
     p.set_defaults(func=_cmd_derive)
+
+    p = command("paper", "reproduce the paper end to end on the Vega defaults (Table 1)")
+    p.add_argument("--out", default="segrocket-paper", help="folder for the PNG figures")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of the report")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures (no matplotlib needed)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress messages on stderr")
+    p.set_defaults(func=_cmd_paper)
+
+    for name, help_, func in (("screen", "check every actuator/sensor pair (Eq. 30/31)", _cmd_screen),
+                              ("chain", "equivalent mass-spring chain of one pair", _cmd_chain),
+                              ("simulate", "WBC closed-loop step response of one pair", _cmd_simulate)):
+        p = command(name, help_)
+        _add_model_options(p)
+        p.add_argument("--json", action="store_true", help="machine-readable output")
+        if name != "screen":
+            p.add_argument("--input", help="actuator: delta, f1, ... (a leading - negates it)")
+            p.add_argument("--output", help="sensor: alpha1, ...")
+        if name == "simulate":
+            p.add_argument("--omega", type=float, help="WBC bandwidth (default sqrt(k1/m1))")
+            p.add_argument("--k0", type=float, help="WBC virtual spring (default k1)")
+            p.add_argument("--lag", type=float, default=0.0, help="actuator lag time constant [s]")
+            p.add_argument("--delay", type=float, default=0.0, help="sensor delay [s]")
+        p.set_defaults(func=func)
 
     p = command("records", "regenerate the Markdown derivation records")
     p.add_argument("--out", default="derivation/records", help="output folder")
