@@ -13,26 +13,10 @@ def _is_zero(matrix):
 
 @pytest.fixture(scope="module")
 def eq32(paper_symbols):
-    """Eq. 32 and Eq. 33 as printed in the paper (N = 3, uniform)."""
-    m, I, h, k, T = paper_symbols
-    R = sp.Rational
-    M = sp.Matrix([
-        [3 * I + 2 * h**2 * m, 2 * I + R(3, 2) * m * h**2, I + h**2 * m / 2],
-        [2 * I + R(3, 2) * m * h**2, 2 * I + R(7, 6) * m * h**2, I + R(5, 12) * m * h**2],
-        [I + h**2 * m / 2, I + R(5, 12) * m * h**2, I + h**2 * m / 6],
-    ])
-    K = sp.Matrix([
-        [0, -R(2, 3) * T * h, -T * h / 6],
-        [0, -R(2, 3) * T * h + k, -T * h / 6],
-        [0, -T * h / 6, -T * h / 6 + k],
-    ])
-    B = sp.Matrix([
-        [R(3, 2) * T * h, h / 2, -h / 2, -R(3, 2) * h],
-        [R(2, 3) * T * h, R(2, 3) * h, -h / 3, -R(4, 3) * h],
-        [T * h / 6, h / 6, h / 6, -R(5, 6) * h],
-    ])
-    C = sp.Matrix([[1, 0, 0], [1, 1, 0], [1, 1, 1]])
-    return {"M": M, "K": K, "B": B, "C": C}
+    """Eq. 32 and Eq. 33 as printed in the paper (N = 3, uniform), one transcription shared
+    with the `segrocket paper` report."""
+    from segrocket.report import paper_eq32
+    return paper_eq32(*paper_symbols)
 
 
 @pytest.mark.parametrize("name", ["M", "K", "B"])
