@@ -17,14 +17,19 @@ def describe_entries(indices, values, limit: int = 5) -> str:
     return f"entries {idx[:limit]} are {vals[:limit]}{more}"
 
 
-def as_finite_vector(name: str, value, length: int | None = None) -> np.ndarray:
-    """A 1-D float array, finite, of the given length; otherwise a clear error."""
+def _float_array(name: str, value, ndim: int) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ShapeError(f"{name} must be a 1-D array of real numbers, got {value!r}") from None
-    if arr.ndim != 1:
-        raise ShapeError(f"{name} must be 1-D, got shape {arr.shape}")
+        raise ShapeError(f"{name} must be a {ndim}-D array of real numbers, got {value!r}") from None
+    if arr.ndim != ndim:
+        raise ShapeError(f"{name} must be {ndim}-D, got shape {arr.shape}")
+    return arr
+
+
+def as_finite_vector(name: str, value, length: int | None = None) -> np.ndarray:
+    """A 1-D float array, finite, of the given length; otherwise a clear error."""
+    arr = _float_array(name, value, 1)
     if length is not None and arr.shape[0] != length:
         raise ShapeError(f"{name} must have length {length}, got {arr.shape[0]}")
     if arr.shape[0] == 0:
@@ -37,12 +42,7 @@ def as_finite_vector(name: str, value, length: int | None = None) -> np.ndarray:
 
 def as_finite_matrix(name: str, value, shape=None) -> np.ndarray:
     """A 2-D float array, finite, of the given shape (None entries are free)."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ShapeError(f"{name} must be a 2-D array of real numbers") from None
-    if arr.ndim != 2:
-        raise ShapeError(f"{name} must be 2-D, got shape {arr.shape}")
+    arr = _float_array(name, value, 2)
     if shape is not None:
         for axis, want in enumerate(shape):
             if want is not None and arr.shape[axis] != want:

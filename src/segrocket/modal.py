@@ -146,7 +146,8 @@ def modal_form(M, K=None, B=None, C=None, *, inputs=None, outputs=None, rtol=DEF
         raise TypeError("modal_form needs M, K, B and C (or a NumericRocket)")
     M = as_finite_matrix("M", M)
     n = M.shape[0]
-    M = as_finite_matrix("M", M, (n, n))
+    if M.shape != (n, n):
+        raise ShapeError(f"M must be square, got shape {M.shape}")
     K = as_finite_matrix("K", K, (n, n))
     B = as_finite_matrix("B", np.reshape(B, (-1, 1)) if np.ndim(B) == 1 else B, (n, None))
     C = as_finite_matrix("C", np.reshape(C, (1, -1)) if np.ndim(C) == 1 else C, (None, n))

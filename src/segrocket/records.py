@@ -11,7 +11,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from .rocket import SymbolicRocket, derive
+from .rocket import SymbolicRocket, derive, latex_without_time
 
 __all__ = ["RECORD_SET", "record_name", "render_record", "write_records"]
 
@@ -33,9 +33,8 @@ def render_record(rocket: SymbolicRocket) -> str:
     """The Markdown record of one derived model (deterministic text)."""
     n = rocket.n_segments
     kind = "uniform" if rocket.uniform else "non-uniform"
-    strip = lambda s: s.replace(r"{\left(t \right)}", "")  # noqa: E731
-    q = ", ".join(strip(sp.latex(s)) for s in rocket.coordinate_symbols)
-    u = ", ".join(strip(sp.latex(s)) for s in rocket.input_symbols)
+    q = ", ".join(latex_without_time(s) for s in rocket.coordinate_symbols)
+    u = ", ".join(latex_without_time(s) for s in rocket.input_symbols)
     params = ", ".join(f"${sp.latex(p)}$" for p in rocket.parameters)
     lines = [
         f"# Linearised planar rocket, N = {n} ({kind})",

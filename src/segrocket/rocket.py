@@ -20,6 +20,11 @@ __all__ = ["SymbolicRocket", "derive", "DERIVATION_METHODS"]
 DERIVATION_METHODS = (*KANE_METHODS, "closed-form")
 
 
+def latex_without_time(expr) -> str:
+    """LaTeX of ``expr`` with dynamic symbols printed as ``\\theta`` instead of ``\\theta(t)``."""
+    return sp.latex(expr).replace(r"{\left(t \right)}", "")
+
+
 class SymbolicRocket:
     """Linearised equations of motion ``M q'' + K q = B u``, ``alpha = C q`` (Eq. 32, 33).
 
@@ -84,11 +89,17 @@ class SymbolicRocket:
 
     def parameter_values(self, params=None) -> tuple:
         """Validated parameter values in the order of :attr:`parameters`."""
+        return self._resolve(params)[1]
+
+    def _resolve(self, params):
+        """``(resolved mapping, values in the order of parameters)``, validated once."""
         n = self.n_segments
         resolved = resolve_parameters(params, n, uniform=self.uniform)
         if self.uniform:
-            return tuple(resolved[name] for name in PARAMETER_NAMES if n > 1 or name != "k")
-        return (*resolved["m"], *resolved["I"], *resolved["h"], *resolved["k"], resolved["T"])
+            values = tuple(resolved[name] for name in PARAMETER_NAMES if n > 1 or name != "k")
+        else:
+            values = (*resolved["m"], *resolved["I"], *resolved["h"], *resolved["k"], resolved["T"])
+        return resolved, values
 
     def numeric(self, params=None) -> NumericRocket:
         """Evaluate the matrices at ``params`` (default :data:`segrocket.VEGA`).
@@ -109,20 +120,18 @@ class SymbolicRocket:
         ParameterError
             Unknown, non-finite or non-positive values, or wrong lengths.
         """
-        values = self.parameter_values(params)
+        resolved, values = self._resolve(params)
         M, K, B, C = self.lambdified(*values)
-        resolved = resolve_parameters(params, self.n_segments, uniform=self.uniform)
         return NumericRocket(M, K, B, C, self.coordinates, self.inputs, self.outputs, resolved)
 
     def _matrices_latex(self) -> str:
-        q = sp.Matrix(self.coordinate_symbols)
-        u = sp.Matrix(self.input_symbols)
         lat = sp.latex
-        qdd = r"\begin{bmatrix}" + r"\\".join(r"\ddot{" + lat(s).replace(r"{\left(t \right)}", "")
-                                               + "}" for s in self.coordinate_symbols) + r"\end{bmatrix}"
-        strip = lambda s: s.replace(r"{\left(t \right)}", "")  # noqa: E731
-        eom = f"{lat(self.M)} {qdd} + {lat(self.K)} {strip(lat(q))} = {lat(self.B)} {strip(lat(u))}"
-        out = f"{lat(sp.Matrix(self.output_symbols))} = {lat(self.C)} {strip(lat(q))}"
+        q = latex_without_time(sp.Matrix(self.coordinate_symbols))
+        u = latex_without_time(sp.Matrix(self.input_symbols))
+        qdd = r"\begin{bmatrix}" + r"\\".join(r"\ddot{" + latex_without_time(s) + "}"
+                                               for s in self.coordinate_symbols) + r"\end{bmatrix}"
+        eom = f"{lat(self.M)} {qdd} + {lat(self.K)} {q} = {lat(self.B)} {u}"
+        out = f"{lat(sp.Matrix(self.output_symbols))} = {lat(self.C)} {q}"
         return eom, out
 
     def _repr_latex_(self) -> str:
