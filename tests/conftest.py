@@ -1,5 +1,26 @@
+import os
+import shutil
+import tempfile
+
 import sympy as sp
 import pytest
+
+
+def pytest_configure(config):
+    """Keep the test run away from the user's model cache: one fresh folder per session
+    (inherited by the CLI and notebook subprocesses)."""
+    folder = tempfile.mkdtemp(prefix="segrocket-test-cache-")
+    config._segrocket_cache = (folder, os.environ.get("SEGROCKET_CACHE_DIR"))
+    os.environ["SEGROCKET_CACHE_DIR"] = folder
+
+
+def pytest_unconfigure(config):
+    folder, previous = config._segrocket_cache
+    shutil.rmtree(folder, ignore_errors=True)
+    if previous is None:
+        os.environ.pop("SEGROCKET_CACHE_DIR", None)
+    else:
+        os.environ["SEGROCKET_CACHE_DIR"] = previous
 
 
 @pytest.fixture(scope="session")

@@ -38,28 +38,51 @@ def test_eq32_straightforward_linearizer_equals_paper(eq32):
         assert _is_zero(getattr(rocket, name) - eq32[name]), name
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 4, 5])
-def test_kane_equals_closed_form_uniform(n):
-    """Second route (Lagrange + virtual work, closed form) agrees exactly, uniform N = 1..5."""
-    kane, oracle = derive(n), derive(n, method="closed-form")
+def _assert_identical(a, b):
+    """Entry-by-entry structural equality of the canonical forms (no simplification),
+    backed by a simplification of the difference so that a failure is explained."""
     for name in "MKBC":
-        assert _is_zero(getattr(kane, name) - getattr(oracle, name)), name
+        A, B = getattr(a, name), getattr(b, name)
+        assert A.shape == B.shape, name
+        assert A == B, (name, _is_zero(A - B))
 
 
-@pytest.mark.parametrize("n", [2, 3, 4])
-def test_kane_equals_closed_form_nonuniform(n):
-    """Second route agrees exactly for per-segment parameters, N = 2..4."""
-    kane, oracle = derive(n, uniform=False), derive(n, uniform=False, method="closed-form")
-    for name in "MKBC":
-        assert _is_zero(getattr(kane, name) - getattr(oracle, name)), name
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 8, 12])
+def test_kane_identical_to_closed_form_uniform(n):
+    """Second route (Lagrange + virtual work, closed form): identical matrices, uniform N <= 12."""
+    _assert_identical(derive(n, cache=False), derive(n, method="closed-form", cache=False))
 
 
 @pytest.mark.parametrize("n", [2, 3, 4, 5])
-def test_fast_kane_equals_straightforward_kane(n):
-    """The Jacobian-at-the-operating-point path equals KanesMethod.linearize, N <= 5."""
-    a, b = derive(n), derive(n, method="straightforward")
-    for name in "MKBC":
-        assert _is_zero(getattr(a, name) - getattr(b, name)), name
+def test_kane_identical_to_closed_form_nonuniform(n):
+    """Second route, per-segment parameters, N = 2..5: identical matrices."""
+    _assert_identical(derive(n, uniform=False, cache=False),
+                      derive(n, uniform=False, method="closed-form", cache=False))
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5])
+def test_fast_kane_identical_to_straightforward_kane(n):
+    """The fast path (linearised kinematics) equals KanesMethod.linearize exactly, N <= 5."""
+    _assert_identical(derive(n, cache=False), derive(n, method="straightforward", cache=False))
+
+
+def test_fast_kane_identical_to_straightforward_nonuniform():
+    """Per-segment parameters, N = 3: both Kane paths give identical matrices."""
+    _assert_identical(derive(3, uniform=False, cache=False),
+                      derive(3, uniform=False, method="straightforward", cache=False))
+
+
+@pytest.mark.slow
+def test_fast_kane_identical_to_straightforward_n6():
+    """N = 6 (about a minute for the straightforward path)."""
+    _assert_identical(derive(6, cache=False), derive(6, method="straightforward", cache=False))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [16, 20])
+def test_kane_identical_to_closed_form_large_n(n):
+    """Uniform N = 16 and 20 (the performance targets): identical to the closed form."""
+    _assert_identical(derive(n, cache=False), derive(n, method="closed-form", cache=False))
 
 
 def test_single_segment_is_a_rigid_body(paper_symbols):

@@ -30,6 +30,8 @@ from __future__ import annotations
 
 import sympy as sp
 
+from .canonical import canonical_matrix
+from .geometry import lever_rows
 from .symbols import ModelSymbols
 
 __all__ = ["closed_form_matrices"]
@@ -38,27 +40,21 @@ __all__ = ["closed_form_matrices"]
 def closed_form_matrices(sym: ModelSymbols):
     """Return ``(M, K, B, C)`` from the closed-form formulas (same shapes as Kane's)."""
     n = sym.n
-    h, m = sym.h, sym.m
-    total = sum(m)
-    levers = [sp.Matrix([h[j] if j < i else (h[i] / 2 if j == i else 0) for j in range(n)])
-              for i in range(n)]
-    w = sum((m[i] * levers[i] for i in range(n)), sp.zeros(n, 1)) / total
+    levers = lever_rows(sym)
+    g = [sp.Matrix(row) for row in levers.centres]
+    w = sp.Matrix(levers.mass_centre)
     M_alpha = sp.diag(*sym.I)
     for i in range(n):
-        d = levers[i] - w
-        M_alpha += m[i] * d * d.T
+        d = g[i] - w
+        M_alpha += sym.m[i] * d * d.T
     e1 = sp.zeros(n, 1)
     e1[0] = 1
     K_alpha = sym.T * (w * e1.T - sp.diag(*w))
-    columns = [sym.T * w]
-    for i in range(n):
-        tops = sp.Matrix([h[j] if j <= i else 0 for j in range(n)])
-        columns.append(w - tops)
+    columns = [sym.T * w] + [w - sp.Matrix(top) for top in levers.tops]
     B_alpha = sp.Matrix.hstack(*columns)
     C = sp.Matrix(n, n, lambda i, j: 1 if j <= i else 0)
     springs = sp.diag(0, *sym.k) if n > 1 else sp.zeros(1, 1)
     M = C.T * M_alpha * C
     K = C.T * K_alpha * C + springs
     B = C.T * B_alpha
-    tidy = lambda A: A.applyfunc(lambda e: sp.factor_terms(sp.cancel(sp.expand(e))))  # noqa: E731
-    return tidy(M), tidy(K), tidy(B), C
+    return tuple(canonical_matrix(A, sym.parameters) for A in (M, K, B, C))

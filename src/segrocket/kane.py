@@ -21,15 +21,40 @@ rotational equations in that frame are exact, not an approximation.
 
 Two paths give the same linear matrices:
 
-``"kane"`` (default)
-    Kane's equations ``Fr + Fr* = 0`` in the mass-matrix form
-    ``M(q) u' = F(q, u, r)``; the linear model is ``M(0)`` and the
-    Jacobians of ``F`` at ``u = 0`` then ``q = 0, r = 0``. Setting the
-    speeds to zero before differentiating is exact because ``F`` is
-    quadratic in ``u``.
+``"kane"`` (default, fast)
+    Kane's equations ``Fr + Fr* = 0`` formed by
+    :class:`sympy.physics.mechanics.KanesMethod` from kinematics that are
+    linearised *to the order the linear model needs*, then the Jacobians of
+    the forcing at the operating point. Frames are oriented by the absolute
+    angles ``alpha_i = theta + phi_1 + ... + phi_{i-1}`` (no chained
+    direction cosines), and positions relative to the mass centre are
+    ``sum_j l_j a_j`` with the lever rows of :mod:`segrocket.geometry`.
+    The orders, with ``a_j`` the axis and ``n_j`` the lateral unit vector of
+    segment j:
+
+    * mass centres: velocities at zeroth order in q,
+      ``v = -sum_j l_j w_j N.x``. Exact for the linear model because
+      ``Fr* = -M(q) u' + O(u^2)`` and ``M(q) u' = M(0) u' + O(2)``;
+    * points where forces act: velocities at first order,
+      ``v = -sum_j l_j w_j (N.x + alpha_j N.y)``, and force directions at
+      first order (``n_j = N.x + alpha_j N.y``, ``a_j = -alpha_j N.x + N.y``,
+      ``sin(delta) = delta``, ``cos(delta) = 1``). Exact for the linear
+      model because the thrust has a zeroth-order part ``T N.y``, so
+      ``Fr = F . v_r`` needs ``v_r`` to first order;
+    * angular velocities and spring torques are exact (already linear).
+
+    Here ``w_j = u_1 + ... + u_j`` is the absolute rate of segment j. The
+    operating point (``u = 0``, then ``q = 0``, ``r = 0``) is substituted
+    before differentiating, and the Jacobian is taken in one pass as the
+    derivative along a ray, ``d/de F(e x)`` at ``e = 0`` (see
+    :func:`_jacobian_at_origin`).
 ``"straightforward"``
-    :meth:`sympy.physics.mechanics.KanesMethod.linearize` on the same
-    equations (slow for large N; kept as an oracle).
+    The full nonlinear model (chained relative frames, exact kinematics)
+    and :meth:`sympy.physics.mechanics.KanesMethod.linearize`. Slow for
+    large N (``linearize`` dominates); kept as the oracle in the tests.
+
+Both end with :func:`segrocket.canonical.canonical_matrix`, so they agree
+entry by entry (``==``), not only after simplification.
 """
 
 from __future__ import annotations
@@ -43,6 +68,8 @@ from sympy.physics.mechanics import (
     inertia,
 )
 
+from .canonical import canonical_matrix
+from .geometry import lever_rows
 from .symbols import ModelSymbols
 
 __all__ = ["kane_linear_matrices", "KANE_METHODS"]
@@ -50,8 +77,8 @@ __all__ = ["kane_linear_matrices", "KANE_METHODS"]
 KANE_METHODS = ("kane", "straightforward")
 
 
-def _build(sym: ModelSymbols):
-    """Frames, points, bodies and loads of the N-segment rocket."""
+def _build_exact(sym: ModelSymbols):
+    """Frames, points, bodies and loads of the full nonlinear model (chained frames)."""
     n = sym.n
     N = ReferenceFrame("N")
     O = Point("O")  # the system mass centre
@@ -90,63 +117,169 @@ def _build(sym: ModelSymbols):
     loads = [(point("E", base[0]), sym.T * (sp.cos(delta) * B1.y + sp.sin(delta) * B1.x))]
     for i in range(n):
         loads.append((point(f"P{i + 1}", base[i + 1]), forces[i] * frames[i].x))
-    for j in range(n - 1):  # torsional spring k_j between segments j and j+1 (0-based j, j+1)
-        torque = -sym.k[j] * sym.q[j + 1] * frames[j].z
-        loads.append((frames[j + 1], torque))
-        loads.append((frames[j], -torque))
+    loads.extend(_spring_torques(sym, frames))
     return N, frames, bodies, loads
 
 
 def kane_linear_matrices(sym: ModelSymbols, method: str = "kane"):
     """Derive ``M, K, B, C`` with Kane's method and linearise at rest.
 
+    Parameters
+    ----------
+    sym : ModelSymbols
+        The model's symbols (:func:`segrocket.symbols.model_symbols`).
+    method : {"kane", "straightforward"}
+        See the module docstring.
+
     Returns
     -------
     (M, K, B, C) : tuple of sympy.Matrix
         Shapes (N, N), (N, N), (N, N + 1), (N, N), such that
-        ``M q'' + K q = B u`` and ``alpha = C q``.
+        ``M q'' + K q = B u`` and ``alpha = C q``, in canonical form.
     """
     if method not in KANE_METHODS:
         raise ValueError(f"method must be one of {KANE_METHODS}, got {method!r}")
-    N, frames, bodies, loads = _build(sym)
-    q, u, r = list(sym.q), list(sym.u), list(sym.inputs)
+    if method == "kane":
+        matrices = _fast(sym)
+    else:
+        matrices = _straightforward(sym)
+    return tuple(canonical_matrix(A, sym.parameters) for A in matrices)
+
+
+def _build_linearised(sym: ModelSymbols):
+    """Frames, bodies and loads with kinematics linearised as the module docstring says."""
+    n = sym.n
+    q, u = sym.q, sym.u
+    N = ReferenceFrame("N")
+    O = Point("O")  # the system mass centre
+    O.set_vel(N, 0)
+    frames, alphas, rates = [], [], []
+    for i in range(n):
+        alpha, rate = sum(q[:i + 1]), sum(u[:i + 1])
+        Bi = N.orientnew(f"B{i + 1}", "Axis", (alpha, N.z))
+        Bi.set_ang_vel(N, rate * N.z)
+        frames.append(Bi)
+        alphas.append(alpha)
+        rates.append(rate)
+    lateral = [N.x + a * N.y for a in alphas]  # n_j to first order
+    axis = [-a * N.x + N.y for a in alphas]    # a_j to first order
+    levers = lever_rows(sym)
+
+    def point(name, row, order):
+        """Point with lever row ``row`` (from the base), velocity to ``order`` (0 or 1)."""
+        ell = levers.from_mass_centre(row)
+        if order == 0:  # position to first order, velocity to zeroth
+            pos = sum((ell[j] * axis[j] for j in range(n)), 0 * N.x)
+            vel = sum((-ell[j] * rates[j] * N.x for j in range(n)), 0 * N.x)
+        else:  # position to second order, velocity to first
+            pos = sum((ell[j] * (axis[j] - alphas[j] ** 2 / 2 * N.y) for j in range(n)), 0 * N.x)
+            vel = sum((-ell[j] * rates[j] * lateral[j] for j in range(n)), 0 * N.x)
+        P = O.locatenew(name, pos)
+        P.set_vel(N, vel)
+        return P
+
+    bodies = []
+    for i in range(n):
+        G = point(f"G{i + 1}", levers.centres[i], 0)
+        Ii = inertia(frames[i], 0, 0, sym.I[i])
+        bodies.append(RigidBody(f"S{i + 1}", G, frames[i], sym.m[i], (Ii, G)))
+    delta, forces = sym.inputs[0], sym.inputs[1:]
+    loads = [(point("E", [sp.S.Zero] * n, 1), sym.T * (axis[0] + delta * lateral[0]))]
+    for i in range(n):
+        loads.append((point(f"P{i + 1}", levers.tops[i], 1), forces[i] * lateral[i]))
+    loads.extend(_spring_torques(sym, frames))
+    return N, frames, bodies, loads
+
+
+def _spring_torques(sym, frames):
+    """Torsional spring k_j between segments j and j+1 (0-based j, j+1): exact."""
+    loads = []
+    for j in range(sym.n - 1):
+        torque = -sym.k[j] * sym.q[j + 1] * frames[j].z
+        loads.append((frames[j + 1], torque))
+        loads.append((frames[j], -torque))
+    return loads
+
+
+def _kanes_method(sym, N, bodies, loads) -> KanesMethod:
+    q, u = list(sym.q), list(sym.u)
     kd = [qi.diff() - ui for qi, ui in zip(q, u)]
     kane = KanesMethod(N, q_ind=q, u_ind=u, kd_eqs=kd)
     kane.kanes_equations(bodies, loads)
+    return kane
 
-    at_rest = {ui: 0 for ui in u}
-    origin = {**{qi: 0 for qi in q}, **{ri: 0 for ri in r}}
-    if method == "kane":
-        forcing = kane.forcing.xreplace(at_rest)
-        M = kane.mass_matrix.xreplace(origin)
-        K = -forcing.jacobian(q).xreplace(origin)
-        B = forcing.jacobian(r).xreplace(origin)
-    else:
-        op = {**origin, **at_rest}
-        Ml, A, Bl, r_order = kane.linearize(op_point=op, A_and_B=False, simplify=False)
-        n = sym.n
-        # Linearizer form: Ml [q', u']^T = A [q, u]^T + Bl r, with r in its own (sorted)
-        # order. Its dynamic rows may come with either overall sign: normalise so that
-        # the mass matrix is the positive-definite one.
-        sign = _overall_sign(Ml[n, n])
-        M = sign * Ml[n:, n:]
-        K = -sign * A[n:, :n]
-        cols = [list(r_order).index(ri) for ri in r]
-        B = sign * Bl[n:, :].extract(list(range(n)), cols)
-    # Outputs: absolute attitude of each segment, linearised from sin(alpha_i) = B_i.x . N.y
+
+def _fast(sym: ModelSymbols):
+    N, frames, bodies, loads = _build_linearised(sym)
+    kane = _kanes_method(sym, N, bodies, loads)
+    n = sym.n
+    # Plain symbols for q and r: differentiating by symbols is much cheaper than by
+    # functions of time. Speeds are set to zero first (the forcing is quadratic in u).
+    qs = sp.symbols(f"_q0:{n}", real=True)
+    rs = sp.symbols(f"_r0:{n + 1}", real=True)
+    plain = {**dict(zip(sym.q, qs)), **dict(zip(sym.inputs, rs)), **{ui: 0 for ui in sym.u}}
+    forcing = kane.forcing.xreplace(plain)
+    M = kane.mass_matrix.xreplace(plain).xreplace({x: 0 for x in (*qs, *rs)})
+    J = _jacobian_at_origin(forcing, (*qs, *rs))
+    K, B = -J[:, :n], J[:, n:]
+    return M, K, B, _output_matrix(sym, N, frames)
+
+
+def _jacobian_at_origin(exprs: sp.Matrix, variables) -> sp.Matrix:
+    """``d exprs / d variables`` at ``variables = 0``, by one derivative along a ray.
+
+    ``d/de f(e x)`` at ``e = 0`` equals ``sum_j (df/dx_j)(0) x_j``; expanded,
+    that linear form gives every column at once (one differentiation per
+    row instead of one per row and variable).
+    """
+    e = sp.Dummy("e")
+    ray = exprs.xreplace({x: e * x for x in variables}).diff(e).xreplace({e: 0})
+    index = {x: j for j, x in enumerate(variables)}
+    J = sp.zeros(exprs.rows, len(variables))
+    for i, linear in enumerate(ray):
+        for term in sp.Add.make_args(sp.expand(linear)):
+            if term == 0:
+                continue
+            coeff, var = term.as_independent(*variables, as_Add=False)
+            if var not in index:
+                raise RuntimeError(f"the linear part {linear} has a non-linear term {term}")
+            J[i, index[var]] += coeff
+    return J
+
+
+def _output_matrix(sym, N, frames) -> sp.Matrix:
+    """Outputs: absolute attitude of each segment, from sin(alpha_i) = B_i.x . N.y."""
     sines = sp.Matrix([Bi.x.dot(N.y) for Bi in frames])
-    C = sines.jacobian(q).xreplace({qi: 0 for qi in q})
-    return tuple(_tidy(A_) for A_ in (M, K, B, C))
+    return sines.jacobian(sym.q).xreplace({qi: 0 for qi in sym.q})
 
 
-def _overall_sign(entry) -> int:
-    if entry.is_positive:
+def _straightforward(sym: ModelSymbols):
+    N, frames, bodies, loads = _build_exact(sym)
+    kane = _kanes_method(sym, N, bodies, loads)
+    q, u, r = list(sym.q), list(sym.u), list(sym.inputs)
+    op = {**{qi: 0 for qi in q}, **{ri: 0 for ri in r}, **{ui: 0 for ui in u}}
+    Ml, A, Bl, r_order = kane.linearize(op_point=op, A_and_B=False, simplify=False)
+    n = sym.n
+    # Linearizer form: Ml [q', u']^T = A [q, u]^T + Bl r, with r in its own (sorted)
+    # order. Its dynamic rows may come with either overall sign: normalise so that
+    # the mass matrix is the positive-definite one.
+    sign = _overall_sign(Ml[n, n], sym.parameters)
+    M = sign * Ml[n:, n:]
+    K = -sign * A[n:, :n]
+    cols = [list(r_order).index(ri) for ri in r]
+    B = sign * Bl[n:, :].extract(list(range(n)), cols)
+    return M, K, B, _output_matrix(sym, N, frames)
+
+
+def _overall_sign(entry, parameters) -> int:
+    """Sign of a diagonal mass-matrix entry, known to be +-(positive definite quantity).
+
+    Its sign is therefore the same for all positive parameters: evaluate it
+    exactly at all parameters equal to 1.
+    """
+    value = entry.xreplace({p: 1 for p in parameters})
+    if value.is_positive:
         return 1
-    if entry.is_negative:
+    if value.is_negative:
         return -1
     raise RuntimeError(f"cannot decide the sign of the linearised mass matrix entry {entry}")
-
-
-def _tidy(matrix: sp.Matrix) -> sp.Matrix:
-    """Canonical form of each entry: one cancelled fraction, numerator expanded."""
-    return matrix.applyfunc(lambda e: sp.factor_terms(sp.cancel(sp.expand(e))))

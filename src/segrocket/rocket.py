@@ -179,8 +179,7 @@ class _MatrixEvaluator:
         return tuple(out)
 
 
-@functools.lru_cache(maxsize=64)
-def _derive_cached(n: int, uniform: bool, method: str) -> SymbolicRocket:
+def _derive_uncached(n: int, uniform: bool, method: str) -> SymbolicRocket:
     symbols = model_symbols(n, uniform)
     if method == "closed-form":
         matrices = closed_form_matrices(symbols)
@@ -189,7 +188,21 @@ def _derive_cached(n: int, uniform: bool, method: str) -> SymbolicRocket:
     return SymbolicRocket(symbols, matrices, method)
 
 
-def derive(n_segments: int, *, uniform: bool = True, method: str = "kane") -> SymbolicRocket:
+@functools.lru_cache(maxsize=64)
+def _derive_cached(n: int, uniform: bool, method: str) -> SymbolicRocket:
+    """Memory cache in front of the disk cache in front of the derivation."""
+    from . import cache
+    symbols = model_symbols(n, uniform)
+    matrices = cache.load(n, uniform, method, symbols.parameters)
+    if matrices is not None:
+        return SymbolicRocket(symbols, matrices, method)
+    rocket = _derive_uncached(n, uniform, method)
+    cache.store(n, uniform, method, (rocket.M, rocket.K, rocket.B, rocket.C))
+    return rocket
+
+
+def derive(n_segments: int, *, uniform: bool = True, method: str = "kane",
+           cache: bool = True) -> SymbolicRocket:
     """Derive the linearised planar N-segment rocket with Kane's method.
 
     Parameters
@@ -201,16 +214,24 @@ def derive(n_segments: int, *, uniform: bool = True, method: str = "kane") -> Sy
         ``False``: per-segment ``m_i, I_i, h_i`` (i = 1..N, bottom first)
         and ``k_j`` (j = 1..N-1, between segments j and j+1).
     method : {"kane", "straightforward", "closed-form"}
-        ``"kane"``: Kane's equations, Jacobians taken at the operating
-        point. ``"straightforward"``: ``KanesMethod.linearize``.
-        ``"closed-form"``: the independent hand-derived formulas (oracle).
-        All three give identical matrices.
+        ``"kane"``: Kane's equations from kinematics linearised to the
+        order the linear model needs (fast; :mod:`segrocket.kane`).
+        ``"straightforward"``: the full nonlinear Kane's equations and
+        ``KanesMethod.linearize`` (slow oracle). ``"closed-form"``: the
+        independent hand-derived formulas (oracle). All three give
+        identical matrices (entry by entry, in canonical form).
+    cache : bool, default True
+        Reuse a model derived earlier: from memory in this process, else
+        from the per-user disk cache (:mod:`segrocket.cache`, keyed by N,
+        uniform, method, segrocket and SymPy versions; corrupt files are
+        detected, reported with a ``CacheWarning`` and re-derived). A new
+        derivation is stored in both. ``False`` derives afresh and touches
+        neither.
 
     Returns
     -------
     SymbolicRocket
-        With ``M q'' + K q = B u`` and ``alpha = C q``; results are cached in
-        memory per ``(n_segments, uniform, method)``.
+        With ``M q'' + K q = B u`` and ``alpha = C q``.
 
     Raises
     ------
@@ -237,4 +258,8 @@ def derive(n_segments: int, *, uniform: bool = True, method: str = "kane") -> Sy
     n = check_segments(n_segments)
     if method not in DERIVATION_METHODS:
         raise ValueError(f"method must be one of {DERIVATION_METHODS}, got {method!r}")
+    if not isinstance(cache, bool):
+        raise TypeError(f"cache must be True or False, got {cache!r}")
+    if not cache:
+        return _derive_uncached(n, bool(uniform), method)
     return _derive_cached(n, bool(uniform), method)

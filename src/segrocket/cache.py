@@ -1,0 +1,210 @@
+"""On-disk cache of derived symbolic models.
+
+One JSON file per model, keyed by the number of segments, uniform or
+non-uniform, the derivation method, the segrocket version, the SymPy version
+and the cache format. Files are written atomically (a temporary file in the
+same folder, then :func:`os.replace`) and validated on load: a SHA-256 of
+the payload, the key fields, the matrix shapes, and a parser that accepts
+only the SymPy constructors a linear model can contain (``Add``, ``Mul``,
+``Pow``, ``Integer``, ``Rational`` and the model's own parameter symbols),
+so a cache file can never execute code. A file that fails any check is
+reported with a :class:`CacheWarning` and the model is derived again.
+
+The folder is ``$SEGROCKET_CACHE_DIR`` if set, otherwise the per-user cache
+folder of the platform (``$XDG_CACHE_HOME/segrocket`` or
+``~/.cache/segrocket`` on Linux, ``~/Library/Caches/segrocket`` on macOS,
+``%LOCALAPPDATA%\\segrocket\\Cache`` on Windows).
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+import json
+import os
+import sys
+import tempfile
+import warnings
+from pathlib import Path
+
+import sympy as sp
+
+__all__ = ["CacheWarning", "cache_dir", "cache_path", "load", "store", "clear", "FORMAT"]
+
+#: Version of the file layout; bump it when the layout changes.
+FORMAT = 1
+_MATRICES = ("M", "K", "B", "C")
+
+
+class CacheWarning(UserWarning):
+    """A cache file was unreadable, corrupt or could not be written (the model is re-derived)."""
+
+
+class _Invalid(Exception):
+    """Internal: why a cache file was rejected."""
+
+
+def cache_dir() -> Path:
+    """The folder holding the cache files (not created here)."""
+    override = os.environ.get("SEGROCKET_CACHE_DIR")
+    if override:
+        return Path(override).expanduser()
+    home = Path.home()
+    if sys.platform == "win32":
+        base = os.environ.get("LOCALAPPDATA")
+        return (Path(base) if base else home / "AppData" / "Local") / "segrocket" / "Cache"
+    if sys.platform == "darwin":
+        return home / "Library" / "Caches" / "segrocket"
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else home / ".cache") / "segrocket"
+
+
+def _key(n: int, uniform: bool, method: str) -> dict:
+    from . import __version__
+    return {"format": FORMAT, "segrocket": __version__, "sympy": sp.__version__,
+            "n_segments": n, "uniform": uniform, "method": method}
+
+
+def cache_path(n: int, uniform: bool, method: str) -> Path:
+    """Path of the cache file of one model."""
+    k = _key(n, uniform, method)
+    kind = "uniform" if uniform else "nonuniform"
+    name = (f"rocket-N{n}-{kind}-{method}-segrocket{k['segrocket']}-sympy{k['sympy']}"
+            f"-f{FORMAT}.json")
+    return cache_dir() / name
+
+
+def _digest(payload: dict) -> str:
+    text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def store(n: int, uniform: bool, method: str, matrices) -> Path | None:
+    """Write the matrices atomically; on failure warn and return ``None``."""
+    payload = {**_key(n, uniform, method),
+               "matrices": {name: {"shape": list(A.shape), "entries": [sp.srepr(e) for e in A]}
+                            for name, A in zip(_MATRICES, matrices)}}
+    text = json.dumps({"sha256": _digest(payload), "payload": payload})
+    path = cache_path(n, uniform, method)
+    tmp = None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile("w", encoding="utf-8", dir=path.parent,
+                                         prefix=path.name + ".", suffix=".tmp",
+                                         delete=False) as fh:
+            tmp = Path(fh.name)
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except OSError as exc:
+        if tmp is not None:
+            tmp.unlink(missing_ok=True)
+        warnings.warn(f"could not write the model cache {path}: {exc}", CacheWarning,
+                      stacklevel=3)
+        return None
+    return path
+
+
+def load(n: int, uniform: bool, method: str, parameters):
+    """The cached ``(M, K, B, C)``, or ``None`` if there is no valid cache file.
+
+    ``parameters`` are the model's symbols: the only symbols a file may use.
+    An invalid file gives a :class:`CacheWarning` (naming the file and the
+    reason) and ``None``.
+    """
+    path = cache_path(n, uniform, method)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        warnings.warn(f"could not read the model cache {path}: {exc}", CacheWarning, stacklevel=3)
+        return None
+    try:
+        return _parse(text, _key(n, uniform, method), n, parameters)
+    except _Invalid as exc:
+        warnings.warn(f"ignoring the corrupt model cache {path} ({exc}); deriving again",
+                      CacheWarning, stacklevel=3)
+        return None
+
+
+def _parse(text, key, n, parameters):
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise _Invalid(f"not valid JSON: {exc.msg} at character {exc.pos}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("payload"), dict):
+        raise _Invalid("no payload object")
+    payload = data["payload"]
+    if data.get("sha256") != _digest(payload):
+        raise _Invalid("checksum mismatch: the file was truncated or edited")
+    for field, want in key.items():
+        if payload.get(field) != want:
+            raise _Invalid(f"{field} is {payload.get(field)!r}, expected {want!r}")
+    shapes = {"M": (n, n), "K": (n, n), "B": (n, n + 1), "C": (n, n)}
+    symbols = {p.name: p for p in parameters}
+    matrices = []
+    for name in _MATRICES:
+        block = payload.get("matrices", {}).get(name)
+        if not isinstance(block, dict) or tuple(block.get("shape", ())) != shapes[name]:
+            raise _Invalid(f"matrix {name} missing or not of shape {shapes[name]}")
+        entries = block.get("entries")
+        rows, cols = shapes[name]
+        if not isinstance(entries, list) or len(entries) != rows * cols:
+            raise _Invalid(f"matrix {name} must have {rows * cols} entries")
+        matrices.append(sp.Matrix(rows, cols, [_from_srepr(e, symbols) for e in entries]))
+    return tuple(matrices)
+
+
+_CONSTRUCTORS = {"Add": sp.Add, "Mul": sp.Mul, "Pow": sp.Pow}
+
+
+def _from_srepr(text, symbols):
+    """Rebuild an expression from its ``srepr`` with a whitelist (no ``eval``)."""
+    if not isinstance(text, str):
+        raise _Invalid(f"entry {text!r} is not a string")
+    try:
+        tree = ast.parse(text, mode="eval").body
+    except SyntaxError:
+        raise _Invalid(f"entry {text[:60]!r} is not an expression") from None
+    return _build(tree, symbols)
+
+
+def _build(node, symbols):
+    if not isinstance(node, ast.Call) or not isinstance(node.func, ast.Name):
+        raise _Invalid(f"unexpected syntax {ast.dump(node)[:60]}")
+    name = node.func.id
+    if name in _CONSTRUCTORS and not node.keywords:
+        return _CONSTRUCTORS[name](*(_build(a, symbols) for a in node.args))
+    ints = [i for i in map(_integer, node.args) if i is not None]
+    if name == "Integer" and len(node.args) == 1 and len(ints) == 1:
+        return sp.Integer(ints[0])
+    if name == "Rational" and len(node.args) == 2 and len(ints) == 2 and ints[1] != 0:
+        return sp.Rational(ints[0], ints[1])
+    if name == "Symbol" and len(node.args) == 1 and isinstance(node.args[0], ast.Constant):
+        symbol = symbols.get(node.args[0].value)
+        if symbol is None:
+            raise _Invalid(f"unknown symbol {node.args[0].value!r}")
+        return symbol
+    raise _Invalid(f"unexpected constructor {name}")
+
+
+def _integer(node):
+    """The int of a literal such as ``3`` or ``-3``, else ``None``."""
+    sign = 1
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
+        sign, node = -1, node.operand
+    if isinstance(node, ast.Constant) and type(node.value) is int:
+        return sign * node.value
+    return None
+
+
+def clear() -> list[Path]:
+    """Delete every segrocket cache file; return the deleted paths."""
+    folder = cache_dir()
+    removed = []
+    for path in sorted(folder.glob("rocket-*.json")) if folder.is_dir() else ():
+        path.unlink(missing_ok=True)
+        removed.append(path)
+    return removed
