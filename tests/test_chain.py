@@ -235,10 +235,12 @@ def test_infeasible_rocket_pair_names_pair_and_modes(vega):
 
 
 def test_numeric_core_imports_no_sympy():
-    """The numeric core (modal form, chains, screening, Jacobi) never imports SymPy."""
+    """The numeric core (modal form, chains, screening, Jacobi, control) never imports SymPy."""
     code = ("import sys, segrocket, segrocket.chain, segrocket.modal, segrocket.jacobi, "
-            "segrocket.screening, segrocket.parameters, segrocket.numeric_rocket; "
+            "segrocket.screening, segrocket.parameters, segrocket.numeric_rocket, "
+            "segrocket.controller, segrocket.closed_loop, segrocket.step, segrocket.simulation; "
             "import numpy as np; segrocket.equivalent_chain([0.0, 2.0], [0.5, 0.5], [1.0, 1.0]); "
             "print('sympy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+

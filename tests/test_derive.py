@@ -143,3 +143,18 @@ def test_bad_segment_count(bad):
 def test_unknown_method():
     with pytest.raises(ValueError, match="method must be one of"):
         derive(3, method="lagrange")
+
+
+def test_model_symbols_are_mechanics_dynamicsymbols():
+    """symbols.py builds Function(name)(t) itself (no sympy.physics import on a cache hit):
+    they must be exactly the dynamicsymbols of sympy.physics.mechanics."""
+    from sympy.physics.mechanics import dynamicsymbols
+
+    from segrocket.kane import KANE_METHODS
+    from segrocket.rocket import DERIVATION_METHODS
+    from segrocket.symbols import model_symbols
+    sym = model_symbols(3)
+    assert sym.q == tuple(dynamicsymbols("theta phi_1 phi_2"))
+    assert sym.inputs == tuple(dynamicsymbols("delta f_1 f_2 f_3"))
+    assert sym.q[0].diff(dynamicsymbols._t) == dynamicsymbols("theta", 1)
+    assert DERIVATION_METHODS[:2] == KANE_METHODS

@@ -110,3 +110,71 @@ def test_parameters_must_be_a_mapping():
 def test_parameter_error_is_a_value_error():
     with pytest.raises(ValueError):
         derive(2).numeric({"m": 0})
+
+
+# --- many parameter sets at once (vectorised) ---------------------------------------------
+
+def test_batch_mapping_equals_one_set_at_a_time():
+    """Arrays of parameters broadcast to a batch; each slice equals the single evaluation."""
+    rocket = derive(3)
+    rng = np.random.default_rng(1)
+    k = rng.uniform(4e7, 8e7, (4, 5))
+    T = rng.uniform(1e6, 3e6, (1, 5))
+    batch = rocket.numeric({"k": k, "T": T, "m": 4.5e4})
+    assert isinstance(batch, segrocket.NumericRocketBatch)
+    assert batch.shape == (4, 5) and batch.B.shape == (4, 5, 3, 4) and len(batch) == 4
+    one = batch[2, 3]
+    assert isinstance(one, segrocket.NumericRocket)
+    ref = rocket.numeric({"k": k[2, 3], "T": T[0, 3], "m": 4.5e4})
+    for name in "MKBC":
+        np.testing.assert_allclose(getattr(one, name), getattr(ref, name), rtol=1e-15)
+    assert one.params == ref.params
+    assert batch[1].shape == (5,) and len(list(batch[1])) == 5
+
+
+def test_batch_nonuniform_trailing_axis_is_segments():
+    rocket = derive(3, uniform=False)
+    m = np.array([[4e4, 5e4, 6e4], [5e4, 5e4, 5e4]])
+    batch = rocket.numeric({"m": m, "k": [5e7, 7e7]})
+    assert batch.shape == (2,)
+    ref = rocket.numeric({"m": [4e4, 5e4, 6e4], "k": [5e7, 7e7]})
+    np.testing.assert_allclose(batch[0].M, ref.M, rtol=1e-15)
+    np.testing.assert_allclose(batch[1].K, rocket.numeric({"k": [5e7, 7e7]}).K, rtol=1e-15)
+    assert batch[0].params["m"] == (4e4, 5e4, 6e4)
+
+
+def test_batch_from_a_sequence_of_sets_and_from_an_array():
+    rocket = derive(2)
+    sets = [{"k": 5e7}, {"T": 2e6}, {}]
+    batch = rocket.numeric(sets)
+    for i, one in enumerate(sets):
+        np.testing.assert_allclose(batch[i].K, rocket.numeric(one).K, rtol=1e-15)
+    values = np.array([rocket.parameter_values(one) for one in sets])  # order of parameters
+    np.testing.assert_array_equal(rocket.numeric(values).K, batch.K)
+    nonuni = derive(2, uniform=False)
+    row = np.array(nonuni.parameter_values({"m": [4e4, 6e4]}))
+    np.testing.assert_allclose(nonuni.numeric(row[None, :])[0].M,
+                               nonuni.numeric({"m": [4e4, 6e4]}).M, rtol=1e-15)
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"k": np.array([6e7, -1.0])}, r"'k' must be positive .*parameter set 1 has -1.0"),
+    ({"m": np.array([5e4, np.nan, np.inf])}, r"'m' must be finite; parameter set 1 has nan \(2 off"),
+    ({"k": np.ones(3), "T": np.ones(4)}, "do not broadcast"),
+    ({"k": np.array(["a", "b"])}, "must be an array of real numbers"),
+    ({"x": np.ones(3)}, "unknown parameter"),
+    ([{"k": 6e7}, {"k": 0.0}], r"parameter set 1: parameter 'k' must be positive"),
+    ([], "empty sequence"),
+    (np.ones((4, 3)), r"shape \(\.\.\., 5\) with the values in the order m, I, h, k, T"),
+])
+def test_bad_batches_name_the_offending_set(params, match):
+    with pytest.raises(segrocket.ParameterError, match=match):
+        derive(3).numeric(params)
+
+
+def test_bad_nonuniform_batch():
+    rocket = derive(3, uniform=False)
+    with pytest.raises(segrocket.ParameterError, match=r"last axis of length 3 .*got shape \(4, 2\)"):
+        rocket.numeric({"m": np.ones((4, 2))})
+    with pytest.raises(segrocket.ParameterError, match=r"'k\[1\]' must be positive.*set 1 has -3"):
+        rocket.numeric({"k": np.array([[1.0, 1.0], [1.0, -3.0]])})

@@ -17,22 +17,26 @@ from .errors import (
     SpectrumError,
     TuningError,
 )
-from .chain import EquivalentChain, equivalent_chain, rocket_chain
-from .closed_loop import ClosedLoop, MechanicalPlant, chain_plant, close_loop, rocket_plant
-from .jacobi import jacobi_from_spectrum
-from .modal import ModalSystem, modal_form
-from .numeric_rocket import NumericRocket
-from .parameters import VEGA
-from .screening import PairScreen, Screening, screen
-from .simulate import RobustnessStudy, robustness_study, simulate
-from .step import StepResponse, step_response
-from .wbc import WBCController, wbc
 
 __version__ = "0.1.0"
 
+# Public name -> defining module. Everything is imported on first use, so
+# ``import segrocket`` (and the CLI's start-up) stays light; the numeric core
+# never imports SymPy.
 _LAZY = {
-    "derive": "segrocket.rocket",
-    "SymbolicRocket": "segrocket.rocket",
+    **dict.fromkeys(["EquivalentChain", "equivalent_chain", "rocket_chain"], "segrocket.chain"),
+    **dict.fromkeys(["ClosedLoop", "MechanicalPlant", "chain_plant", "close_loop", "rocket_plant"],
+                    "segrocket.closed_loop"),
+    "jacobi_from_spectrum": "segrocket.jacobi",
+    **dict.fromkeys(["ModalSystem", "modal_form"], "segrocket.modal"),
+    **dict.fromkeys(["NumericRocket", "NumericRocketBatch"], "segrocket.numeric_rocket"),
+    "VEGA": "segrocket.parameters",
+    **dict.fromkeys(["PairScreen", "Screening", "screen"], "segrocket.screening"),
+    **dict.fromkeys(["RobustnessStudy", "robustness_study", "simulate"], "segrocket.simulation"),
+    **dict.fromkeys(["StepResponse", "step_response"], "segrocket.step"),
+    **dict.fromkeys(["WBCController", "wbc"], "segrocket.controller"),
+    **dict.fromkeys(["derive", "SymbolicRocket"], "segrocket.rocket"),
+    "CacheWarning": "segrocket.cache",
 }
 
 __all__ = [
@@ -67,7 +71,10 @@ __all__ = [
     "SpectrumError",
     "SignConditionError",
     "TuningError",
-    *_LAZY,
+    "NumericRocketBatch",
+    "CacheWarning",
+    "derive",
+    "SymbolicRocket",
 ]
 
 

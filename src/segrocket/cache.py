@@ -4,10 +4,12 @@ One JSON file per model, keyed by the number of segments, uniform or
 non-uniform, the derivation method, the segrocket version, the SymPy version
 and the cache format. Files are written atomically (a temporary file in the
 same folder, then :func:`os.replace`) and validated on load: a SHA-256 of
-the payload, the key fields, the matrix shapes, and a parser that accepts
-only the SymPy constructors a linear model can contain (``Add``, ``Mul``,
-``Pow``, ``Integer``, ``Rational`` and the model's own parameter symbols),
-so a cache file can never execute code. A file that fails any check is
+the payload, the key fields, the matrix shapes, and a rebuild that accepts
+only what a linear model can contain (``Add``, ``Mul``, ``Pow``, integers,
+rationals and the model's own parameter symbols), so a cache file can never
+execute code. Each entry is stored as its expression tree in JSON with the
+arguments in SymPy's storage order and rebuilt unevaluated, so a loaded
+model is identical (``==``, same printing) to the derived one. A file that fails any check is
 reported with a :class:`CacheWarning` and the model is derived again.
 
 The folder is ``$SEGROCKET_CACHE_DIR`` if set, otherwise the per-user cache
@@ -18,7 +20,6 @@ folder of the platform (``$XDG_CACHE_HOME/segrocket`` or
 
 from __future__ import annotations
 
-import ast
 import hashlib
 import json
 import os
@@ -82,7 +83,7 @@ def _digest(payload: dict) -> str:
 def store(n: int, uniform: bool, method: str, matrices) -> Path | None:
     """Write the matrices atomically; on failure warn and return ``None``."""
     payload = {**_key(n, uniform, method),
-               "matrices": {name: {"shape": list(A.shape), "entries": [sp.srepr(e) for e in A]}
+               "matrices": {name: {"shape": list(A.shape), "entries": [_tree(e) for e in A]}
                             for name, A in zip(_MATRICES, matrices)}}
     text = json.dumps({"sha256": _digest(payload), "payload": payload})
     path = cache_path(n, uniform, method)
@@ -116,7 +117,7 @@ def load(n: int, uniform: bool, method: str, parameters):
     path = cache_path(n, uniform, method)
     try:
         text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):  # nothing cached (yet)
         return None
     except OSError as exc:
         warnings.warn(f"could not read the model cache {path}: {exc}", CacheWarning, stacklevel=3)
@@ -153,51 +154,43 @@ def _parse(text, key, n, parameters):
         rows, cols = shapes[name]
         if not isinstance(entries, list) or len(entries) != rows * cols:
             raise _Invalid(f"matrix {name} must have {rows * cols} entries")
-        matrices.append(sp.Matrix(rows, cols, [_from_srepr(e, symbols) for e in entries]))
+        matrices.append(sp.Matrix(rows, cols, [_rebuild(e, symbols) for e in entries]))
     return tuple(matrices)
 
 
 _CONSTRUCTORS = {"Add": sp.Add, "Mul": sp.Mul, "Pow": sp.Pow}
 
 
-def _from_srepr(text, symbols):
-    """Rebuild an expression from its ``srepr`` with a whitelist (no ``eval``)."""
-    if not isinstance(text, str):
-        raise _Invalid(f"entry {text!r} is not a string")
-    try:
-        tree = ast.parse(text, mode="eval").body
-    except SyntaxError:
-        raise _Invalid(f"entry {text[:60]!r} is not an expression") from None
-    return _build(tree, symbols)
+def _tree(expr):
+    """JSON-ready tree of a rational expression, arguments in storage order."""
+    if expr.is_Integer:
+        return int(expr)
+    if expr.is_Rational:
+        return ["Rational", int(expr.p), int(expr.q)]
+    if expr.is_Symbol:
+        return ["Symbol", expr.name]
+    name = type(expr).__name__
+    if name not in _CONSTRUCTORS:
+        raise TypeError(f"cannot cache {expr!r}: not a rational function of the parameters")
+    return [name, *(_tree(a) for a in expr.args)]
 
 
-def _build(node, symbols):
-    if not isinstance(node, ast.Call) or not isinstance(node.func, ast.Name):
-        raise _Invalid(f"unexpected syntax {ast.dump(node)[:60]}")
-    name = node.func.id
-    if name in _CONSTRUCTORS and not node.keywords:
-        return _CONSTRUCTORS[name](*(_build(a, symbols) for a in node.args))
-    ints = [i for i in map(_integer, node.args) if i is not None]
-    if name == "Integer" and len(node.args) == 1 and len(ints) == 1:
-        return sp.Integer(ints[0])
-    if name == "Rational" and len(node.args) == 2 and len(ints) == 2 and ints[1] != 0:
-        return sp.Rational(ints[0], ints[1])
-    if name == "Symbol" and len(node.args) == 1 and isinstance(node.args[0], ast.Constant):
-        symbol = symbols.get(node.args[0].value)
-        if symbol is None:
-            raise _Invalid(f"unknown symbol {node.args[0].value!r}")
-        return symbol
-    raise _Invalid(f"unexpected constructor {name}")
-
-
-def _integer(node):
-    """The int of a literal such as ``3`` or ``-3``, else ``None``."""
-    sign = 1
-    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
-        sign, node = -1, node.operand
-    if isinstance(node, ast.Constant) and type(node.value) is int:
-        return sign * node.value
-    return None
+def _rebuild(node, symbols):
+    """Inverse of :func:`_tree`; anything unexpected raises :class:`_Invalid`."""
+    if type(node) is int:
+        return sp.Integer(node)
+    if not isinstance(node, list) or not node or not isinstance(node[0], str):
+        raise _Invalid(f"unexpected entry {str(node)[:60]}")
+    head, args = node[0], node[1:]
+    if head in _CONSTRUCTORS and len(args) >= 2:
+        # evaluate=False rebuilds exactly the stored (canonical) tree; evaluating would
+        # e.g. distribute 5*(2*I + h) into 10*I + 5*h.
+        return _CONSTRUCTORS[head](*(_rebuild(a, symbols) for a in args), evaluate=False)
+    if head == "Rational" and len(args) == 2 and all(type(a) is int for a in args) and args[1] > 1:
+        return sp.Rational(*args)
+    if head == "Symbol" and len(args) == 1 and args[0] in symbols:
+        return symbols[args[0]]
+    raise _Invalid(f"unexpected entry {str(node)[:60]}")
 
 
 def clear() -> list[Path]:

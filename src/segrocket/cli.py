@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 from .errors import SegrocketError
@@ -64,8 +65,16 @@ def _model(args, report):
     from .rocket import derive
     params = _load_params(args.params)
     check_segments(args.segments)
-    report(f"deriving the N = {args.segments} rocket with Kane's method")
+    kind = "" if not args.nonuniform else "non-uniform "
+    report(f"deriving the N = {args.segments} {kind}rocket with Kane's method "
+           f"(or loading it from the model cache)")
+    start = time.perf_counter()
     rocket = derive(args.segments, uniform=not args.nonuniform)
+    took = time.perf_counter() - start
+    if rocket.loaded_from is not None:
+        report(f"loaded from the cache {rocket.loaded_from} in {took:.2f} s")
+    else:
+        report(f"derived in {took:.2f} s")
     return rocket, rocket.numeric(params)
 
 
@@ -82,6 +91,21 @@ def _cmd_derive(args):
         print(repr(rocket))
         print()
         print(repr(numeric))
+    return 0
+
+
+def _cmd_cache(args):
+    from . import cache
+    if args.clear:
+        removed = cache.clear()
+        print(f"removed {len(removed)} cached model(s) from {cache.cache_dir()}")
+        return 0
+    folder = cache.cache_dir()
+    files = sorted(folder.glob("rocket-*.json")) if folder.is_dir() else []
+    print(f"model cache: {folder} ({len(files)} file(s), "
+          f"{sum(f.stat().st_size for f in files) / 1e6:.2f} MB)")
+    for f in files:
+        print(f"  {f.name}")
     return 0
 
 
@@ -150,7 +174,7 @@ def _cmd_chain(args):
 
 
 def _cmd_simulate(args):
-    from .simulate import simulate
+    from .simulation import simulate
     report = _progress(args)
     _, numeric = _model(args, report)
     report("closing the WBC loop and simulating the step response")
@@ -169,6 +193,8 @@ def _cmd_simulate(args):
 EXAMPLES = {
     "derive": "example:\n  segrocket derive --segments 3 --format json | python -m json.tool",
     "records": "example:\n  segrocket records --out derivation/records",
+    "cache": ("the folder is $SEGROCKET_CACHE_DIR if set, else the per-user cache folder\n"
+              "example:\n  segrocket cache\n  segrocket cache --clear"),
     "paper": "example:\n  segrocket paper --out segrocket-paper\n  segrocket paper --json | python -m json.tool",
     "screen": "example:\n  segrocket screen --segments 4 --json",
     "chain": "example:\n  segrocket chain --segments 3 --input=-f2 --output alpha2",
@@ -216,6 +242,10 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--lag", type=float, default=0.0, help="actuator lag time constant [s]")
             p.add_argument("--delay", type=float, default=0.0, help="sensor delay [s]")
         p.set_defaults(func=func)
+
+    p = command("cache", "show (or --clear) the cache of derived symbolic models")
+    p.add_argument("--clear", action="store_true", help="delete every cached model")
+    p.set_defaults(func=_cmd_cache)
 
     p = command("records", "regenerate the Markdown derivation records")
     p.add_argument("--out", default="derivation/records", help="output folder")

@@ -1,7 +1,7 @@
 """Closed loops of a WBC controller around a mechanical plant (chain or rocket).
 
 A plant is ``M q'' + K q = b f0`` with the sensor ``x1 = c q`` and reported
-positions ``Y q``. The controller (:mod:`segrocket.wbc`) reads ``x1``,
+positions ``Y q``. The controller (:mod:`segrocket.controller`) reads ``x1``,
 ``f0`` and the reference ``r`` and requests ``f_r``. The actuator is ideal
 (``f0 = f_r``) by default, or a first-order lag ``tau f0' = f_r - f0``; a
 pure sensor delay on ``x1`` is represented by its diagonal Padé approximant
@@ -18,7 +18,7 @@ from scipy.signal import tf2ss
 from .chain import EquivalentChain
 from .errors import ShapeError, TuningError
 from .numeric_rocket import NumericRocket
-from .wbc import WBCController
+from .controller import WBCController
 
 __all__ = ["MechanicalPlant", "ClosedLoop", "chain_plant", "rocket_plant", "close_loop"]
 

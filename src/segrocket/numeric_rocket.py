@@ -8,7 +8,7 @@ import numpy as np
 
 from .errors import NameLookupError
 
-__all__ = ["NumericRocket", "parse_signed_name"]
+__all__ = ["NumericRocket", "NumericRocketBatch", "parse_signed_name"]
 
 
 def parse_signed_name(name: str) -> tuple[int, str]:
@@ -77,6 +77,88 @@ class NumericRocket:
                              for k in ("M", "K", "B", "C"))
         return (f"NumericRocket(N={self.n_segments}, q={list(self.coordinates)}, "
                 f"u={list(self.inputs)}, alpha={list(self.outputs)})\n{body}")
+
+
+@dataclass(frozen=True, eq=False)
+class NumericRocketBatch:
+    """Many linear rocket models at once: one per parameter set, stacked.
+
+    Made by :meth:`segrocket.SymbolicRocket.numeric` when the parameters are
+    arrays (or a sequence of parameter mappings). Indexing works like numpy
+    over the batch axes: an integer index per batch axis gives one
+    :class:`NumericRocket`, anything else a smaller batch.
+
+    Attributes
+    ----------
+    M, K : ndarray, shape S + (N, N)
+    B : ndarray, shape S + (N, N + 1)
+    C : ndarray, shape S + (N, N)
+    coordinates, inputs, outputs : tuple of str
+    params : dict of ndarray
+        The parameter values, broadcast to the batch shape ``S`` (with a
+        trailing segment/spring axis for per-segment values).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from segrocket import derive
+    >>> batch = derive(3).numeric({"k": np.linspace(4e7, 8e7, 5)})
+    >>> batch.shape, batch.M.shape
+    ((5,), (5, 3, 3))
+    >>> bool(np.allclose(batch[2].K, derive(3).numeric({"k": 6e7}).K))
+    True
+    """
+
+    M: np.ndarray
+    K: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    coordinates: tuple
+    inputs: tuple
+    outputs: tuple
+    params: dict = field(default_factory=dict)
+
+    @property
+    def shape(self) -> tuple:
+        """The batch shape ``S``."""
+        return self.M.shape[:-2]
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape))
+
+    @property
+    def n_segments(self) -> int:
+        return self.M.shape[-1]
+
+    def __len__(self) -> int:
+        return self.shape[0]
+
+    def __iter__(self):
+        for i in range(len(self)):
+            yield self[i]
+
+    def __getitem__(self, index):
+        index = index if isinstance(index, tuple) else (index,)
+        M = self.M[index]
+        params = {k: (v[index] if self._batched(k) else v) for k, v in self.params.items()}
+        args = (M, self.K[index], self.B[index], self.C[index],
+                self.coordinates, self.inputs, self.outputs)
+        if M.ndim == 2:
+            return NumericRocket(*args, {k: _scalar_or_tuple(v) for k, v in params.items()})
+        return NumericRocketBatch(*args, params)
+
+    def _batched(self, key) -> bool:
+        return np.ndim(self.params[key]) >= len(self.shape)
+
+    def __repr__(self) -> str:
+        return (f"NumericRocketBatch(shape={self.shape}, N={self.n_segments}, "
+                f"q={list(self.coordinates)}, u={list(self.inputs)}, alpha={list(self.outputs)})")
+
+
+def _scalar_or_tuple(value):
+    arr = np.asarray(value, dtype=float)
+    return float(arr) if arr.ndim == 0 else tuple(float(x) for x in arr)
 
 
 def _indent(text: str, pad: str = "    ") -> str:

@@ -13,7 +13,8 @@ import numpy as np
 
 from .errors import ParameterError, SegmentCountError
 
-__all__ = ["VEGA", "PARAMETER_NAMES", "check_segments", "resolve_parameters"]
+__all__ = ["VEGA", "PARAMETER_NAMES", "check_segments", "resolve_parameters",
+           "resolve_parameter_batch"]
 
 #: Table 1 of the paper: parameters representative of the Vega launcher.
 #: ``m`` segment mass [kg], ``I`` segment moment of inertia about its own mass
@@ -103,17 +104,7 @@ def resolve_parameters(params: Mapping | None, n_segments: int, *, uniform: bool
     n = check_segments(n_segments)
     if params is None:
         params = {}
-    if not isinstance(params, Mapping):
-        raise ParameterError(
-            f"parameters must be a mapping with keys {', '.join(PARAMETER_NAMES)}, "
-            f"got {type(params).__name__}"
-        )
-    unknown = sorted(set(params) - set(PARAMETER_NAMES), key=str)
-    if unknown:
-        raise ParameterError(
-            f"unknown parameter(s) {', '.join(map(repr, unknown))}; "
-            f"the parameters are {', '.join(PARAMETER_NAMES)}"
-        )
+    _check_keys(params)
     lengths = {"m": n, "I": n, "h": n, "k": n - 1}
     out = {}
     for name in PARAMETER_NAMES:
@@ -140,3 +131,107 @@ def resolve_parameters(params: Mapping | None, n_segments: int, *, uniform: bool
             )
         out[name] = tuple(_positive_finite(name, v, f"[{i}]") for i, v in enumerate(value))
     return out
+
+
+def resolve_parameter_batch(params: Mapping, n_segments: int, *, uniform: bool):
+    """Validate a mapping of parameter *arrays* (many parameter sets at once), vectorised.
+
+    Parameters
+    ----------
+    params : mapping
+        Keys among ``m, I, h, k, T``; missing keys take their :data:`VEGA`
+        value. Uniform model: each value is a scalar or an array, and all
+        broadcast together to the batch shape ``S``. Non-uniform model:
+        ``m, I, h`` have shape ``S' + (N,)`` and ``k`` shape ``S' + (N - 1,)``
+        (the last axis runs over segments or springs; a scalar or a shape
+        ``(N,)`` value is the same for every set), ``T`` has shape ``S'``;
+        the ``S'`` broadcast to ``S``.
+    n_segments : int
+    uniform : bool
+
+    Returns
+    -------
+    resolved : dict of ndarray
+        Float arrays broadcast to ``S`` (uniform) or ``S + (N,)``,
+        ``S + (N - 1,)``, ``S`` (non-uniform).
+    batch_shape : tuple of int
+        ``S``.
+
+    Raises
+    ------
+    ParameterError
+        Unknown keys, values that are not real numbers, shapes that do not
+        broadcast or whose last axis is not the number of segments/springs,
+        and any non-finite or non-positive value (the message names the
+        parameter, the first offending parameter set and the value).
+    """
+    n = check_segments(n_segments)
+    _check_keys(params)
+    lengths = {"m": n, "I": n, "h": n, "k": n - 1}
+    arrays, batch_shapes = {}, []
+    for name in PARAMETER_NAMES:
+        if name == "k" and n == 1 and name not in params:
+            arrays[name] = np.zeros((0,)) if not uniform else np.asarray(VEGA[name])
+            continue
+        value = params.get(name, VEGA[name])
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError(f"parameter {name!r} must be an array of real numbers, "
+                                 f"got {type(value).__name__}") from None
+        if not uniform and name != "T":
+            if arr.ndim == 0:
+                arr = np.broadcast_to(arr, (lengths[name],))
+            if arr.shape[-1] != lengths[name]:
+                what = "N - 1 springs" if name == "k" else "N segments"
+                raise ParameterError(
+                    f"parameter {name!r} must have last axis of length {lengths[name]} "
+                    f"({what}, N = {n}), got shape {arr.shape}")
+            batch_shapes.append(arr.shape[:-1])
+        else:
+            batch_shapes.append(arr.shape)
+        arrays[name] = arr
+    try:
+        batch = np.broadcast_shapes(*batch_shapes)
+    except ValueError:
+        shapes = ", ".join(f"{k}: {a.shape}" for k, a in arrays.items())
+        raise ParameterError(f"parameter arrays do not broadcast to one batch shape ({shapes})") \
+            from None
+    out = {}
+    for name, arr in arrays.items():
+        tail = arr.shape[-1:] if (not uniform and name != "T") else ()
+        arr = np.broadcast_to(arr, batch + tail)
+        if arr.size:
+            _check_positive_finite_array(name, arr, tail)
+        out[name] = arr
+    return out, batch
+
+
+def _check_keys(params):
+    if not isinstance(params, Mapping):
+        raise ParameterError(
+            f"parameters must be a mapping with keys {', '.join(PARAMETER_NAMES)}, "
+            f"got {type(params).__name__}"
+        )
+    unknown = sorted(set(params) - set(PARAMETER_NAMES), key=str)
+    if unknown:
+        raise ParameterError(
+            f"unknown parameter(s) {', '.join(map(repr, unknown))}; "
+            f"the parameters are {', '.join(PARAMETER_NAMES)}"
+        )
+
+
+def _check_positive_finite_array(name, arr, tail):
+    for bad, rule in ((~np.isfinite(arr), "finite"), (arr <= 0.0, f"positive ({_UNITS[name]})")):
+        if bad.any():
+            index = tuple(int(i) for i in np.argwhere(bad)[0])
+            count = int(bad.sum())
+            batch_index = index[:len(index) - len(tail)]
+            if not batch_index:
+                where = "every parameter set"
+            else:
+                where = f"parameter set {batch_index[0] if len(batch_index) == 1 else batch_index}"
+            seg = f"[{index[-1]}]" if tail else ""
+            raise ParameterError(
+                f"parameter {name + seg!r} must be {rule}; {where} has {float(arr[index])!r}"
+                f" ({count} offending value{'s' if count > 1 else ''})")

@@ -13,7 +13,7 @@ from .chain import rocket_chain
 from .modal import modal_form
 from .rocket import derive
 from .screening import screen
-from .simulate import simulate
+from .simulation import simulate
 
 __all__ = ["paper_eq32", "reproduce_paper", "format_report"]
 

@@ -3,21 +3,27 @@
 from __future__ import annotations
 
 import functools
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import sympy as sp
 
-from .closed_form import closed_form_matrices
-from .kane import KANE_METHODS, kane_linear_matrices
-from .numeric_rocket import NumericRocket
-from .parameters import PARAMETER_NAMES, check_segments, resolve_parameters
+from .errors import ParameterError
+from .numeric_rocket import NumericRocket, NumericRocketBatch
+from .parameters import (
+    PARAMETER_NAMES,
+    check_segments,
+    resolve_parameter_batch,
+    resolve_parameters,
+)
 from .symbols import ModelSymbols, model_symbols
 
 __all__ = ["SymbolicRocket", "derive", "DERIVATION_METHODS"]
 
 #: ``"kane"`` (default) and ``"straightforward"`` use Kane's method;
 #: ``"closed-form"`` is the independent hand-derived route (test oracle).
-DERIVATION_METHODS = (*KANE_METHODS, "closed-form")
+#: (Spelled out here so that a cache hit never imports sympy.physics.mechanics.)
+DERIVATION_METHODS = ("kane", "straightforward", "closed-form")
 
 
 def latex_without_time(expr) -> str:
@@ -46,10 +52,14 @@ class SymbolicRocket:
     parameters : tuple of sympy.Symbol
         The model's parameter symbols, in the order of the numeric call
         signature (see :attr:`lambdified`).
+    loaded_from : pathlib.Path or None
+        The disk-cache file the matrices were read from, ``None`` if they
+        were derived in this process.
     """
 
-    def __init__(self, symbols: ModelSymbols, matrices, method: str):
+    def __init__(self, symbols: ModelSymbols, matrices, method: str, loaded_from=None):
         self._symbols = symbols
+        self.loaded_from = loaded_from
         self.M, self.K, self.B, self.C = matrices
         self.method = method
         n = symbols.n
@@ -101,28 +111,119 @@ class SymbolicRocket:
             values = (*resolved["m"], *resolved["I"], *resolved["h"], *resolved["k"], resolved["T"])
         return resolved, values
 
-    def numeric(self, params=None) -> NumericRocket:
-        """Evaluate the matrices at ``params`` (default :data:`segrocket.VEGA`).
+    def numeric(self, params=None):
+        """Evaluate the matrices at one parameter set or at many (vectorised).
 
         Parameters
         ----------
-        params : mapping, optional
-            Keys among ``m, I, h, k, T``; missing keys take the Table 1
-            value. For a non-uniform model ``m, I, h`` may be sequences of
-            length N, ``k`` of length N - 1; scalars are broadcast.
+        params : mapping, sequence of mappings, or ndarray, optional
+            One set (default :data:`segrocket.VEGA`): a mapping with keys
+            among ``m, I, h, k, T``; missing keys take the Table 1 value. For
+            a non-uniform model ``m, I, h`` may be sequences of length N,
+            ``k`` of length N - 1; scalars are broadcast.
+
+            Many sets, evaluated in one vectorised call:
+
+            * a mapping whose values are numpy arrays that broadcast to a
+              batch shape ``S`` (non-uniform: ``m, I, h`` of shape
+              ``S' + (N,)``, ``k`` of shape ``S' + (N - 1,)``, ``T`` of shape
+              ``S'``). Only ``ndarray`` values carry batch axes: a list given
+              to a uniform model is an error, as for one set;
+            * a sequence of mappings (batch shape ``(len(params),)``);
+            * an ndarray of shape ``S + (P,)`` holding the values in the
+              order of :attr:`parameters`.
 
         Returns
         -------
-        NumericRocket
+        NumericRocket or NumericRocketBatch
+            A :class:`NumericRocket` for one set; a
+            :class:`NumericRocketBatch` (matrices of shape ``S + (rows,
+            cols)``) for many.
 
         Raises
         ------
         ParameterError
-            Unknown, non-finite or non-positive values, or wrong lengths.
+            Unknown keys, non-finite or non-positive values, wrong lengths,
+            or arrays that do not broadcast; for many sets the message names
+            the first offending set.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from segrocket import derive
+        >>> rocket = derive(3)
+        >>> rocket.numeric().M.shape
+        (3, 3)
+        >>> rng = np.random.default_rng(0)
+        >>> batch = rocket.numeric({"k": rng.uniform(5e7, 7e7, 1000), "T": 2.3e6})
+        >>> batch.K.shape
+        (1000, 3, 3)
         """
-        resolved, values = self._resolve(params)
-        M, K, B, C = self.lambdified(*values)
-        return NumericRocket(M, K, B, C, self.coordinates, self.inputs, self.outputs, resolved)
+        kind = self._batch_kind(params)
+        if kind is None:
+            resolved, values = self._resolve(params)
+            M, K, B, C = self.lambdified(*values)
+            return NumericRocket(M, K, B, C, self.coordinates, self.inputs, self.outputs,
+                                 resolved)
+        resolved, batch = resolve_parameter_batch(self._batch_mapping(params, kind),
+                                                  self.n_segments, uniform=self.uniform)
+        M, K, B, C = self.lambdified(*self._batch_values(resolved))
+        return NumericRocketBatch(M, K, B, C, self.coordinates, self.inputs, self.outputs,
+                                  resolved)
+
+    def _batch_kind(self, params):
+        """``None`` (one set), ``"mapping"``, ``"sets"`` or ``"array"``."""
+        if params is None:
+            return None
+        if isinstance(params, np.ndarray):
+            return "array"
+        if isinstance(params, Mapping):
+            # Only numpy arrays carry batch axes: a list given to a uniform model
+            # stays an error (it usually means per-segment values), see resolve_parameters.
+            for name, value in params.items():
+                per_segment = not self.uniform and name != "T"
+                if isinstance(value, np.ndarray) and value.ndim > (1 if per_segment else 0):
+                    return "mapping"
+            return None
+        if isinstance(params, Sequence) and not isinstance(params, (str, bytes)) \
+                and all(isinstance(p, Mapping) for p in params):
+            return "sets"
+        return None  # resolve_parameters explains what is wrong
+
+    def _batch_mapping(self, params, kind):
+        if kind == "mapping":
+            return params
+        if kind == "sets":
+            if not params:
+                raise ParameterError("an empty sequence of parameter sets")
+            rows = []
+            for i, one in enumerate(params):
+                try:
+                    rows.append(self._resolve(one)[0])
+                except ParameterError as exc:
+                    raise ParameterError(f"parameter set {i}: {exc}") from None
+            return {name: np.array([r[name] for r in rows], dtype=float)
+                    for name in rows[0] if name != "k" or self.n_segments > 1 or self.uniform}
+        arr = np.asarray(params, dtype=float)
+        names = [str(p) for p in self.parameters]
+        if arr.ndim < 1 or arr.shape[-1] != len(names):
+            raise ParameterError(f"a parameter array must have shape (..., {len(names)}) with the "
+                                 f"values in the order {', '.join(names)}; got shape {arr.shape}")
+        if self.uniform:
+            return {name: arr[..., j] for j, name in enumerate(names)}
+        n, out, start = self.n_segments, {}, 0
+        for name, count in (("m", n), ("I", n), ("h", n), ("k", n - 1)):
+            out[name] = arr[..., start:start + count]
+            start += count
+        out["T"] = arr[..., -1]
+        return out
+
+    def _batch_values(self, resolved):
+        n = self.n_segments
+        if self.uniform:
+            return tuple(resolved[name] for name in PARAMETER_NAMES if n > 1 or name != "k")
+        return (*(resolved[name][..., i] for name in ("m", "I", "h") for i in range(n)),
+                *(resolved["k"][..., j] for j in range(n - 1)), resolved["T"])
 
     def _matrices_latex(self) -> str:
         lat = sp.latex
@@ -158,8 +259,11 @@ class _MatrixEvaluator:
         self.shapes = [A.shape for A in matrices]
         flat = [e for A in matrices for e in A]
         self._nonzero = [i for i, e in enumerate(flat) if e != 0]
+        # No common-subexpression elimination: the entries are small polynomials
+        # over a common denominator, so cse costs more to build (0.15 s at N = 10)
+        # than it saves in evaluation (bench/numeric.py).
         self._func = sp.lambdify(self.parameters, [flat[i] for i in self._nonzero],
-                                 modules="numpy", cse=True)
+                                 modules="numpy", cse=False)
 
     def __call__(self, *values):
         if len(values) != len(self.parameters):
@@ -182,8 +286,10 @@ class _MatrixEvaluator:
 def _derive_uncached(n: int, uniform: bool, method: str) -> SymbolicRocket:
     symbols = model_symbols(n, uniform)
     if method == "closed-form":
+        from .closed_form import closed_form_matrices
         matrices = closed_form_matrices(symbols)
     else:
+        from .kane import kane_linear_matrices
         matrices = kane_linear_matrices(symbols, method)
     return SymbolicRocket(symbols, matrices, method)
 
@@ -195,7 +301,7 @@ def _derive_cached(n: int, uniform: bool, method: str) -> SymbolicRocket:
     symbols = model_symbols(n, uniform)
     matrices = cache.load(n, uniform, method, symbols.parameters)
     if matrices is not None:
-        return SymbolicRocket(symbols, matrices, method)
+        return SymbolicRocket(symbols, matrices, method, loaded_from=cache.cache_path(n, uniform, method))
     rocket = _derive_uncached(n, uniform, method)
     cache.store(n, uniform, method, (rocket.M, rocket.K, rocket.B, rocket.C))
     return rocket

@@ -5,11 +5,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import sympy as sp
-from sympy.physics.mechanics import dynamicsymbols
 
 from .parameters import check_segments
 
-__all__ = ["ModelSymbols", "model_symbols"]
+__all__ = ["ModelSymbols", "model_symbols", "TIME"]
+
+#: The time symbol of :func:`sympy.physics.mechanics.dynamicsymbols` (``Symbol("t")``).
+TIME = sp.Symbol("t")
+
+
+def _dynamic(name: str):
+    """``dynamicsymbols(name)``, i.e. ``Function(name)(t)``, without importing
+    ``sympy.physics`` (a quarter of a second that a cache hit does not need)."""
+    return sp.Function(name)(TIME)
 
 
 @dataclass(frozen=True)
@@ -66,8 +74,8 @@ def model_symbols(n_segments: int, uniform: bool = True) -> ModelSymbols:
         ks = sp.symbols(f"k_1:{n}", positive=True) if n > 1 else ()
         T = sp.Symbol("T", positive=True)
         params = (*ms, *Is, *hs, *ks, T)
-    q = tuple(dynamicsymbols(name) for name in ["theta", *(f"phi_{j}" for j in range(1, n))])
-    u = tuple(dynamicsymbols(f"u_{j}") for j in range(n))
-    inputs = (dynamicsymbols("delta"), *(dynamicsymbols(f"f_{i}") for i in range(1, n + 1)))
+    q = tuple(_dynamic(name) for name in ["theta", *(f"phi_{j}" for j in range(1, n))])
+    u = tuple(_dynamic(f"u_{j}") for j in range(n))
+    inputs = (_dynamic("delta"), *(_dynamic(f"f_{i}") for i in range(1, n + 1)))
     return ModelSymbols(n, bool(uniform), tuple(ms), tuple(Is), tuple(hs), tuple(ks), T,
                         tuple(params), tuple(q), tuple(u), tuple(inputs))

@@ -10,7 +10,7 @@ from .chain import rocket_chain
 from .closed_loop import close_loop, rocket_plant
 from .numeric_rocket import NumericRocket
 from .step import StepResponse, step_response
-from .wbc import wbc
+from .controller import wbc
 
 __all__ = ["simulate", "RobustnessStudy", "robustness_study"]
 

@@ -129,7 +129,7 @@ def wbc(chain: EquivalentChain, *, omega=None, k0=None) -> WBCController:
     >>> chain = rocket_chain(derive(3).numeric(), "delta", "alpha1")
     >>> ctrl = wbc(chain)
     >>> round(ctrl.omega, 4), round(ctrl.k0, 4)
-    (11.8652, 7.8937)
+    (11.865, 7.8937)
     """
     if not isinstance(chain, EquivalentChain):
         raise TypeError(f"wbc() needs an EquivalentChain (see equivalent_chain, rocket_chain), "

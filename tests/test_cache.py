@@ -1,0 +1,207 @@
+"""The disk cache of derived models: round trip, atomic files, corruption detected and re-derived."""
+
+import json
+import os
+import subprocess
+import sys
+import warnings
+
+import pytest
+
+from segrocket import CacheWarning, cache, derive
+from segrocket import rocket as rocket_module
+
+
+@pytest.fixture
+def cache_folder(tmp_path, monkeypatch):
+    """An empty cache folder and an empty memory cache (a 'new process')."""
+    monkeypatch.setenv("SEGROCKET_CACHE_DIR", str(tmp_path / "cache"))
+    rocket_module._derive_cached.cache_clear()
+    yield tmp_path / "cache"
+    rocket_module._derive_cached.cache_clear()
+
+
+def _new_process():
+    rocket_module._derive_cached.cache_clear()
+
+
+def _identical(a, b):
+    return all(getattr(a, x) == getattr(b, x) for x in "MKBC") and a.parameters == b.parameters
+
+
+def _no_derivation(monkeypatch):
+    def fail(*args):
+        raise AssertionError("the model was derived although a valid cache file exists")
+    monkeypatch.setattr(rocket_module, "_derive_uncached", fail)
+
+
+@pytest.mark.parametrize("n, uniform", [(1, True), (3, True), (3, False), (6, True)])
+def test_round_trip_gives_identical_model(cache_folder, monkeypatch, n, uniform):
+    """A model loaded in a new process is identical (==, same printing) to a fresh derivation."""
+    first = derive(n, uniform=uniform)
+    assert first.loaded_from is None
+    path = cache.cache_path(n, uniform, "kane")
+    assert path.is_file() and path.parent == cache_folder
+    _new_process()
+    _no_derivation(monkeypatch)
+    loaded = derive(n, uniform=uniform)
+    assert loaded.loaded_from == path
+    assert _identical(loaded, first)
+    assert repr(loaded) == repr(first)
+    assert loaded.numeric().M.tolist() == first.numeric().M.tolist()
+
+
+def test_memory_cache_returns_the_same_object(cache_folder):
+    assert derive(2) is derive(2)
+
+
+def test_key_has_segments_kind_method_and_versions(cache_folder):
+    import sympy
+
+    import segrocket
+    name = cache.cache_path(4, False, "straightforward").name
+    for part in ("N4", "nonuniform", "straightforward", segrocket.__version__, sympy.__version__):
+        assert part in name
+    assert cache.cache_path(4, True, "kane") != cache.cache_path(4, False, "kane")
+
+
+def _corrupt_and_reload(cache_folder, edit):
+    derive(3)
+    path = cache.cache_path(3, True, "kane")
+    edit(path)
+    _new_process()
+    with pytest.warns(CacheWarning, match="corrupt model cache") as record:
+        again = derive(3)
+    assert again.loaded_from is None  # re-derived
+    assert _identical(again, derive(3, cache=False))
+    _new_process()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert derive(3).loaded_from == path  # the file was rewritten, valid
+    return str(record[0].message)
+
+
+def test_truncated_file_is_detected_and_rederived(cache_folder):
+    def truncate(path):
+        text = path.read_text()
+        path.write_text(text[: len(text) // 2])
+    assert "not valid JSON" in _corrupt_and_reload(cache_folder, truncate)
+
+
+def test_edited_entry_is_detected_by_the_checksum(cache_folder):
+    def edit(path):
+        data = json.loads(path.read_text())
+        data["payload"]["matrices"]["K"]["entries"][4] = ["Symbol", "k"]
+        path.write_text(json.dumps(data))
+    assert "checksum mismatch" in _corrupt_and_reload(cache_folder, edit)
+
+
+def test_consistently_edited_file_with_foreign_content_is_rejected(cache_folder):
+    """Even with a recomputed checksum, only Add/Mul/Pow/numbers/model symbols are accepted."""
+    def inject(path):
+        data = json.loads(path.read_text())
+        data["payload"]["matrices"]["M"]["entries"][0] = ["__import__", "os"]
+        data["sha256"] = cache._digest(data["payload"])
+        path.write_text(json.dumps(data))
+    assert "unexpected entry" in _corrupt_and_reload(cache_folder, inject)
+
+
+def test_wrong_shape_or_key_is_rejected(cache_folder):
+    def reshape(path):
+        data = json.loads(path.read_text())
+        data["payload"]["matrices"]["B"]["entries"].pop()
+        data["sha256"] = cache._digest(data["payload"])
+        path.write_text(json.dumps(data))
+    assert "matrix B must have 12 entries" in _corrupt_and_reload(cache_folder, reshape)
+
+    def other_version(path):
+        data = json.loads(path.read_text())
+        data["payload"]["segrocket"] = "0.0.1"
+        data["sha256"] = cache._digest(data["payload"])
+        path.write_text(json.dumps(data))
+    _new_process()
+    assert "segrocket is '0.0.1'" in _corrupt_and_reload(cache_folder, other_version)
+
+
+def test_unknown_symbol_is_rejected(cache_folder):
+    def foreign(path):
+        data = json.loads(path.read_text())
+        data["payload"]["matrices"]["M"]["entries"][0] = ["Symbol", "x"]
+        data["sha256"] = cache._digest(data["payload"])
+        path.write_text(json.dumps(data))
+    assert "unexpected entry" in _corrupt_and_reload(cache_folder, foreign)
+
+
+def test_cache_false_neither_reads_nor_writes(cache_folder):
+    path = cache.cache_path(2, True, "kane")
+    path.parent.mkdir(parents=True)
+    path.write_text("garbage")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        rocket = derive(2, cache=False)
+    assert rocket.loaded_from is None
+    assert path.read_text() == "garbage"
+    assert derive(2, cache=False) is not derive(2, cache=False)
+
+
+def test_unwritable_cache_folder_warns_and_still_derives(tmp_path, monkeypatch):
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("")
+    monkeypatch.setenv("SEGROCKET_CACHE_DIR", str(blocker / "cache"))
+    _new_process()
+    with pytest.warns(CacheWarning, match="could not write"):
+        rocket = derive(2)
+    assert rocket.M.shape == (2, 2)
+    assert not list(tmp_path.glob("**/*.tmp"))
+    _new_process()
+
+
+def test_write_is_atomic_no_temporary_files_left(cache_folder):
+    derive(2)
+    derive(3, uniform=False)
+    names = sorted(p.name for p in cache_folder.iterdir())
+    assert len(names) == 2 and all(n.endswith(".json") for n in names)
+
+
+def test_bad_cache_argument(cache_folder):
+    with pytest.raises(TypeError, match="cache must be True or False"):
+        derive(2, cache="yes")
+
+
+def test_default_folder_follows_the_platform(monkeypatch, tmp_path):
+    monkeypatch.delenv("SEGROCKET_CACHE_DIR", raising=False)
+    monkeypatch.setattr(sys, "platform", "linux")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert cache.cache_dir() == tmp_path / "segrocket"
+    monkeypatch.delenv("XDG_CACHE_HOME")
+    monkeypatch.setenv("HOME", str(tmp_path))
+    assert cache.cache_dir() == tmp_path / ".cache" / "segrocket"
+    monkeypatch.setattr(sys, "platform", "darwin")
+    assert cache.cache_dir() == tmp_path / "Library" / "Caches" / "segrocket"
+    monkeypatch.setattr(sys, "platform", "win32")
+    monkeypatch.setenv("LOCALAPPDATA", str(tmp_path / "Local"))
+    assert cache.cache_dir() == tmp_path / "Local" / "segrocket" / "Cache"
+
+
+def test_clear_removes_the_cached_models(cache_folder):
+    derive(2)
+    assert len(cache.clear()) == 1
+    assert not list(cache_folder.glob("*.json"))
+
+
+def test_cli_second_run_loads_from_the_cache(tmp_path):
+    """`segrocket derive --segments 10` twice in new processes: the second reads the cache
+    (its timing is measured by bench/derive.py, not asserted here)."""
+    env = {**os.environ, "SEGROCKET_CACHE_DIR": str(tmp_path)}
+    cmd = [sys.executable, "-m", "segrocket", "derive", "--segments", "10"]
+    first = subprocess.run(cmd, capture_output=True, text=True, env=env, check=True)
+    second = subprocess.run(cmd, capture_output=True, text=True, env=env, check=True)
+    assert "derived in" in first.stderr
+    assert "loaded from the cache" in second.stderr
+    assert first.stdout == second.stdout
+    info = subprocess.run([sys.executable, "-m", "segrocket", "cache"], capture_output=True,
+                          text=True, env=env, check=True)
+    assert "rocket-N10-uniform-kane" in info.stdout
+    cleared = subprocess.run([sys.executable, "-m", "segrocket", "cache", "--clear"],
+                             capture_output=True, text=True, env=env, check=True)
+    assert "removed 1 cached model" in cleared.stdout

@@ -1,0 +1,28 @@
+"""Package-level behaviour: light import, lazy public names."""
+
+import importlib
+import pkgutil
+import subprocess
+import sys
+import types
+
+import segrocket
+
+
+def test_import_segrocket_is_light():
+    """``import segrocket`` and the CLI module load neither SymPy nor SciPy."""
+    code = ("import sys, segrocket, segrocket.cli; "
+            "print(sorted(m for m in ('sympy', 'scipy') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
+def test_every_public_name_resolves_even_after_all_submodules_are_imported():
+    """A submodule named like a public function would shadow it once imported."""
+    for info in pkgutil.iter_modules(segrocket.__path__):
+        if info.name != "__main__":
+            importlib.import_module(f"segrocket.{info.name}")
+    for name in segrocket.__all__:
+        value = getattr(segrocket, name)
+        assert not isinstance(value, types.ModuleType), name
+    assert set(segrocket.__all__) <= set(dir(segrocket))
