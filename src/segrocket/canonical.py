@@ -18,7 +18,7 @@ from __future__ import annotations
 import sympy as sp
 from sympy.polys.rings import ring
 
-__all__ = ["canonical_matrix", "canonical_entry"]
+__all__ = ["canonical_matrix", "canonical_entry", "jacobian_at_origin"]
 
 
 def canonical_matrix(matrix: sp.Matrix, parameters) -> sp.Matrix:
@@ -49,12 +49,73 @@ def canonical_entry(expr, parameters):
     return canonical_matrix(sp.Matrix([[expr]]), parameters)[0, 0]
 
 
-def _canonical(expr, R, lookup):
-    p, q = _fraction(expr, R, lookup)
+def jacobian_at_origin(exprs, variables, parameters) -> sp.Matrix:
+    """Jacobian ``d exprs / d variables`` at ``variables = 0``, in canonical form.
+
+    Exact, with sparse polynomials and no symbolic differentiation: each
+    entry is written as ``p / q`` with ``p, q`` polynomials in the
+    parameters and the variables; with ``p = p0 + sum_j p1_j x_j + ...``
+    (and ``q`` likewise), the derivative at the origin is
+    ``(p1_j q0 - p0 q1_j) / q0**2``.
+
+    Parameters
+    ----------
+    exprs : sequence of sympy.Expr, length R
+        Rational functions of ``parameters`` and ``variables``.
+    variables : sequence of sympy.Symbol, length V
+    parameters : sequence of sympy.Symbol
+
+    Returns
+    -------
+    sympy.Matrix, shape (R, V)
+
+    Raises
+    ------
+    TypeError
+        If an expression is not a rational function of those symbols.
+    ZeroDivisionError
+        If a denominator vanishes at the origin.
+    """
+    parameters, variables = tuple(parameters), tuple(variables)
+    R, *_ = ring(parameters + variables, sp.ZZ)
+    lookup = dict(zip(R.symbols, R.gens))
+    P, *_ = ring(parameters, sp.ZZ)
+    exprs = list(exprs)
+    J = sp.zeros(len(exprs), len(variables))
+    for i, expr in enumerate(exprs):
+        p, q = _fraction(sp.sympify(expr), R, lookup)
+        p0, p1 = _orders_0_and_1(p, P, len(parameters), len(variables))
+        q0, q1 = _orders_0_and_1(q, P, len(parameters), len(variables))
+        if not q0:
+            raise ZeroDivisionError(f"the denominator of {expr} vanishes at the origin")
+        for j in range(len(variables)):
+            J[i, j] = _as_canonical_expr(p1[j] * q0 - p0 * q1[j], q0**2)
+    return J
+
+
+def _orders_0_and_1(poly, P, n_params, n_vars):
+    """Split ``poly`` into its part free of the variables and the coefficients of each
+    variable (to first order), as polynomials of the parameter ring ``P``."""
+    zero, first = {}, [{} for _ in range(n_vars)]
+    for monom, coeff in poly.items():
+        powers = monom[n_params:]
+        degree = sum(powers)
+        if degree == 0:
+            zero[monom[:n_params]] = coeff
+        elif degree == 1:
+            first[powers.index(1)][monom[:n_params]] = coeff
+    return P.from_dict(zero), [P.from_dict(d) for d in first]
+
+
+def _as_canonical_expr(p, q):
     if not p:
         return sp.S.Zero
     p, q = p.cancel(q)
     return sp.factor_terms(p.as_expr() / q.as_expr())
+
+
+def _canonical(expr, R, lookup):
+    return _as_canonical_expr(*_fraction(expr, R, lookup))
 
 
 def _fraction(expr, R, lookup):

@@ -44,10 +44,10 @@ Two paths give the same linear matrices:
     * angular velocities and spring torques are exact (already linear).
 
     Here ``w_j = u_1 + ... + u_j`` is the absolute rate of segment j. The
-    operating point (``u = 0``, then ``q = 0``, ``r = 0``) is substituted
-    before differentiating, and the Jacobian is taken in one pass as the
-    derivative along a ray, ``d/de F(e x)`` at ``e = 0`` (see
-    :func:`_jacobian_at_origin`).
+    operating point is substituted in two steps: ``u = 0`` first (the
+    forcing is quadratic in u), then the Jacobian at ``q = 0, r = 0`` is
+    read off exactly from sparse polynomials, without symbolic
+    differentiation (:func:`segrocket.canonical.jacobian_at_origin`).
 ``"straightforward"``
     The full nonlinear model (chained relative frames, exact kinematics)
     and :meth:`sympy.physics.mechanics.KanesMethod.linearize`. Slow for
@@ -68,7 +68,7 @@ from sympy.physics.mechanics import (
     inertia,
 )
 
-from .canonical import canonical_matrix
+from .canonical import canonical_matrix, jacobian_at_origin
 from .geometry import lever_rows
 from .symbols import ModelSymbols
 
@@ -117,7 +117,7 @@ def _build_exact(sym: ModelSymbols):
     loads = [(point("E", base[0]), sym.T * (sp.cos(delta) * B1.y + sp.sin(delta) * B1.x))]
     for i in range(n):
         loads.append((point(f"P{i + 1}", base[i + 1]), forces[i] * frames[i].x))
-    loads.extend(_spring_torques(sym, frames))
+    loads.extend(_spring_torques(sym, frames, frames[0].z))
     return N, frames, bodies, loads
 
 
@@ -147,7 +147,7 @@ def kane_linear_matrices(sym: ModelSymbols, method: str = "kane"):
 
 
 def _build_linearised(sym: ModelSymbols):
-    """Frames, bodies and loads with kinematics linearised as the module docstring says."""
+    """Frame N, outputs, bodies and loads, kinematics linearised as the module docstring says."""
     n = sym.n
     q, u = sym.q, sym.u
     N = ReferenceFrame("N")
@@ -181,21 +181,27 @@ def _build_linearised(sym: ModelSymbols):
     bodies = []
     for i in range(n):
         G = point(f"G{i + 1}", levers.centres[i], 0)
-        Ii = inertia(frames[i], 0, 0, sym.I[i])
+        # Planar: the inertia dyadic I_i z z is the same written in B_i or in N; writing
+        # every vector in N keeps Kane's dot products free of direction cosines.
+        Ii = inertia(N, 0, 0, sym.I[i])
         bodies.append(RigidBody(f"S{i + 1}", G, frames[i], sym.m[i], (Ii, G)))
     delta, forces = sym.inputs[0], sym.inputs[1:]
     loads = [(point("E", [sp.S.Zero] * n, 1), sym.T * (axis[0] + delta * lateral[0]))]
     for i in range(n):
         loads.append((point(f"P{i + 1}", levers.tops[i], 1), forces[i] * lateral[i]))
-    loads.extend(_spring_torques(sym, frames))
-    return N, frames, bodies, loads
+    loads.extend(_spring_torques(sym, frames, N.z))
+    # Outputs sin(alpha_i) = n_i . N.y, at first order like the rest of the kinematics.
+    outputs = [lat.dot(N.y) for lat in lateral]
+    return N, outputs, bodies, loads
 
 
-def _spring_torques(sym, frames):
-    """Torsional spring k_j between segments j and j+1 (0-based j, j+1): exact."""
+def _spring_torques(sym, frames, z):
+    """Torsional spring k_j between segments j and j+1 (0-based j, j+1): exact.
+
+    ``z`` is the common rotation axis (any frame's z: the motion is planar)."""
     loads = []
     for j in range(sym.n - 1):
-        torque = -sym.k[j] * sym.q[j + 1] * frames[j].z
+        torque = -sym.k[j] * sym.q[j + 1] * z
         loads.append((frames[j + 1], torque))
         loads.append((frames[j], -torque))
     return loads
@@ -210,45 +216,26 @@ def _kanes_method(sym, N, bodies, loads) -> KanesMethod:
 
 
 def _fast(sym: ModelSymbols):
-    N, frames, bodies, loads = _build_linearised(sym)
+    N, outputs, bodies, loads = _build_linearised(sym)
     kane = _kanes_method(sym, N, bodies, loads)
     n = sym.n
-    # Plain symbols for q and r: differentiating by symbols is much cheaper than by
-    # functions of time. Speeds are set to zero first (the forcing is quadratic in u).
-    qs = sp.symbols(f"_q0:{n}", real=True)
-    rs = sp.symbols(f"_r0:{n + 1}", real=True)
+    # The operating point: speeds to zero first (the forcing is quadratic in u), then
+    # q and r become plain symbols and the Jacobian at the origin is taken exactly with
+    # sparse polynomials (no symbolic differentiation, see jacobian_at_origin).
+    qs = sp.symbols(f"_q0:{n}")
+    rs = sp.symbols(f"_r0:{n + 1}")
     plain = {**dict(zip(sym.q, qs)), **dict(zip(sym.inputs, rs)), **{ui: 0 for ui in sym.u}}
     forcing = kane.forcing.xreplace(plain)
     M = kane.mass_matrix.xreplace(plain).xreplace({x: 0 for x in (*qs, *rs)})
-    J = _jacobian_at_origin(forcing, (*qs, *rs))
+    J = jacobian_at_origin(forcing, (*qs, *rs), sym.parameters)
     K, B = -J[:, :n], J[:, n:]
-    return M, K, B, _output_matrix(sym, N, frames)
-
-
-def _jacobian_at_origin(exprs: sp.Matrix, variables) -> sp.Matrix:
-    """``d exprs / d variables`` at ``variables = 0``, by one derivative along a ray.
-
-    ``d/de f(e x)`` at ``e = 0`` equals ``sum_j (df/dx_j)(0) x_j``; expanded,
-    that linear form gives every column at once (one differentiation per
-    row instead of one per row and variable).
-    """
-    e = sp.Dummy("e")
-    ray = exprs.xreplace({x: e * x for x in variables}).diff(e).xreplace({e: 0})
-    index = {x: j for j, x in enumerate(variables)}
-    J = sp.zeros(exprs.rows, len(variables))
-    for i, linear in enumerate(ray):
-        for term in sp.Add.make_args(sp.expand(linear)):
-            if term == 0:
-                continue
-            coeff, var = term.as_independent(*variables, as_Add=False)
-            if var not in index:
-                raise RuntimeError(f"the linear part {linear} has a non-linear term {term}")
-            J[i, index[var]] += coeff
-    return J
+    C = jacobian_at_origin([y.xreplace(plain) for y in outputs], qs, sym.parameters)
+    return M, K, B, C
 
 
 def _output_matrix(sym, N, frames) -> sp.Matrix:
-    """Outputs: absolute attitude of each segment, from sin(alpha_i) = B_i.x . N.y."""
+    """Outputs (exact kinematics): absolute attitude of each segment, from
+    sin(alpha_i) = B_i.x . N.y."""
     sines = sp.Matrix([Bi.x.dot(N.y) for Bi in frames])
     return sines.jacobian(sym.q).xreplace({qi: 0 for qi in sym.q})
 
