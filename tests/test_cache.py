@@ -60,9 +60,28 @@ def test_key_has_segments_kind_method_and_versions(cache_folder):
 
     import segrocket
     name = cache.cache_path(4, False, "straightforward").name
-    for part in ("N4", "nonuniform", "straightforward", segrocket.__version__, sympy.__version__):
+    for part in ("N4", "nonuniform", "straightforward", segrocket.__version__, sympy.__version__,
+                 cache.source_fingerprint()):
         assert part in name
     assert cache.cache_path(4, True, "kane") != cache.cache_path(4, False, "kane")
+
+
+def test_fingerprint_follows_the_derivation_sources(monkeypatch, tmp_path):
+    """Changing a derivation module changes the key (no stale model after an edit)."""
+    import shutil
+    for name in cache._SOURCES:
+        shutil.copy(cache.Path(cache.__file__).with_name(name), tmp_path / name)
+    monkeypatch.setattr(cache, "__file__", str(tmp_path / "cache.py"))
+    cache.source_fingerprint.cache_clear()
+    try:
+        same = cache.source_fingerprint()
+        (tmp_path / "kane.py").write_text((tmp_path / "kane.py").read_text() + "\n# edited\n")
+        cache.source_fingerprint.cache_clear()
+        edited = cache.source_fingerprint()
+    finally:
+        monkeypatch.undo()
+        cache.source_fingerprint.cache_clear()
+    assert same == cache.source_fingerprint() != edited
 
 
 def _corrupt_and_reload(cache_folder, edit):

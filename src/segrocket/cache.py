@@ -1,8 +1,10 @@
 """On-disk cache of derived symbolic models.
 
 One JSON file per model, keyed by the number of segments, uniform or
-non-uniform, the derivation method, the segrocket version, the SymPy version
-and the cache format. Files are written atomically (a temporary file in the
+non-uniform, the derivation method, the segrocket version, the SymPy version,
+the cache format and a fingerprint of the derivation's source files (so that
+a development install whose derivation code changed never reads a stale
+model). Files are written atomically (a temporary file in the
 same folder, then :func:`os.replace`) and validated on load: a SHA-256 of
 the payload, the key fields, the matrix shapes, and a rebuild that accepts
 only what a linear model can contain (``Add``, ``Mul``, ``Pow``, integers,
@@ -20,6 +22,7 @@ folder of the platform (``$XDG_CACHE_HOME/segrocket`` or
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -60,10 +63,24 @@ def cache_dir() -> Path:
     return (Path(xdg) if xdg else home / ".cache") / "segrocket"
 
 
+#: The modules whose code determines a derived model.
+_SOURCES = ("symbols.py", "geometry.py", "kane.py", "closed_form.py", "canonical.py", "cache.py")
+
+
+@functools.lru_cache(maxsize=1)
+def source_fingerprint() -> str:
+    """First 12 hex digits of the SHA-256 of the derivation's source files."""
+    digest = hashlib.sha256()
+    for name in _SOURCES:
+        digest.update((Path(__file__).with_name(name)).read_bytes())
+    return digest.hexdigest()[:12]
+
+
 def _key(n: int, uniform: bool, method: str) -> dict:
     from . import __version__
     return {"format": FORMAT, "segrocket": __version__, "sympy": sp.__version__,
-            "n_segments": n, "uniform": uniform, "method": method}
+            "source": source_fingerprint(), "n_segments": n, "uniform": uniform,
+            "method": method}
 
 
 def cache_path(n: int, uniform: bool, method: str) -> Path:
@@ -71,7 +88,7 @@ def cache_path(n: int, uniform: bool, method: str) -> Path:
     k = _key(n, uniform, method)
     kind = "uniform" if uniform else "nonuniform"
     name = (f"rocket-N{n}-{kind}-{method}-segrocket{k['segrocket']}-sympy{k['sympy']}"
-            f"-f{FORMAT}.json")
+            f"-f{FORMAT}-{k['source']}.json")
     return cache_dir() / name
 
 

@@ -70,7 +70,7 @@ from sympy.physics.mechanics import (
 
 from .canonical import canonical_matrix, jacobian_at_origin
 from .geometry import lever_rows
-from .symbols import ModelSymbols
+from .symbols import TIME, ModelSymbols
 
 __all__ = ["kane_linear_matrices", "KANE_METHODS"]
 
@@ -153,29 +153,40 @@ def _build_linearised(sym: ModelSymbols):
     N = ReferenceFrame("N")
     O = Point("O")  # the system mass centre
     O.set_vel(N, 0)
-    frames, alphas, rates = [], [], []
+    frames, alphas, rates, rate_dots = [], [], [], []
     for i in range(n):
         alpha, rate = sum(q[:i + 1]), sum(u[:i + 1])
+        rate_dot = sum(ui.diff(TIME) for ui in u[:i + 1])
         Bi = N.orientnew(f"B{i + 1}", "Axis", (alpha, N.z))
         Bi.set_ang_vel(N, rate * N.z)
+        Bi.set_ang_acc(N, rate_dot * N.z)
         frames.append(Bi)
         alphas.append(alpha)
         rates.append(rate)
+        rate_dots.append(rate_dot)
     lateral = [N.x + a * N.y for a in alphas]  # n_j to first order
     axis = [-a * N.x + N.y for a in alphas]    # a_j to first order
     levers = lever_rows(sym)
 
     def point(name, row, order):
-        """Point with lever row ``row`` (from the base), velocity to ``order`` (0 or 1)."""
+        """Point with lever row ``row`` (from the base), velocity to ``order`` (0 or 1).
+
+        With l = row - w: position sum_j l_j a_j, velocity -sum_j l_j w_j n_j, written
+        by components in N with a_j = (-alpha_j, 1 - alpha_j**2/2), n_j = (1, alpha_j)
+        truncated to the order.
+        """
         ell = levers.from_mass_centre(row)
-        if order == 0:  # position to first order, velocity to zeroth
-            pos = sum((ell[j] * axis[j] for j in range(n)), 0 * N.x)
-            vel = sum((-ell[j] * rates[j] * N.x for j in range(n)), 0 * N.x)
-        else:  # position to second order, velocity to first
-            pos = sum((ell[j] * (axis[j] - alphas[j] ** 2 / 2 * N.y) for j in range(n)), 0 * N.x)
-            vel = sum((-ell[j] * rates[j] * lateral[j] for j in range(n)), 0 * N.x)
-        P = O.locatenew(name, pos)
-        P.set_vel(N, vel)
+        x = -sum(l * a for l, a in zip(ell, alphas))
+        vx = -sum(l * w for l, w in zip(ell, rates))
+        P = O.locatenew(name, 0 * N.x)
+        if order == 0:  # constant coefficients: the acceleration is the same sum with w'
+            P.set_pos(O, x * N.x + sum(ell) * N.y)
+            P.set_vel(N, vx * N.x)
+            P.set_acc(N, -sum(l * wd for l, wd in zip(ell, rate_dots)) * N.x)
+        else:  # Kane's method needs no acceleration of a point where a force acts
+            y = sum(l * (1 - a**2 / 2) for l, a in zip(ell, alphas))
+            P.set_pos(O, x * N.x + y * N.y)
+            P.set_vel(N, vx * N.x - sum(l * w * a for l, w, a in zip(ell, rates, alphas)) * N.y)
         return P
 
     bodies = []
