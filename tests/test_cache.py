@@ -224,3 +224,21 @@ def test_cli_second_run_loads_from_the_cache(tmp_path):
     cleared = subprocess.run([sys.executable, "-m", "segrocket", "cache", "--clear"],
                              capture_output=True, text=True, env=env, check=True)
     assert "removed 1 cached model" in cleared.stdout
+
+
+def test_cache_hit_needs_no_sympy(tmp_path):
+    """A new process that finds the model in the cache evaluates and prints it without
+    importing SymPy (and SymPy, once asked for, gives the identical matrices)."""
+    env = {**os.environ, "SEGROCKET_CACHE_DIR": str(tmp_path)}
+    code = ("import sys, segrocket; r = segrocket.derive(4); text = repr(r); "
+            "K = r.numeric().K.tolist(); "
+            "print(r.loaded_from is not None, 'sympy' in sys.modules); "
+            "import json; print(json.dumps([text, K]))")
+    subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True)
+    out = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True,
+                         text=True).stdout.splitlines()
+    assert out[0] == "True False"
+    text, K = json.loads(out[1])
+    fresh = derive(4, cache=False)
+    assert text == repr(fresh)
+    assert K == fresh.numeric().K.tolist()

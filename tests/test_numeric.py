@@ -178,3 +178,38 @@ def test_bad_nonuniform_batch():
         rocket.numeric({"m": np.ones((4, 2))})
     with pytest.raises(segrocket.ParameterError, match=r"'k\[1\]' must be positive.*set 1 has -3"):
         rocket.numeric({"k": np.array([[1.0, 1.0], [1.0, -3.0]])})
+
+
+# --- the compiled evaluator against an independent route (sympy.lambdify) -------------------
+
+@pytest.mark.parametrize("n, uniform", [(1, True), (3, True), (6, True), (3, False)])
+def test_compiled_matrices_agree_with_sympy_lambdify(n, uniform):
+    """rocket.lambdified (code generated from the expression trees) equals sympy.lambdify
+    of the symbolic matrices, on random parameter sets."""
+    import sympy as sp
+    rocket = derive(n, uniform=uniform)
+    rng = np.random.default_rng(n)
+    values = [rng.uniform(0.5, 2.0, 50) * v for v in rocket.parameter_values()]
+    ours = rocket.lambdified(*values)
+    for A, name in zip(ours, "MKBC"):
+        f = sp.lambdify(rocket.parameters, getattr(rocket, name), modules="numpy")
+        for i in (0, 17, 49):
+            ref = np.asarray(f(*(v[i] for v in values)), dtype=float)
+            np.testing.assert_allclose(A[i], ref, rtol=1e-13, atol=0, err_msg=name)
+
+
+@pytest.mark.parametrize("n, uniform", [(1, True), (2, True), (5, True), (1, False), (4, False)])
+def test_parameter_names_match_the_symbols(n, uniform):
+    rocket = derive(n, uniform=uniform)
+    assert rocket.parameter_names == tuple(str(p) for p in rocket.parameters)
+
+
+def test_expression_trees_round_trip_exactly():
+    """to_sympy(to_tree(e)) is the identical expression for every entry (N = 4, non-uniform)."""
+    from segrocket.trees import to_sympy, to_tree
+    rocket = derive(4, uniform=False)
+    symbols = {p.name: p for p in rocket.parameters}
+    for name in "MKBC":
+        for e in getattr(rocket, name):
+            back = to_sympy(to_tree(e), symbols)
+            assert back == e and str(back) == str(e)

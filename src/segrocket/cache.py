@@ -6,12 +6,13 @@ the cache format and a fingerprint of the derivation's source files (so that
 a development install whose derivation code changed never reads a stale
 model). Files are written atomically (a temporary file in the
 same folder, then :func:`os.replace`) and validated on load: a SHA-256 of
-the payload, the key fields, the matrix shapes, and a rebuild that accepts
-only what a linear model can contain (``Add``, ``Mul``, ``Pow``, integers,
-rationals and the model's own parameter symbols), so a cache file can never
-execute code. Each entry is stored as its expression tree in JSON with the
-arguments in SymPy's storage order and rebuilt unevaluated, so a loaded
-model is identical (``==``, same printing) to the derived one. A file that fails any check is
+the payload, the key fields, the matrix shapes, and every entry's expression
+tree (:mod:`segrocket.trees`: only sums, products, integer powers, rationals
+and the model's own parameter names), so a cache file can never execute
+code. The trees keep SymPy's argument order and are rebuilt unevaluated, so
+a loaded model is identical (``==``, same printing) to the derived one.
+Loading imports no SymPy: a cache hit is evaluated numerically straight from
+the trees, and SymPy is loaded only if the symbolic matrices are asked for. A file that fails any check is
 reported with a :class:`CacheWarning` and the model is derived again.
 
 The folder is ``$SEGROCKET_CACHE_DIR`` if set, otherwise the per-user cache
@@ -31,12 +32,12 @@ import tempfile
 import warnings
 from pathlib import Path
 
-import sympy as sp
+from .trees import InvalidTree, validate_tree
 
 __all__ = ["CacheWarning", "cache_dir", "cache_path", "load", "store", "clear", "FORMAT"]
 
 #: Version of the file layout; bump it when the layout changes.
-FORMAT = 1
+FORMAT = 2
 _MATRICES = ("M", "K", "B", "C")
 
 
@@ -64,7 +65,8 @@ def cache_dir() -> Path:
 
 
 #: The modules whose code determines a derived model.
-_SOURCES = ("symbols.py", "geometry.py", "kane.py", "closed_form.py", "canonical.py", "cache.py")
+_SOURCES = ("symbols.py", "geometry.py", "kane.py", "closed_form.py", "canonical.py", "trees.py",
+            "cache.py")
 
 
 @functools.lru_cache(maxsize=1)
@@ -76,9 +78,15 @@ def source_fingerprint() -> str:
     return digest.hexdigest()[:12]
 
 
+@functools.lru_cache(maxsize=1)
+def _sympy_version() -> str:
+    from importlib.metadata import version  # no SymPy import on a cache hit
+    return version("sympy")
+
+
 def _key(n: int, uniform: bool, method: str) -> dict:
     from . import __version__
-    return {"format": FORMAT, "segrocket": __version__, "sympy": sp.__version__,
+    return {"format": FORMAT, "segrocket": __version__, "sympy": _sympy_version(),
             "source": source_fingerprint(), "n_segments": n, "uniform": uniform,
             "method": method}
 
@@ -97,11 +105,16 @@ def _digest(payload: dict) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def store(n: int, uniform: bool, method: str, matrices) -> Path | None:
-    """Write the matrices atomically; on failure warn and return ``None``."""
+def store(n: int, uniform: bool, method: str, trees) -> Path | None:
+    """Write a model atomically; on failure warn and return ``None``.
+
+    ``trees`` is ``{name: (shape, trees, texts)}`` for M, K, B, C (see
+    :attr:`segrocket.SymbolicRocket.trees`): every entry as its expression
+    tree and as its printed text (for printing without SymPy).
+    """
     payload = {**_key(n, uniform, method),
-               "matrices": {name: {"shape": list(A.shape), "entries": [_tree(e) for e in A]}
-                            for name, A in zip(_MATRICES, matrices)}}
+               "matrices": {name: {"shape": list(trees[name][0]), "entries": trees[name][1],
+                                   "text": trees[name][2]} for name in _MATRICES}}
     text = json.dumps({"sha256": _digest(payload), "payload": payload})
     path = cache_path(n, uniform, method)
     tmp = None
@@ -124,12 +137,12 @@ def store(n: int, uniform: bool, method: str, matrices) -> Path | None:
     return path
 
 
-def load(n: int, uniform: bool, method: str, parameters):
-    """The cached ``(M, K, B, C)``, or ``None`` if there is no valid cache file.
+def load(n: int, uniform: bool, method: str, parameter_names):
+    """The cached model as ``{name: (shape, trees, texts)}`` for M, K, B, C, or ``None``.
 
-    ``parameters`` are the model's symbols: the only symbols a file may use.
-    An invalid file gives a :class:`CacheWarning` (naming the file and the
-    reason) and ``None``.
+    ``parameter_names`` are the only symbol names a file may use. An invalid
+    file gives a :class:`CacheWarning` (naming the file and the reason) and
+    ``None``.
     """
     path = cache_path(n, uniform, method)
     try:
@@ -140,14 +153,14 @@ def load(n: int, uniform: bool, method: str, parameters):
         warnings.warn(f"could not read the model cache {path}: {exc}", CacheWarning, stacklevel=3)
         return None
     try:
-        return _parse(text, _key(n, uniform, method), n, parameters)
+        return _parse(text, _key(n, uniform, method), n, set(parameter_names))
     except _Invalid as exc:
         warnings.warn(f"ignoring the corrupt model cache {path} ({exc}); deriving again",
                       CacheWarning, stacklevel=3)
         return None
 
 
-def _parse(text, key, n, parameters):
+def _parse(text, key, n, names):
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -161,53 +174,26 @@ def _parse(text, key, n, parameters):
         if payload.get(field) != want:
             raise _Invalid(f"{field} is {payload.get(field)!r}, expected {want!r}")
     shapes = {"M": (n, n), "K": (n, n), "B": (n, n + 1), "C": (n, n)}
-    symbols = {p.name: p for p in parameters}
-    matrices = []
+    blocks = payload.get("matrices")
+    out = {}
     for name in _MATRICES:
-        block = payload.get("matrices", {}).get(name)
+        block = blocks.get(name) if isinstance(blocks, dict) else None
         if not isinstance(block, dict) or tuple(block.get("shape", ())) != shapes[name]:
             raise _Invalid(f"matrix {name} missing or not of shape {shapes[name]}")
-        entries = block.get("entries")
         rows, cols = shapes[name]
-        if not isinstance(entries, list) or len(entries) != rows * cols:
-            raise _Invalid(f"matrix {name} must have {rows * cols} entries")
-        matrices.append(sp.Matrix(rows, cols, [_rebuild(e, symbols) for e in entries]))
-    return tuple(matrices)
-
-
-_CONSTRUCTORS = {"Add": sp.Add, "Mul": sp.Mul, "Pow": sp.Pow}
-
-
-def _tree(expr):
-    """JSON-ready tree of a rational expression, arguments in storage order."""
-    if expr.is_Integer:
-        return int(expr)
-    if expr.is_Rational:
-        return ["Rational", int(expr.p), int(expr.q)]
-    if expr.is_Symbol:
-        return ["Symbol", expr.name]
-    name = type(expr).__name__
-    if name not in _CONSTRUCTORS:
-        raise TypeError(f"cannot cache {expr!r}: not a rational function of the parameters")
-    return [name, *(_tree(a) for a in expr.args)]
-
-
-def _rebuild(node, symbols):
-    """Inverse of :func:`_tree`; anything unexpected raises :class:`_Invalid`."""
-    if type(node) is int:
-        return sp.Integer(node)
-    if not isinstance(node, list) or not node or not isinstance(node[0], str):
-        raise _Invalid(f"unexpected entry {str(node)[:60]}")
-    head, args = node[0], node[1:]
-    if head in _CONSTRUCTORS and len(args) >= 2:
-        # evaluate=False rebuilds exactly the stored (canonical) tree; evaluating would
-        # e.g. distribute 5*(2*I + h) into 10*I + 5*h.
-        return _CONSTRUCTORS[head](*(_rebuild(a, symbols) for a in args), evaluate=False)
-    if head == "Rational" and len(args) == 2 and all(type(a) is int for a in args) and args[1] > 1:
-        return sp.Rational(*args)
-    if head == "Symbol" and len(args) == 1 and args[0] in symbols:
-        return symbols[args[0]]
-    raise _Invalid(f"unexpected entry {str(node)[:60]}")
+        entries, texts = block.get("entries"), block.get("text")
+        for what, items in (("entries", entries), ("text", texts)):
+            if not isinstance(items, list) or len(items) != rows * cols:
+                raise _Invalid(f"matrix {name} must have {rows * cols} {what}")
+        if not all(isinstance(t, str) for t in texts):
+            raise _Invalid(f"matrix {name} has a non-string text")
+        try:
+            for tree in entries:
+                validate_tree(tree, names)
+        except InvalidTree as exc:
+            raise _Invalid(str(exc)) from None
+        out[name] = ((rows, cols), entries, texts)
+    return out
 
 
 def clear() -> list[Path]:

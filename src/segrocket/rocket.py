@@ -6,7 +6,6 @@ import functools
 from collections.abc import Mapping, Sequence
 
 import numpy as np
-import sympy as sp
 
 from .errors import ParameterError
 from .numeric_rocket import NumericRocket, NumericRocketBatch
@@ -16,7 +15,7 @@ from .parameters import (
     resolve_parameter_batch,
     resolve_parameters,
 )
-from .symbols import ModelSymbols, model_symbols
+from .trees import CompiledMatrices, to_sympy, to_tree
 
 __all__ = ["SymbolicRocket", "derive", "DERIVATION_METHODS"]
 
@@ -26,9 +25,21 @@ __all__ = ["SymbolicRocket", "derive", "DERIVATION_METHODS"]
 DERIVATION_METHODS = ("kane", "straightforward", "closed-form")
 
 
+_MATRICES = ("M", "K", "B", "C")
+
+
 def latex_without_time(expr) -> str:
     """LaTeX of ``expr`` with dynamic symbols printed as ``\\theta`` instead of ``\\theta(t)``."""
+    import sympy as sp
     return sp.latex(expr).replace(r"{\left(t \right)}", "")
+
+
+def parameter_names(n: int, uniform: bool) -> tuple:
+    """Names of the parameter symbols, in their canonical order (no SymPy needed)."""
+    if uniform:
+        return ("m", "I", "h", "k", "T") if n > 1 else ("m", "I", "h", "T")
+    return (*(f"{p}_{i}" for p in "mIh" for i in range(1, n + 1)),
+            *(f"k_{j}" for j in range(1, n)), "T")
 
 
 class SymbolicRocket:
@@ -57,27 +68,73 @@ class SymbolicRocket:
         were derived in this process.
     """
 
-    def __init__(self, symbols: ModelSymbols, matrices, method: str, loaded_from=None):
-        self._symbols = symbols
-        self.loaded_from = loaded_from
-        self.M, self.K, self.B, self.C = matrices
+    def __init__(self, n: int, uniform: bool, method: str, *, matrices=None, trees=None,
+                 loaded_from=None):
+        # Exactly one of ``matrices`` (sympy, freshly derived) and ``trees`` (a cache hit:
+        # {name: (shape, trees, texts)}, see segrocket.cache) is given; the other side is
+        # built on demand, so a cache hit never imports SymPy unless asked to.
+        self._n, self._uniform = n, uniform
+        self._matrices = None if matrices is None else dict(zip(_MATRICES, matrices))
+        self._trees = trees
         self.method = method
-        n = symbols.n
+        self.loaded_from = loaded_from
         self.coordinates = ("theta", *(f"phi{j}" for j in range(1, n)))
         self.inputs = ("delta", *(f"f{i}" for i in range(1, n + 1)))
         self.outputs = tuple(f"alpha{i}" for i in range(1, n + 1))
-        self.coordinate_symbols = symbols.q
-        self.input_symbols = symbols.inputs
-        self.output_symbols = tuple(sp.Symbol(f"alpha_{i}") for i in range(1, n + 1))
-        self.parameters = symbols.parameters
+        self.parameter_names = parameter_names(n, uniform)
+
+    @functools.cached_property
+    def _symbols(self):
+        from .symbols import model_symbols
+        return model_symbols(self._n, self._uniform)
+
+    def _matrix(self, name):
+        if self._matrices is None:
+            import sympy as sp
+            symbols = {p.name: p for p in self.parameters}
+            self._matrices = {
+                key: sp.Matrix(*shape, [to_sympy(t, symbols) for t in trees])
+                for key, (shape, trees, _) in self._trees.items()}
+        return self._matrices[name]
+
+    M = property(lambda self: self._matrix("M"), doc="Mass matrix, sympy.Matrix (N, N).")
+    K = property(lambda self: self._matrix("K"), doc="Stiffness matrix, sympy.Matrix (N, N).")
+    B = property(lambda self: self._matrix("B"), doc="Input matrix, sympy.Matrix (N, N + 1).")
+    C = property(lambda self: self._matrix("C"), doc="Output matrix, sympy.Matrix (N, N).")
+
+    @property
+    def trees(self) -> dict:
+        """``{name: (shape, trees, texts)}``: entries as expression trees
+        (:mod:`segrocket.trees`) and as printed text, row-major."""
+        if self._trees is None:
+            self._trees = {key: (A.shape, [to_tree(e) for e in A], [str(e) for e in A])
+                           for key, A in self._matrices.items()}
+        return self._trees
+
+    @property
+    def parameters(self) -> tuple:
+        return self._symbols.parameters
+
+    @property
+    def coordinate_symbols(self) -> tuple:
+        return self._symbols.q
+
+    @property
+    def input_symbols(self) -> tuple:
+        return self._symbols.inputs
+
+    @property
+    def output_symbols(self) -> tuple:
+        import sympy as sp
+        return tuple(sp.Symbol(f"alpha_{i}") for i in range(1, self._n + 1))
 
     @property
     def n_segments(self) -> int:
-        return self._symbols.n
+        return self._n
 
     @property
     def uniform(self) -> bool:
-        return self._symbols.uniform
+        return self._uniform
 
     @functools.cached_property
     def lambdified(self):
@@ -90,12 +147,19 @@ class SymbolicRocket:
         ``values`` are the parameter values in the order of
         :attr:`parameters` (uniform: ``m, I, h, k, T``, without ``k`` for
         N = 1; non-uniform: ``m_1..m_N, I_1..I_N, h_1..h_N, k_1..k_{N-1},
-        T``). Each value is a float or an array; arrays broadcast together
-        to a batch shape ``S`` and the matrices come back with shape
-        ``S + (rows, cols)``. No validation is done here: use
-        :meth:`numeric` for checked input.
+        T``; the names are :attr:`parameter_names`). Each value is a float
+        or an array; arrays broadcast together to a batch shape ``S`` and
+        the matrices come back with shape ``S + (rows, cols)``. No
+        validation is done here: use :meth:`numeric` for checked input.
+
+        The function is compiled from the canonical expression trees by
+        :class:`segrocket.trees.CompiledMatrices` (plain numpy arithmetic,
+        no SymPy at call or build time; the tests check it against
+        ``sympy.lambdify``).
         """
-        return _MatrixEvaluator(self.parameters, (self.M, self.K, self.B, self.C))
+        return CompiledMatrices(self.parameter_names,
+                                [(shape, trees) for shape, trees, _ in
+                                 (self.trees[k] for k in _MATRICES)])
 
     def parameter_values(self, params=None) -> tuple:
         """Validated parameter values in the order of :attr:`parameters`."""
@@ -226,6 +290,7 @@ class SymbolicRocket:
                 *(resolved["k"][..., j] for j in range(n - 1)), resolved["T"])
 
     def _matrices_latex(self) -> str:
+        import sympy as sp
         lat = sp.latex
         q = latex_without_time(sp.Matrix(self.coordinate_symbols))
         u = latex_without_time(sp.Matrix(self.input_symbols))
@@ -245,45 +310,17 @@ class SymbolicRocket:
                  f"  q     = {list(self.coordinates)}",
                  f"  u     = {list(self.inputs)}",
                  f"  alpha = {list(self.outputs)}",
-                 f"  parameters = {[str(p) for p in self.parameters]}"]
-        for name in ("M", "K", "B", "C"):
-            lines.append(f"  {name} = {getattr(self, name).tolist()}")
+                 f"  parameters = {list(self.parameter_names)}"]
+        for name in _MATRICES:
+            (rows, cols), _, texts = self.trees[name]
+            body = ", ".join("[" + ", ".join(texts[r * cols:(r + 1) * cols]) + "]"
+                             for r in range(rows))
+            lines.append(f"  {name} = [{body}]")
         return "\n".join(lines)
 
 
-class _MatrixEvaluator:
-    """Lambdified evaluation of several sympy matrices, broadcasting over batches."""
-
-    def __init__(self, parameters, matrices):
-        self.parameters = tuple(parameters)
-        self.shapes = [A.shape for A in matrices]
-        flat = [e for A in matrices for e in A]
-        self._nonzero = [i for i, e in enumerate(flat) if e != 0]
-        # No common-subexpression elimination: the entries are small polynomials
-        # over a common denominator, so cse costs more to build (0.15 s at N = 10)
-        # than it saves in evaluation (bench/numeric.py).
-        self._func = sp.lambdify(self.parameters, [flat[i] for i in self._nonzero],
-                                 modules="numpy", cse=False)
-
-    def __call__(self, *values):
-        if len(values) != len(self.parameters):
-            raise TypeError(f"expected {len(self.parameters)} values "
-                            f"({', '.join(map(str, self.parameters))}), got {len(values)}")
-        arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in values))
-        batch = arrays[0].shape if arrays else ()
-        entries = self._func(*arrays)
-        total = sum(r * c for r, c in self.shapes)
-        flat = np.zeros(batch + (total,))
-        for i, e in zip(self._nonzero, entries):
-            flat[..., i] = e
-        out, start = [], 0
-        for r, c in self.shapes:
-            out.append(flat[..., start:start + r * c].reshape(batch + (r, c)))
-            start += r * c
-        return tuple(out)
-
-
 def _derive_uncached(n: int, uniform: bool, method: str) -> SymbolicRocket:
+    from .symbols import model_symbols
     symbols = model_symbols(n, uniform)
     if method == "closed-form":
         from .closed_form import closed_form_matrices
@@ -291,19 +328,21 @@ def _derive_uncached(n: int, uniform: bool, method: str) -> SymbolicRocket:
     else:
         from .kane import kane_linear_matrices
         matrices = kane_linear_matrices(symbols, method)
-    return SymbolicRocket(symbols, matrices, method)
+    rocket = SymbolicRocket(n, uniform, method, matrices=matrices)
+    rocket._symbols = symbols  # already built: reuse it
+    return rocket
 
 
 @functools.lru_cache(maxsize=64)
 def _derive_cached(n: int, uniform: bool, method: str) -> SymbolicRocket:
     """Memory cache in front of the disk cache in front of the derivation."""
     from . import cache
-    symbols = model_symbols(n, uniform)
-    matrices = cache.load(n, uniform, method, symbols.parameters)
-    if matrices is not None:
-        return SymbolicRocket(symbols, matrices, method, loaded_from=cache.cache_path(n, uniform, method))
+    trees = cache.load(n, uniform, method, parameter_names(n, uniform))
+    if trees is not None:
+        return SymbolicRocket(n, uniform, method, trees=trees,
+                              loaded_from=cache.cache_path(n, uniform, method))
     rocket = _derive_uncached(n, uniform, method)
-    cache.store(n, uniform, method, (rocket.M, rocket.K, rocket.B, rocket.C))
+    cache.store(n, uniform, method, rocket.trees)
     return rocket
 
 

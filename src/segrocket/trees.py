@@ -1,0 +1,155 @@
+"""Expression trees of the model's matrix entries, and their compilation to numpy.
+
+A linear model's entries are rational functions of the parameters, so each
+one is a tree of four kinds of node, stored as plain JSON-ready values:
+
+* an ``int``;
+* ``["Rational", p, q]`` with ints ``p`` and ``q > 1``;
+* ``["Symbol", name]``, a parameter;
+* ``["Add" | "Mul" | "Pow", arg, arg, ...]`` (``Pow`` with an integer
+  exponent), arguments in SymPy's storage order.
+
+This module never imports SymPy (:func:`to_tree` only reads attributes of
+the expressions it is given, :func:`to_sympy` imports it on call). It is
+what lets a cached model be evaluated numerically without SymPy, and it is
+the one symbolic-to-numeric compiler of the package: :class:`CompiledMatrices`
+turns the trees into a single numpy function (the code is generated from
+validated trees only, so it can hold nothing but arithmetic on the named
+parameters).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["to_tree", "to_sympy", "validate_tree", "CompiledMatrices", "InvalidTree"]
+
+_OPS = ("Add", "Mul", "Pow")
+
+
+class InvalidTree(ValueError):
+    """A tree holds something other than the four kinds of node."""
+
+
+def to_tree(expr):
+    """Tree of a SymPy rational expression (see the module docstring).
+
+    Raises
+    ------
+    TypeError
+        For anything but sums, products, integer powers, rationals and symbols.
+    """
+    if expr.is_Integer:
+        return int(expr)
+    if expr.is_Rational:
+        return ["Rational", int(expr.p), int(expr.q)]
+    if expr.is_Symbol:
+        return ["Symbol", expr.name]
+    name = type(expr).__name__
+    if name not in _OPS or (name == "Pow" and not expr.exp.is_Integer):
+        raise TypeError(f"{expr!r} is not a rational function of the parameters")
+    return [name, *(to_tree(a) for a in expr.args)]
+
+
+def validate_tree(node, names) -> None:
+    """Check that ``node`` is a tree over the parameter ``names``; raise :class:`InvalidTree`."""
+    if type(node) is int:
+        return
+    if not isinstance(node, list) or not node or not isinstance(node[0], str):
+        raise InvalidTree(f"unexpected entry {str(node)[:60]}")
+    head, args = node[0], node[1:]
+    if head in _OPS and len(args) >= 2:
+        if head == "Pow" and (len(args) != 2 or type(args[1]) is not int):
+            raise InvalidTree(f"unexpected power {str(node)[:60]}")
+        for arg in args:
+            validate_tree(arg, names)
+        return
+    if head == "Rational" and len(args) == 2 and all(type(a) is int for a in args) \
+            and args[1] > 1:
+        return
+    if head == "Symbol" and len(args) == 1 and args[0] in names:
+        return
+    raise InvalidTree(f"unexpected entry {str(node)[:60]}")
+
+
+def to_sympy(node, symbols):
+    """Inverse of :func:`to_tree`: the identical expression (rebuilt unevaluated).
+
+    ``symbols`` maps names to the model's SymPy symbols. Unevaluated
+    construction keeps the stored (canonical) tree; evaluating would, for
+    example, distribute ``5*(2*I + h)`` into ``10*I + 5*h``.
+    """
+    import sympy as sp
+    if type(node) is int:
+        return sp.Integer(node)
+    head, args = node[0], node[1:]
+    if head == "Rational":
+        return sp.Rational(*args)
+    if head == "Symbol":
+        return symbols[args[0]]
+    op = {"Add": sp.Add, "Mul": sp.Mul, "Pow": sp.Pow}[head]
+    return op(*(to_sympy(a, symbols) for a in args), evaluate=False)
+
+
+def _source(node, args) -> str:
+    if type(node) is int:
+        return f"({node})"
+    head, rest = node[0], node[1:]
+    if head == "Rational":
+        return f"({rest[0]}/{rest[1]})"
+    if head == "Symbol":
+        return args[rest[0]]
+    if head == "Pow":
+        return f"({_source(rest[0], args)}**({rest[1]}))"
+    joint = " + " if head == "Add" else "*"
+    return "(" + joint.join(_source(a, args) for a in rest) + ")"
+
+
+class CompiledMatrices:
+    """Numeric evaluation of several matrices given as trees, broadcasting over batches.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Parameter names, in the order of the call signature.
+    matrices : sequence of (shape, list of trees)
+        Each matrix's ``(rows, cols)`` and its entries in row-major order.
+
+    Calling it with one value per name (floats or arrays that broadcast to
+    a batch shape ``S``) returns the matrices as float arrays of shape
+    ``S + (rows, cols)``.
+    """
+
+    def __init__(self, names, matrices):
+        self.names = tuple(names)
+        self.shapes = [tuple(shape) for shape, _ in matrices]
+        flat = [tree for _, trees in matrices for tree in trees]
+        for tree in flat:
+            validate_tree(tree, self.names)
+        self._nonzero = [i for i, tree in enumerate(flat) if tree != 0]
+        args = {name: f"_p{j}" for j, name in enumerate(self.names)}
+        body = ",\n        ".join(_source(flat[i], args) for i in self._nonzero)
+        source = (f"def _evaluate({', '.join(args.values())}):\n"
+                  f"    return (\n        {body},\n    )\n")
+        namespace = {}
+        exec(compile(source, "<segrocket compiled matrices>", "exec"), namespace)  # noqa: S102
+        self._func = namespace["_evaluate"]
+        self.source = source
+
+    def __call__(self, *values):
+        if len(values) != len(self.names):
+            raise TypeError(f"expected {len(self.names)} values "
+                            f"({', '.join(self.names)}), got {len(values)}")
+        arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in values))
+        batch = arrays[0].shape if arrays else ()
+        total = sum(r * c for r, c in self.shapes)
+        flat = np.zeros(batch + (total,))
+        if self._nonzero:
+            entries = self._func(*arrays)
+            for i, e in zip(self._nonzero, entries):
+                flat[..., i] = e
+        out, start = [], 0
+        for r, c in self.shapes:
+            out.append(flat[..., start:start + r * c].reshape(batch + (r, c)))
+            start += r * c
+        return tuple(out)
