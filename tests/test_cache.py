@@ -115,40 +115,34 @@ def test_edited_entry_is_detected_by_the_checksum(cache_folder):
     assert "checksum mismatch" in _corrupt_and_reload(cache_folder, edit)
 
 
-def test_consistently_edited_file_with_foreign_content_is_rejected(cache_folder):
-    """Even with a recomputed checksum, only Add/Mul/Pow/numbers/model symbols are accepted."""
-    def inject(path):
+def _resigned(mutate):
+    """An edit that changes the payload and recomputes its checksum (a deliberate edit)."""
+    def edit(path):
         data = json.loads(path.read_text())
-        data["payload"]["matrices"]["M"]["entries"][0] = ["__import__", "os"]
+        mutate(data["payload"])
         data["sha256"] = cache._digest(data["payload"])
         path.write_text(json.dumps(data))
-    assert "unexpected entry" in _corrupt_and_reload(cache_folder, inject)
+    return edit
 
 
-def test_wrong_shape_or_key_is_rejected(cache_folder):
-    def reshape(path):
-        data = json.loads(path.read_text())
-        data["payload"]["matrices"]["B"]["entries"].pop()
-        data["sha256"] = cache._digest(data["payload"])
-        path.write_text(json.dumps(data))
-    assert "matrix B must have 12 entries" in _corrupt_and_reload(cache_folder, reshape)
-
-    def other_version(path):
-        data = json.loads(path.read_text())
-        data["payload"]["segrocket"] = "0.0.1"
-        data["sha256"] = cache._digest(data["payload"])
-        path.write_text(json.dumps(data))
-    _new_process()
-    assert "segrocket is '0.0.1'" in _corrupt_and_reload(cache_folder, other_version)
+def _set_entry(name, index, value):
+    def mutate(payload):
+        payload["matrices"][name]["entries"][index] = value
+    return mutate
 
 
-def test_unknown_symbol_is_rejected(cache_folder):
-    def foreign(path):
-        data = json.loads(path.read_text())
-        data["payload"]["matrices"]["M"]["entries"][0] = ["Symbol", "x"]
-        data["sha256"] = cache._digest(data["payload"])
-        path.write_text(json.dumps(data))
-    assert "unexpected entry" in _corrupt_and_reload(cache_folder, foreign)
+@pytest.mark.parametrize("mutate, reason", [
+    # only Add/Mul/Pow, integers, rationals and the model's symbols are accepted
+    (_set_entry("M", 0, ["__import__", "os"]), "unexpected entry"),
+    (_set_entry("M", 0, ["Symbol", "x"]), "unexpected entry"),
+    (_set_entry("M", 0, ["Pow", ["Symbol", "m"], 0.5]), "unexpected power"),
+    (lambda payload: payload["matrices"]["B"]["entries"].pop(), "matrix B must have 12 entries"),
+    (lambda payload: payload.update(segrocket="0.0.1"), "segrocket is '0.0.1'"),
+    (lambda payload: payload.update(n_segments=4), "n_segments is 4"),
+], ids=["code", "foreign-symbol", "float-power", "shape", "version", "key"])
+def test_consistently_edited_file_is_rejected(cache_folder, mutate, reason):
+    """Even with a recomputed checksum, a file that is not exactly a valid model is rejected."""
+    assert reason in _corrupt_and_reload(cache_folder, _resigned(mutate))
 
 
 def test_cache_false_neither_reads_nor_writes(cache_folder):

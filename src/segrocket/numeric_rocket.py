@@ -24,7 +24,21 @@ def parse_signed_name(name: str) -> tuple[int, str]:
 
 
 @dataclass(frozen=True, eq=False)
-class NumericRocket:
+class _LinearModel:
+    """The fields shared by one model and a batch of models."""
+
+    M: np.ndarray
+    K: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    coordinates: tuple
+    inputs: tuple
+    outputs: tuple
+    params: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True, eq=False)
+class NumericRocket(_LinearModel):
     """Linear rocket model ``M q'' + K q = B u``, ``alpha = C q`` with numbers.
 
     Attributes
@@ -41,15 +55,6 @@ class NumericRocket:
     params : dict
         The parameter values the matrices were evaluated at.
     """
-
-    M: np.ndarray
-    K: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    coordinates: tuple
-    inputs: tuple
-    outputs: tuple
-    params: dict = field(default_factory=dict)
 
     @property
     def n_segments(self) -> int:
@@ -80,7 +85,7 @@ class NumericRocket:
 
 
 @dataclass(frozen=True, eq=False)
-class NumericRocketBatch:
+class NumericRocketBatch(_LinearModel):
     """Many linear rocket models at once: one per parameter set, stacked.
 
     Made by :meth:`segrocket.SymbolicRocket.numeric` when the parameters are
@@ -108,15 +113,6 @@ class NumericRocketBatch:
     >>> bool(np.allclose(batch[2].K, derive(3).numeric({"k": 6e7}).K))
     True
     """
-
-    M: np.ndarray
-    K: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    coordinates: tuple
-    inputs: tuple
-    outputs: tuple
-    params: dict = field(default_factory=dict)
 
     @property
     def shape(self) -> tuple:
