@@ -34,7 +34,10 @@ Two paths give the same linear matrices:
 
     * mass centres: velocities at zeroth order in q,
       ``v = -sum_j l_j w_j N.x``. Exact for the linear model because
-      ``Fr* = -M(q) u' + O(u^2)`` and ``M(q) u' = M(0) u' + O(2)``;
+      ``Fr* = -M(q) u' + O(u^2)`` and ``M(q) u' = M(0) u' + O(2)``. The
+      coefficients being constant, the accelerations ``-sum_j l_j w_j' N.x``
+      (and the frames' angular accelerations) are given to Kane's method
+      rather than differentiated;
     * points where forces act: velocities at first order,
       ``v = -sum_j l_j w_j (N.x + alpha_j N.y)``, and force directions at
       first order (``n_j = N.x + alpha_j N.y``, ``a_j = -alpha_j N.x + N.y``,
