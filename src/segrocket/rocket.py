@@ -50,7 +50,11 @@ class SymbolicRocket:
     Attributes
     ----------
     M, K, B, C : sympy.Matrix
-        Shapes (N, N), (N, N), (N, N + 1), (N, N).
+        Shapes (N, N), (N, N), (N, N + 1), (N, N). For a model read from
+        the disk cache they are built (and SymPy imported) on first access.
+    trees : dict
+        The same entries as expression trees and printed text
+        (:mod:`segrocket.trees`), from which :attr:`lambdified` is compiled.
     coordinates : tuple of str
         ``("theta", "phi1", ..., "phi{N-1}")``: attitude of the bottom segment,
         then each joint angle (segment j+1 relative to segment j).
@@ -63,6 +67,8 @@ class SymbolicRocket:
     parameters : tuple of sympy.Symbol
         The model's parameter symbols, in the order of the numeric call
         signature (see :attr:`lambdified`).
+    parameter_names : tuple of str
+        Their names (available without SymPy).
     loaded_from : pathlib.Path or None
         The disk-cache file the matrices were read from, ``None`` if they
         were derived in this process.
