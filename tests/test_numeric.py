@@ -130,6 +130,8 @@ def test_batch_mapping_equals_one_set_at_a_time():
         np.testing.assert_allclose(getattr(one, name), getattr(ref, name), rtol=1e-15)
     assert one.params == ref.params
     assert batch[1].shape == (5,) and len(list(batch[1])) == 5
+    with pytest.raises(IndexError, match="at most 2"):
+        batch[..., 0]
 
 
 def test_batch_nonuniform_trailing_axis_is_segments():

@@ -136,16 +136,16 @@ class NumericRocketBatch(_LinearModel):
 
     def __getitem__(self, index):
         index = index if isinstance(index, tuple) else (index,)
+        if any(i is Ellipsis or i is None for i in index) or len(index) > len(self.shape):
+            raise IndexError(f"a batch of shape {self.shape} takes at most {len(self.shape)} "
+                             f"integer/slice/array indices (no ... or None), got {index!r}")
         M = self.M[index]
-        params = {k: (v[index] if self._batched(k) else v) for k, v in self.params.items()}
+        params = {k: v[index] for k, v in self.params.items()}  # all broadcast to S (+ tail)
         args = (M, self.K[index], self.B[index], self.C[index],
                 self.coordinates, self.inputs, self.outputs)
         if M.ndim == 2:
             return NumericRocket(*args, {k: _scalar_or_tuple(v) for k, v in params.items()})
         return NumericRocketBatch(*args, params)
-
-    def _batched(self, key) -> bool:
-        return np.ndim(self.params[key]) >= len(self.shape)
 
     def __repr__(self) -> str:
         return (f"NumericRocketBatch(shape={self.shape}, N={self.n_segments}, "
