@@ -12,7 +12,12 @@ and the model's own parameter names), so a cache file can never execute
 code. The trees keep SymPy's argument order and are rebuilt unevaluated, so
 a loaded model is identical (``==``, same printing) to the derived one.
 Loading imports no SymPy: a cache hit is evaluated numerically straight from
-the trees, and SymPy is loaded only if the symbolic matrices are asked for. A file that fails any check is
+the trees, and SymPy is loaded only if the symbolic matrices are asked for.
+
+The checksum detects corruption (a truncated write, a stray edit); it is not
+a signature. Someone who can write to your cache folder and recomputes the
+checksum can change the numbers, as they could edit the installed package;
+they cannot make segrocket run code. A file that fails any check is
 reported with a :class:`CacheWarning` and the model is derived again.
 
 The folder is ``$SEGROCKET_CACHE_DIR`` if set, otherwise the per-user cache
