@@ -164,6 +164,8 @@ def test_batch_from_a_sequence_of_sets_and_from_an_array():
     ({"m": np.array([5e4, np.nan, np.inf])}, r"'m' must be finite; parameter set 1 has nan \(2 off"),
     ({"k": np.ones(3), "T": np.ones(4)}, "do not broadcast"),
     ({"k": np.array(["a", "b"])}, "must be an array of real numbers"),
+    ({"k": np.array([6e7 + 1j, 6e7])}, "must be an array of real numbers, got dtype complex"),
+    ({"k": np.array([True, False])}, "must be an array of real numbers, got dtype bool"),
     ({"x": np.ones(3)}, "unknown parameter"),
     ([{"k": 6e7}, {"k": 0.0}], r"parameter set 1: parameter 'k' must be positive"),
     ([], "empty sequence"),

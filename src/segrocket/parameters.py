@@ -174,11 +174,11 @@ def resolve_parameter_batch(params: Mapping, n_segments: int, *, uniform: bool):
             arrays[name] = np.zeros((0,)) if not uniform else np.asarray(VEGA[name])
             continue
         value = params.get(name, VEGA[name])
-        try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
+        raw = np.asarray(value)
+        if raw.dtype.kind not in "iuf":  # bool, complex, strings, objects
             raise ParameterError(f"parameter {name!r} must be an array of real numbers, "
-                                 f"got {type(value).__name__}") from None
+                                 f"got dtype {raw.dtype}")
+        arr = raw.astype(float)
         if not uniform and name != "T":
             if arr.ndim == 0:
                 arr = np.broadcast_to(arr, (lengths[name],))
