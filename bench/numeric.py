@@ -59,7 +59,7 @@ def main():
         label = f"N={n} {'uniform' if uniform else 'non-uniform'}"
         for size in args.sizes:
             params = draws(rocket, size, rng)
-            values = rocket._batch_values(params)
+            values = rocket._ordered_values(params)
             batch_rate = size / best(lambda: rocket.numeric(params), args.repeat)
             raw_rate = size / best(lambda: rocket.lambdified(*values), args.repeat)
             check = rocket.numeric(params)[size // 2]

@@ -173,13 +173,21 @@ class SymbolicRocket:
 
     def _resolve(self, params):
         """``(resolved mapping, values in the order of parameters)``, validated once."""
+        resolved = resolve_parameters(params, self.n_segments, uniform=self.uniform)
+        return resolved, self._ordered_values(resolved)
+
+    def _ordered_values(self, resolved) -> tuple:
+        """The values of a resolved mapping in the order of :attr:`parameter_names`: one set
+        (per-segment values as tuples) or a batch (per-segment values on the last axis)."""
         n = self.n_segments
-        resolved = resolve_parameters(params, n, uniform=self.uniform)
         if self.uniform:
-            values = tuple(resolved[name] for name in PARAMETER_NAMES if n > 1 or name != "k")
-        else:
-            values = (*resolved["m"], *resolved["I"], *resolved["h"], *resolved["k"], resolved["T"])
-        return resolved, values
+            return tuple(resolved[name] for name in PARAMETER_NAMES if n > 1 or name != "k")
+
+        def each(name, count):
+            value = resolved[name]
+            return (value[..., i] if isinstance(value, np.ndarray) else value[i]
+                    for i in range(count))
+        return (*each("m", n), *each("I", n), *each("h", n), *each("k", n - 1), resolved["T"])
 
     def numeric(self, params=None):
         """Evaluate the matrices at one parameter set or at many (vectorised).
@@ -237,7 +245,7 @@ class SymbolicRocket:
                                  resolved)
         resolved, batch = resolve_parameter_batch(self._batch_mapping(params, kind),
                                                   self.n_segments, uniform=self.uniform)
-        M, K, B, C = self.lambdified(*self._batch_values(resolved))
+        M, K, B, C = self.lambdified(*self._ordered_values(resolved))
         return NumericRocketBatch(M, K, B, C, self.coordinates, self.inputs, self.outputs,
                                   resolved)
 
@@ -275,7 +283,7 @@ class SymbolicRocket:
             return {name: np.array([r[name] for r in rows], dtype=float)
                     for name in rows[0] if name != "k" or self.n_segments > 1 or self.uniform}
         arr = np.asarray(params, dtype=float)
-        names = [str(p) for p in self.parameters]
+        names = self.parameter_names  # (not self.parameters: no SymPy on this path)
         if arr.ndim < 1 or arr.shape[-1] != len(names):
             raise ParameterError(f"a parameter array must have shape (..., {len(names)}) with the "
                                  f"values in the order {', '.join(names)}; got shape {arr.shape}")
@@ -287,13 +295,6 @@ class SymbolicRocket:
             start += count
         out["T"] = arr[..., -1]
         return out
-
-    def _batch_values(self, resolved):
-        n = self.n_segments
-        if self.uniform:
-            return tuple(resolved[name] for name in PARAMETER_NAMES if n > 1 or name != "k")
-        return (*(resolved[name][..., i] for name in ("m", "I", "h") for i in range(n)),
-                *(resolved["k"][..., j] for j in range(n - 1)), resolved["T"])
 
     def _matrices_latex(self) -> str:
         import sympy as sp
