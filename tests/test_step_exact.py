@@ -169,3 +169,57 @@ def test_t_end_too_long_for_the_samples(vega):
 def test_n_samples_validated(vega, n):
     with pytest.raises(segrocket.TuningError, match="n_samples must be an integer"):
         step_response(_loop(vega, ("delta", "alpha1")), n_samples=n)
+
+
+def _every_interval(loop, resp):
+    """Brute force: the interpolant of every sample interval of every output, and its maximum
+    and minimum (no screening), from a fresh propagation of the same loop and grid."""
+    from segrocket.wavecontrol._propagate import batch_maximum, propagate
+    prop = propagate(loop.A, loop.B * resp.reference, loop.Yz, float(resp.t[-1]), resp.t.size)
+    n, n_out = resp.t.size, len(loop.names)
+    ks = np.tile(np.arange(n - 1), n_out)
+    rows = np.repeat(np.arange(n_out), n - 1)
+    coef = prop.intervals(ks, rows)
+    ones = np.ones(ks.size)
+    top = batch_maximum(coef, ones).reshape(n_out, n - 1)
+    bottom = -batch_maximum(coef, -ones).reshape(n_out, n - 1)
+    return prop, top, bottom
+
+
+@pytest.mark.parametrize("case", ["N=3 (-f2, alpha2), 2 ms delay", "N=8 beam (delta, alpha1)"])
+def test_screened_metrics_equal_a_search_of_every_interval(vega, case):
+    """The block screening of step_response (only intervals that can matter are refined)
+    finds the same peaks and last band crossings as refining every interval of every
+    output: overshoots to 1e-9 %, settling times to 1e-9 s."""
+    from segrocket.wavecontrol._propagate import batch_last_crossing
+    if case.startswith("N=3"):
+        loop = _loop(vega, ("-f2", "alpha2"), sensor_delay=0.002)
+        resp = step_response(loop, t_end=8.0, n_samples=3001)
+    else:
+        rocket = segrocket.rocket_matrices(8, segrocket.beam_parameters(
+            8, length=30.0, mass=1.5e5, EI=6e8, thrust=2.3e6))
+        loop = _loop(rocket, ("delta", "alpha1"))
+        resp = step_response(loop)
+    prop, top, bottom = _every_interval(loop, resp)
+    overshooting = 0
+    for i, name in enumerate(loop.names):
+        final = resp.final[name]
+        peak = top[i].max() if final > 0 else -bottom[i].min()
+        expected = max(0.0, peak - abs(final)) / abs(final) * 100
+        overshooting += expected > 0
+        assert resp.overshoot[name] == pytest.approx(expected, abs=1e-9), name
+        band = SETTLING_BAND * abs(final)
+        out = np.flatnonzero((top[i] > final + band) | (bottom[i] < final - band))
+        if out.size == 0:
+            assert resp.settling_time[name] == 0.0, name
+            continue
+        if abs(resp.y[name][-1] - final) > band:  # outside at the end (alpha1 and alpha3 of
+            assert resp.settling_time[name] == np.inf, name  # (-f2, alpha2): 73 s)
+            continue
+        k = int(out[-1])
+        coef = prop.intervals(np.array([k]), np.array([i]))
+        above = top[i, k] > final + band
+        x = batch_last_crossing(coef, np.array([final + band if above else final - band]))[0]
+        expected_t = resp.t[k] + 0.5 * (resp.t[1] - resp.t[0]) * (x + 1.0)
+        assert resp.settling_time[name] == pytest.approx(expected_t, abs=1e-9), name
+    assert overshooting >= 1  # the peak search was exercised

@@ -126,5 +126,5 @@ def _assemble(plant: MechanicalPlant, controller: WBCController, actuator_lag: f
     Yz[:, iq] = plant.Y
     Vz = np.zeros((n, N))
     Vz[:, iv] = np.eye(n)
-    sensor = int(np.argmax([np.allclose(y, plant.c) for y in plant.Y]))
+    sensor = int(np.argmax(np.all(np.isclose(plant.Y, plant.c[None, :]), axis=1)))
     return F, (x1 if open_at_sensor else fr), Yz, Vz, sensor

@@ -2,14 +2,17 @@
 
 For ``z' = A z + B r`` from ``z(0) = 0`` the zero-order-hold step
 ``z_(k+1) = Phi z_k + Gamma`` (``[Phi Gamma] = expm([[A, B r], [0, 0]] dt)``) is
-exact for a step. Instead of n_t sequential matrix-vector products the samples
-are computed in blocks of ``m = ceil(sqrt(n_t))``: the states at the block
-starts by ``n_t / m`` products with ``Phi^m`` (itself one ``expm``), the
-outputs inside every block at once as ``Y_(jm+i) = (Yz Phi^i) z_(jm) + Yz S_i``
-(one matrix product), ``S_i = sum_(l<i) Phi^l Gamma``.
+exact for a step. In augmented coordinates ``u = (z, 1)`` it is linear, ``u_(k+1) =
+E u_k`` with ``E = [[Phi, Gamma], [0, 1]]``, and ``u_0 = (0, 1)``. Instead of n_t
+sequential matrix-vector products the samples are computed in blocks of ``m`` (at most
+64): the powers ``E^j`` (``j < m``) and the block starts ``u_(im)`` are built by
+doubling (a few large matrix products: ``E^(j + h) = E^j E^h`` for a whole stack of
+``j`` at once, ``u_((i + h) m) = E^(hm) u_(im)`` for a whole stack of ``i``), and the
+outputs of every block at once as ``y_(im + j) = (Y E^j) u_(im)``, one matrix product
+per output.
 
 Between samples the response is analytic: ``z(t_k + s) = E(s) z_k + g(s)``.
-:meth:`Propagation.interval` evaluates it exactly at 12 equispaced points of
+:meth:`Propagation.intervals` evaluates it exactly at 12 equispaced points of
 ``[t_k, t_k + dt]`` (the powers of one ``expm`` over ``dt / 11``, shared by
 every interval and output) and interpolates by a degree-11 polynomial; with
 at least 3 samples per period of the fastest resolved mode (``w dt <= 2.1``)
@@ -21,17 +24,17 @@ extrema found as roots of the interpolant are accurate to far better than
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import scipy.linalg
 
 from .._validation import FloatArray
 
-__all__ = ["Propagation", "Interval", "propagate", "balance", "batch_maximum",
-           "batch_last_crossing"]
+__all__ = ["Propagation", "propagate", "balance", "batch_maximum", "batch_last_crossing"]
 
 _NODES = 12
+#: Longest block of samples; the stack of powers E^j holds at most _STACK numbers.
+_MAX_BLOCK = 64
+_STACK = 1 << 21
 
 
 def balance(A: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -47,11 +50,17 @@ def balance(A: FloatArray) -> tuple[FloatArray, FloatArray]:
 
 
 class Propagation:
-    """Sampled outputs of a step response, and exact evaluation between the samples."""
+    """Sampled outputs of a step response, and exact evaluation between the samples.
+
+    ``y``: the outputs at every sample, shape (n_out, n); ``y3``: the same laid
+    out by blocks, shape (n_out, M, m) (padded past the last sample with its
+    value), for block-wise screening.
+    """
 
     def __init__(self, A: FloatArray, B: FloatArray, Y: FloatArray, t_end: float,
                  n_samples: int) -> None:
         N = A.shape[0]
+        N1 = N + 1
         # work in balanced coordinates z = T z_b: expm of a balanced matrix is accurate even
         # when the lag and delay states of a 1e-12 s loop put entries ~1e24 into A
         A, t = balance(A)
@@ -61,135 +70,109 @@ class Propagation:
         self.n = n_samples
         self.dt = t_end / (n_samples - 1)
         self.t = np.linspace(0.0, t_end, n_samples)
-        aug = np.zeros((N + 1, N + 1))
+        aug = np.zeros((N1, N1))
         aug[:N, :N], aug[:N, N] = A, B
         # propagator over dt / (NODES - 1): its powers give the states at equispaced points
         # of every sample interval (interpolation nodes) and, NODES - 1 of them, one sample
-        sub = scipy.linalg.expm(aug * (self.dt / (_NODES - 1)))
-        Es = [np.eye(N + 1)]
-        for _ in range(_NODES - 1):
-            Es.append(Es[-1] @ sub)
-        E = np.array(Es)
-        self._E, self._g = E[:, :N, :N], E[:, :N, N]
-        Phi = E[-1]
-        self.Phi, self.Gamma = Phi[:N, :N], Phi[:N, N]
-        # sample k = i * B + j (j < B): z_k = Phi^(iB) z_j + S_(iB), so the first B states
-        # (a short loop) and the powers Phi^(iB) give every output sample in one product,
-        # laid out output by output in sample order
-        B_ = max(1, math.isqrt(n_samples - 1) + 1)
-        M_ = -(-n_samples // B_)
-        self.B_, self.M_ = B_, M_
-        first = np.empty((B_, N))
-        z = np.zeros(N)
-        for j in range(B_):
-            first[j] = z
-            z = self.Phi @ z + self.Gamma
-        PB, SB = self.Phi @ _power(self.Phi, B_ - 1), z  # Phi^B, S_B = z_B
-        n_out = Y.shape[0]
-        pw = np.empty((M_, N, N))
-        sm = np.empty((M_, N))
-        R = np.empty((n_out, M_, N))  # R[:, i] = Y Phi^(iB)
-        Pi, si, Ri = np.eye(N), np.zeros(N), Y.copy()
-        for i in range(M_):
-            pw[i], sm[i], R[:, i] = Pi, si, Ri
-            si = PB @ si + SB
-            Pi = PB @ Pi
-            Ri = Ri @ PB
-        self._first, self._pw, self._sm = first, pw, sm
-        out = (R.reshape(n_out * M_, N) @ first.T).reshape(n_out, M_, B_)
-        out += (sm @ Y.T).T[:, :, None]
-        self.y3 = out  # (n_out, M, B): block maxima and minima for the screening
-        self.y = out.reshape(n_out, M_ * B_)[:, :n_samples]
+        sub = _augmented(scipy.linalg.expm(aug * (self.dt / (_NODES - 1))))
+        nodes = _powers(sub, _NODES)
+        E = _augmented(nodes[-1])
+        self.Phi, self.Gamma = E[:N, :N], E[:N, N]
+        m = max(1, min(_MAX_BLOCK, n_samples, _STACK // (N1 * N1)))
+        M = -(-n_samples // m)
+        self.block, self.n_blocks = m, M
+        self._pw = _powers(E, m)  # E^j, j < m
+        # block starts u_(im) = E^(im) u_0 for i < M, by doubling
+        U = np.zeros((N1, M))
+        U[N, 0] = 1.0
+        step = _augmented(self._pw[-1] @ E)  # E^m
+        have = 1
+        while have < M:
+            take = min(have, M - have)
+            U[:, have:have + take] = step @ U[:, :take]
+            have += take
+            if have < M:
+                step = _augmented(step @ step)
+        self._U = U
+        Ya = np.hstack([Y, np.zeros((Y.shape[0], 1))])
+        R = np.matmul(Ya, self._pw)  # (m, n_out, N1): Y E^j
+        # y[o, i m + j] = R[j, o] . U[:, i], for every output o as one product
+        self.y3 = np.matmul(U.T, R.transpose(1, 2, 0))  # (n_out, M, m)
+        flat = self.y3.reshape(Y.shape[0], M * m)
+        flat[:, n_samples:] = flat[:, n_samples - 1:n_samples]  # padding: the last sample
+        self.y = flat[:, :n_samples]
         # monomial coefficients (highest first) in x = 2 (t - t_k) / dt - 1 from node values
         self._fit = np.linalg.inv(np.vander(np.linspace(-1.0, 1.0, _NODES), _NODES))
-        # every output row times the node propagators: values at the nodes of interval k are
-        # RE[row] @ z_k + Rg[row] (for the batched interpolants of :meth:`intervals`)
-        self._RE = np.einsum("oa,mab->omb", Y, self._E)
-        self._Rg = Y @ self._g.T
+        # every output row times the node propagators: the values at the nodes of interval k
+        # are RE[row] @ u_k (for the batched interpolants of :meth:`intervals`)
+        self._RE = np.matmul(Ya, nodes).transpose(1, 0, 2)  # (n_out, NODES, N1)
 
     def state(self, k: int) -> FloatArray:
         """The exact (balanced) state at sample k."""
-        i, j = divmod(k, self.B_)
-        return np.asarray(self._pw[i] @ self._first[j] + self._sm[i])
+        i, j = divmod(k, self.block)
+        return np.asarray(self._pw[j, :-1] @ self._U[:, i])
 
     def velocities(self, Vz: FloatArray) -> FloatArray:
-        """Rows ``Vz`` (unbalanced) at every B-th sample and at the last one, (n_v, M + 1)."""
+        """Rows ``Vz`` (unbalanced) at every block start and at the last sample, (n_v, M + 1)."""
         Vb = Vz * self.scaling[None, :]
-        tops = (self._pw @ self._first[0] + self._sm) @ Vb.T  # samples i * B
-        return np.asarray(np.hstack([tops.T, (Vb @ self.state(self.n - 1))[:, None]]))
+        tops = Vb @ self._U[:-1]
+        return np.asarray(np.hstack([tops, (Vb @ self.state(self.n - 1))[:, None]]))
 
     def intervals(self, ks: np.ndarray, rows: np.ndarray) -> FloatArray:
         """Interpolant coefficients (highest first, in ``x``) of output ``rows[p]`` on
         ``[t_ks[p], t_ks[p] + dt]`` for every p at once: shape ``(P, NODES)``."""
-        i, j = np.divmod(np.asarray(ks, dtype=np.int64), self.B_)
-        states = np.einsum("pab,pb->pa", self._pw[i], self._first[j]) + self._sm[i]
-        values = np.einsum("pmb,pb->pm", self._RE[rows], states) + self._Rg[rows]
+        ks = np.asarray(ks, dtype=np.int64)
+        rows = np.asarray(rows, dtype=np.int64)
+        i, j = np.divmod(ks, self.block)
+        states = np.empty((ks.size, self._U.shape[0]))
+        # grouped by position in the block (the power E^j), then by output row: a few
+        # small matrix products instead of gathering a matrix per interval
+        order = np.argsort(j, kind="stable")
+        for sel in _groups(j, order):
+            states[sel] = (self._pw[j[sel[0]]] @ self._U[:, i[sel]]).T
+        values = np.empty((ks.size, _NODES))
+        order = np.argsort(rows, kind="stable")
+        for sel in _groups(rows, order):
+            values[sel] = states[sel] @ self._RE[rows[sel[0]]].T
         return np.asarray(values @ self._fit.T)
 
-    def interval(self, k: int, index: int) -> Interval:
-        """Interpolant of output ``index`` on ``[t_k, t_(k+1)]``."""
-        z = self.state(k)
-        values = (self._E @ z + self._g) @ self.rows[index]
-        return Interval(self._fit @ values, float(self.t[k]), self.dt)
+
+def _groups(keys: np.ndarray, order: np.ndarray) -> list[np.ndarray]:
+    """Index arrays of the runs of equal ``keys[order]`` (``order`` sorts ``keys``)."""
+    if order.size == 0:
+        return []
+    cuts = np.flatnonzero(np.diff(keys[order])) + 1
+    return np.split(order, cuts)
 
 
-class Interval:
-    """A polynomial ``p(x)``, ``x = 2 (t - t0) / dt - 1`` in [-1, 1], on one sample interval."""
+def _augmented(E: FloatArray) -> FloatArray:
+    """``E`` with its last row set to exactly (0, ..., 0, 1) (the constant input state)."""
+    E[-1, :-1] = 0.0
+    E[-1, -1] = 1.0
+    return E
 
-    def __init__(self, coef: FloatArray, t0: float, dt: float) -> None:
-        self.coef, self.t0, self.dt = coef, t0, dt
 
-    def _t(self, x: FloatArray) -> FloatArray:
-        return self.t0 + 0.5 * self.dt * (x + 1.0)
-
-    def last_crossing(self, level: float) -> float | None:
-        """Largest t in the interval with ``p = level`` (None if there is none).
-
-        The last sign change of ``p - level`` on a grid of 4 * 12 points, then
-        bisection to machine precision (the interpolant is exact to ~1e-10).
-        """
-        x = _GRID
-        v = np.polyval(self.coef, x) - level
-        change = np.flatnonzero(np.sign(v[:-1]) * np.sign(v[1:]) <= 0)
-        if change.size == 0:
-            return None
-        i = int(change[-1])
-        lo, hi, f_lo = float(x[i]), float(x[i + 1]), float(v[i])
-        coef = self.coef.tolist()
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            f_mid = _horner(coef, mid) - level
-            if (f_mid > 0) == (f_lo > 0) and f_mid != 0:
-                lo, f_lo = mid, f_mid
-            else:
-                hi = mid
-            if hi - lo <= 1e-15:
-                break
-        return float(self._t(np.array(0.5 * (lo + hi))))
-
-    def maximum(self, sign: float = 1.0) -> float:
-        """Maximum of ``sign * p`` on the interval: the best of a 48-point grid, refined by
-        Newton's method on ``p'`` (a stationary point) when it is interior."""
-        c = sign * self.coef
-        v = np.polyval(c, _GRID)
-        i = int(np.argmax(v))
-        best = float(v[i])
-        if 0 < i < _GRID.size - 1:
-            d1, d2 = np.polyder(c).tolist(), np.polyder(c, 2).tolist()
-            x = float(_GRID[i])
-            for _ in range(8):
-                step = _horner(d1, x) / (_horner(d2, x) or -1.0)
-                x = min(1.0, max(-1.0, x - step))
-                if abs(step) <= 1e-15:
-                    break
-            best = max(best, _horner(c.tolist(), x))
-        return best
+def _powers(E: FloatArray, count: int) -> FloatArray:
+    """``E^0 .. E^(count - 1)`` as a (count, n, n) stack, by doubling (one product of the
+    whole stack with ``E^h`` per doubling)."""
+    n = E.shape[0]
+    out = np.empty((count, n, n))
+    out[0] = np.eye(n)
+    have = 1
+    step = E  # E^have
+    while have < count:
+        take = min(have, count - have)
+        out[have:have + take] = (out[:take].reshape(take * n, n) @ step).reshape(take, n, n)
+        have += take
+        if have < count:
+            step = out[have - 1] @ E
+    return out
 
 
 def batch_maximum(coef: FloatArray, sign: FloatArray) -> FloatArray:
     """``max`` of ``sign[p] * p_p(x)`` on [-1, 1] for every row p of ``coef`` (P, NODES):
     the best of the 48-point grid, refined by Newton's method on the derivative (8 steps,
-    vectorised) where the grid's best is interior (as :meth:`Interval.maximum`)."""
+    vectorised) where the grid's best is interior."""
     c = coef * np.asarray(sign, dtype=float)[:, None]
     v = c @ _GRID_POWERS
     i = np.argmax(v, axis=1)
@@ -210,21 +193,35 @@ def batch_maximum(coef: FloatArray, sign: FloatArray) -> FloatArray:
 
 def batch_last_crossing(coef: FloatArray, level: FloatArray) -> FloatArray:
     """Largest ``x`` in [-1, 1] with ``p_p(x) = level[p]`` for every row (NaN where none):
-    the last sign change on the 48-point grid, then 60 vectorised bisection steps."""
-    v = coef @ _GRID_POWERS - np.asarray(level, dtype=float)[:, None]
+    the last sign change on the 48-point grid, then Newton's method safeguarded by
+    bisection of that bracket (vectorised; until every bracket or step is below 1e-15)."""
+    level = np.asarray(level, dtype=float)
+    v = coef @ _GRID_POWERS - level[:, None]
     change = np.sign(v[:, :-1]) * np.sign(v[:, 1:]) <= 0
     has = change.any(axis=1)
     last = change.shape[1] - 1 - np.argmax(change[:, ::-1], axis=1)
     lo, hi = _GRID[last].copy(), _GRID[last + 1].copy()
     f_lo = v[np.arange(v.shape[0]), last]
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        f_mid = _horner_rows(coef, mid) - level
-        keep = ((f_mid > 0) == (f_lo > 0)) & (f_mid != 0)
-        lo = np.where(keep, mid, lo)
-        f_lo = np.where(keep, f_mid, f_lo)
-        hi = np.where(keep, hi, mid)
-    out = 0.5 * (lo + hi)
+    deriv = coef[:, :-1] * _DERIV1
+    x = 0.5 * (lo + hi)
+    for _ in range(64):
+        f = _horner_rows(coef, x) - level
+        if not np.any(f):
+            break
+        keep = ((f > 0) == (f_lo > 0)) & (f != 0)  # the root lies in [x, hi]
+        lo = np.where(keep, x, lo)
+        f_lo = np.where(keep, f, f_lo)
+        hi = np.where(keep, hi, x)
+        d = _horner_rows(deriv, x)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = x - f / d
+        inside = (newton > lo) & (newton < hi)
+        x_new = np.where(inside, newton, 0.5 * (lo + hi))
+        done = (np.abs(x_new - x) <= 1e-15) | (hi - lo <= 1e-15) | (f == 0)
+        x = np.where(f == 0, x, x_new)
+        if done.all():
+            break
+    out = x
     out[~has] = np.nan
     return np.asarray(out)
 
@@ -237,30 +234,10 @@ def _horner_rows(coef: FloatArray, x: FloatArray) -> FloatArray:
     return acc
 
 
-def _horner(coef: list[float], x: float) -> float:
-    """``np.polyval`` for one float, in plain Python (much faster for a scalar)."""
-    acc = 0.0
-    for a in coef:
-        acc = acc * x + a
-    return acc
-
-
 _GRID = np.linspace(-1.0, 1.0, 4 * _NODES)
 _GRID_POWERS = np.vander(_GRID, _NODES).T  # (NODES, 48): coef @ this = values on the grid
 _DERIV1 = np.arange(_NODES - 1, 0, -1, dtype=float)  # d/dx of x^(NODES-1-k), k < NODES - 1
 _DERIV2 = _DERIV1[:-1] * (_DERIV1[:-1] - 1.0)
-
-
-def _power(A: FloatArray, k: int) -> FloatArray:
-    """``A^k`` by repeated squaring."""
-    out = np.eye(A.shape[0])
-    base = A
-    while k:
-        if k & 1:
-            out = out @ base
-        base = base @ base
-        k >>= 1
-    return out
 
 
 def propagate(A: FloatArray, B: FloatArray, Y: FloatArray, t_end: float,

@@ -20,12 +20,11 @@ from .._validation import (
     real_number,
 )
 from ._closed_loop import ClosedLoop
-from ._propagate import Propagation, balance, batch_last_crossing, batch_maximum, propagate
+from ._metrics import SETTLING_BAND, overshoots, settling_times
+from ._propagate import balance, propagate
 
 __all__ = ["StepResponse", "step_response", "SETTLING_BAND", "analyse", "default_duration"]
 
-#: Settling band: |y - y_final| <= 2 % of the step.
-SETTLING_BAND = 0.02
 #: Reprs and HTML of responses with more outputs show this many (sensor and slowest).
 _ROWS = 12
 
@@ -261,42 +260,12 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     over: dict[str, float] = {}
     ok = an.stable & np.isfinite(finals) & (finals != 0)
     if np.any(ok):
-        # screening on block maxima and minima for every output at once, then the exact
-        # sample inside the block, then the exact time between samples
-
-        band = SETTLING_BAND * np.abs(finals[ok])
-        every = bool(ok.all())  # the usual case: views instead of copies below
-        y3 = prop.y3 if every else prop.y3[ok]
-        hi_, lo_ = y3.max(axis=2), y3.min(axis=2)
-        B_, rows_ok = prop.B_, np.flatnonzero(ok)
-        last = np.full(rows_ok.size, -1)
-        for j, i in enumerate(rows_ok):
-            out_blocks = np.flatnonzero((hi_[j] > finals[i] + band[j])
-                                        | (lo_[j] < finals[i] - band[j]))
-            if out_blocks.size:
-                blk = int(out_blocks[-1])
-                seg = Y[i, blk * B_:(blk + 1) * B_]
-                inside = np.flatnonzero(np.abs(seg - finals[i]) > band[j])
-                last[j] = blk * B_ + int(inside[-1])
-        # the interpolant can exceed the larger sample of an interval by at most
-        # dt^2 / 8 max|y''| <= 0.25 max|second difference| (4 samples per fastest period)
-        Yok = Y if every else Y[ok]
-        d2 = np.zeros((rows_ok.size, prop.M_ * B_))
-        inner = d2[:, 1:n_samples - 1]
-        np.subtract(Yok[:, 2:], Yok[:, 1:-1], out=inner)  # in place: no temporaries
-        inner -= Yok[:, 1:-1]
-        inner += Yok[:, :-2]
-        np.abs(inner, out=inner)
-        gain = 0.25 * d2.reshape(rows_ok.size, prop.M_, B_).max(axis=2)
-        del d2, inner
-    if np.any(ok):
-        rows_ok = np.flatnonzero(ok)
-        f_ok = finals[ok]
-        times = _settling_times(prop, rows_ok, Y, f_ok, last,
-                                np.maximum(hi_ - f_ok[:, None], f_ok[:, None] - lo_))
-        tops = np.where(f_ok[:, None] > 0, hi_, -lo_)
-        peaks = _overshoots(prop, rows_ok, Y, f_ok, tops, gain)
-        for j, i in enumerate(rows_ok):
+        rows = np.flatnonzero(ok)
+        y3 = prop.y3 if ok.all() else prop.y3[rows]
+        hi, lo = y3.max(axis=2), y3.min(axis=2)  # block maxima and minima
+        times = settling_times(prop, rows, finals[rows], hi, lo)
+        peaks = overshoots(prop, rows, finals[rows], hi, lo)
+        for j, i in enumerate(rows):
             settle[loop.names[i]] = float(times[j])
             over[loop.names[i]] = float(peaks[j])
     for name in loop.names:
@@ -316,83 +285,6 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     return StepResponse(prop.t, y, final, settle, over, at_rest, an.stable, an.n_zero,
                         an.excited, an.eigenvalues, loop.names[loop.sensor_index], float(r),
                         loop=loop)
-
-
-def _settling_times(prop: Propagation, rows: np.ndarray, Y: FloatArray, finals: FloatArray,
-                    lasts: np.ndarray, block_dev: FloatArray) -> FloatArray:
-    """Last time with ``|y - final| = band |final|`` for every output row, located on the
-    analytic response (every interpolant evaluated in one batch).
-
-    ``lasts[j]``: the last sample of output ``rows[j]`` outside the band (-1 if none);
-    ``block_dev[j]``: its largest ``|y - final|`` in each block of ``prop.B_`` samples.
-    """
-    n, B_ = Y.shape[1], prop.B_
-    band = SETTLING_BAND * np.abs(finals)
-    lasts = lasts.copy()
-    out = np.where(lasts < 0, 0.0, np.where(lasts == n - 1, np.inf, np.nan))
-    active = np.flatnonzero(np.isnan(out))
-    # a hidden excursion between two samples inside the band: the local maxima of
-    # |y - final| after the last sample outside that come close to the band, refined
-    cand_j, cand_k = [], []
-    for j in active:
-        yi, final, last = Y[rows[j]], finals[j], int(lasts[j])
-        for blk in np.flatnonzero(block_dev[j] > 0.8 * band[j]):
-            if (blk + 1) * B_ <= last + 1:
-                continue
-            lo_k = max(last + 1, int(blk) * B_)
-            tail = np.abs(yi[lo_k:min(n, (int(blk) + 1) * B_ + 1)] - final)
-            if tail.size < 3:
-                continue
-            loc = np.flatnonzero((tail[1:-1] >= tail[:-2]) & (tail[1:-1] >= tail[2:])
-                                 & (tail[1:-1] > 0.8 * band[j])) + lo_k + 1
-            for k in loc:
-                for kk in (int(k) - 1, int(k)):
-                    if last < kk < n - 1:
-                        cand_j.append(j)
-                        cand_k.append(kk)
-    if cand_j:
-        cj, ck = np.array(cand_j), np.array(cand_k)
-        coef = prop.intervals(ck, rows[cj])
-        ones = np.ones(cj.size)
-        excess = np.maximum(batch_maximum(coef, ones) - finals[cj],
-                            batch_maximum(coef, -ones) + finals[cj])
-        hit = excess > band[cj]
-        np.maximum.at(lasts, cj[hit], ck[hit])
-    if active.size:
-        ks = lasts[active]
-        coef = prop.intervals(ks, rows[active])
-        above = Y[rows[active], ks] > finals[active]
-        level = np.where(above, finals[active] + band[active], finals[active] - band[active])
-        x = batch_last_crossing(coef, level)
-        t = prop.t[ks] + 0.5 * prop.dt * (x + 1.0)
-        out[active] = np.where(np.isnan(x), prop.t[np.minimum(ks + 1, n - 1)], t)
-    return out
-
-
-def _overshoots(prop: Propagation, rows: np.ndarray, Y: FloatArray, finals: FloatArray,
-                tops: FloatArray, gain: FloatArray) -> FloatArray:
-    """Percent beyond ``final`` in the direction of the step for every output row, the peak
-    located exactly: every sample interval that could hold a value above the largest sample
-    (sample plus the block's bound ``gain`` on the rise between samples) is refined, all in
-    one batch. ``tops[j]``: largest sample of ``sign(final) y`` per block."""
-    n, B_ = Y.shape[1], prop.B_
-    best = tops.max(axis=1)
-    cand_j, cand_k = [], []
-    for j in range(rows.size):
-        sgn = float(np.sign(finals[j]))
-        for blk in np.flatnonzero(tops[j] + gain[j] >= best[j]):
-            lo_k, hi_k = int(blk) * B_, min(n, (int(blk) + 1) * B_)
-            seg = sgn * Y[rows[j], lo_k:hi_k]
-            for k in np.flatnonzero(seg + gain[j, blk] >= best[j]) + lo_k:
-                for kk in (int(k) - 1, int(k)):
-                    if 0 <= kk < n - 1:
-                        cand_j.append(j)
-                        cand_k.append(kk)
-    if cand_j:
-        cj, ck = np.array(cand_j), np.array(cand_k)
-        peaks = batch_maximum(prop.intervals(ck, rows[cj]), np.sign(finals[cj]))
-        np.maximum.at(best, cj, peaks)
-    return np.asarray(np.maximum(0.0, best - np.abs(finals)) / np.abs(finals) * 100.0)
 
 
 @dataclass(frozen=True)
