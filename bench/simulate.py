@@ -3,13 +3,16 @@
 The baseline is the step response as it was before (kept here verbatim, only renamed):
 ``z_(k+1) = Phi z_k + Gamma`` stepped in a Python loop over every sample (20 per period
 of the fastest mode), metrics read off the grid. The new ``step_response`` computes the
-same exact samples blockwise (no time loop) on a grid of 8 samples per period and
+same exact samples blockwise (no time loop) on a grid of 4 samples per period and
 locates the metrics between samples. Rockets of N = 3, 24 and 40 segments: Table 1 for
 N = 3, for N = 24 and 40 the Table 1 vehicle split into N segments (m = M/N, h = L/N,
 k = EI/h, I = m h^2/12; derived with method="closed-form"). Best of ``--repeat`` runs,
 both in the same process, same load.
 
     python bench/simulate.py [--repeat 3]
+
+On a shared machine set ``OPENBLAS_NUM_THREADS=1``: a threaded BLAS whose threads wait
+for busy cores makes both timings erratic (2-10x).
 
 Columns: the whole ``simulate`` call (chain, controller, loop, response) with the old
 loop and with the new scheme, their ratio; the new scheme on the old grid (same number
