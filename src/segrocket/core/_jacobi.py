@@ -18,6 +18,8 @@ stated bounds, else :class:`~segrocket.IllConditionedError`.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -33,8 +35,8 @@ from .._validation import (
 )
 from ._certify import jacobi_check
 
-__all__ = ["jacobi_from_spectrum", "JACOBI_METHODS", "reconstruct", "certify_jacobi",
-           "power_of_two"]
+__all__ = ["jacobi_from_spectrum", "JACOBI_METHODS", "reconstruct", "reconstruct_many",
+           "Scaled", "certify_jacobi", "power_of_two"]
 
 #: ``"rkpw"`` stable O(n^2) (default), ``"lanczos"`` the paper's recursion,
 #: ``"dense"`` an O(n^3) Householder oracle.
@@ -149,6 +151,19 @@ def power_of_two(value: float) -> float:
     return 1.0 if value == 0 else math.ldexp(1.0, math.frexp(value)[1])
 
 
+class Scaled(NamedTuple):
+    """A reconstruction on power-of-two scaled data: J = (d, e) for nodes x, weights p.
+
+    The caller's J is ``(d * scale, e * scale)`` for eigenvalues ``x * scale``.
+    """
+
+    x: FloatArray
+    p: FloatArray
+    scale: float
+    d: FloatArray
+    e: FloatArray
+
+
 def reconstruct(lam: FloatArray, w: FloatArray, method: str = "rkpw", *, check: bool = True,
                 caller: str = "jacobi_from_spectrum") -> tuple[FloatArray, FloatArray]:
     """``(d, e)`` for checked data: ascending distinct ``lam``, positive ``w`` (any sum).
@@ -156,30 +171,64 @@ def reconstruct(lam: FloatArray, w: FloatArray, method: str = "rkpw", *, check: 
     Scales by powers of two, solves, checks (unless ``check`` is False) and
     scales back: exact equivariance under ``lambda -> 2**k lambda``.
     """
-    scale = power_of_two(float(np.abs(lam).max()))
-    x = lam / scale
-    p = w / power_of_two(float(w.max()))
-    p = p / p.sum()
-    if method == "rkpw":
-        d, beta = _rkpw(x, p)
-        e = np.sqrt(beta[1:])
-    elif method == "lanczos":
-        d, e, _ = paper_lanczos(x, p)
-    else:
-        d, e = _dense(x, p)
+    [result] = reconstruct_many([lam], [w], method)
+    if isinstance(result, Exception):
+        raise result
     if check:
-        certify_jacobi(x, p, d, e, method, caller, scale)
-    return d * scale, e * scale
+        certify_jacobi(result.x, result.p, result.d, result.e, method, caller, result.scale)
+    return result.d * result.scale, result.e * result.scale
+
+
+def reconstruct_many(lams: Sequence[FloatArray], ws: Sequence[FloatArray], method: str
+                     ) -> list[Scaled | Exception]:
+    """Unchecked reconstructions of several data sets (any lengths) on scaled data.
+
+    Each is scaled as in :func:`reconstruct`; ``"rkpw"`` solves them all in
+    one wavefront (shorter ones padded by nodes of weight 0 inserted last,
+    which leave every coefficient unchanged to the bit), the others one by
+    one. A solver's failure (a Lanczos breakdown) is returned in place of
+    its result, for the caller to raise when the old order of checks reaches it.
+    """
+    data = []
+    for lam, w in zip(lams, ws, strict=True):
+        scale = power_of_two(float(np.abs(lam).max()))
+        p = w / power_of_two(float(w.max()))
+        data.append((lam / scale, p / p.sum(), scale))
+    if method == "rkpw":
+        n = max(x.shape[0] for x, _p, _s in data)
+        # a node of weight 0 below every coefficient (all within [-1, 1]): its sweep
+        # adds +0 to each of them and keeps its own t at +0
+        X = np.full((n, len(data)), -4.0)
+        W = np.zeros((n, len(data)))
+        for k, (x, p, _scale) in enumerate(data):
+            X[:x.shape[0], k], W[:x.shape[0], k] = x, p
+        alpha, beta = _rkpw(X, W)
+        root = np.sqrt(beta[1:])
+        return [Scaled(x, p, scale, alpha[:x.shape[0], k].copy(), root[:x.shape[0] - 1, k].copy())
+                for k, (x, p, scale) in enumerate(data)]
+    results: list[Scaled | Exception] = []
+    for x, p, scale in data:
+        try:
+            d, e = paper_lanczos(x, p)[:2] if method == "lanczos" else _dense(x, p)
+        except (IllConditionedError, FloatingPointError, ValueError, ZeroDivisionError) as exc:
+            results.append(exc)
+            continue
+        results.append(Scaled(x, p, scale, d, e))
+    return results
 
 
 def certify_jacobi(x: FloatArray, p: FloatArray, d: FloatArray, e: FloatArray, method: str,
-                   caller: str, scale: float = 1.0, entry_error: float = 0.0) -> None:
+                   caller: str, scale: float = 1.0, entry_error: float = 0.0,
+                   checks: Mapping[str, tuple[float, float, int]] | None = None) -> None:
     """Raise :class:`IllConditionedError` unless J = (d, e) reproduces (x, p) (scaled data).
 
     ``entry_error``: the relative error J's entries are known to carry (widens
-    the bounds, see :func:`~segrocket.core._certify.jacobi_check`).
+    the bounds, see :func:`~segrocket.core._certify.jacobi_check`). ``checks``:
+    that check's result when already computed (by
+    :func:`~segrocket.core._certify.jacobi_checks`, with the same arguments).
     """
-    checks = jacobi_check(x, p, d, e, entry_error)
+    if checks is None:
+        checks = jacobi_check(x, p, d, e, entry_error)
     known = (f"; J's entries carry an estimated relative error {entry_error:.2g}"
              if entry_error else "")
     res, bound, i = checks["eigenvalues"]
@@ -204,42 +253,47 @@ def _rkpw(x: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray]:
 
     Adding node k + 1 sweeps positions l = 0..k+1 of the recurrence
     coefficients; the update at (k, l) needs (k, l - 1) and (k - 1, l), so
-    all (k, l) with k + l = tau are independent and are done together.
+    all (k, l) with k + l = tau are independent and are done together
+    (position l is kept at row n - l, so that they are one slice in the order
+    of k). ``x`` and ``w`` of shape (n, K) solve K independent problems at
+    once, column by column with the operations of one problem of shape (n,)
+    (the results are the same to the bit).
     """
     n = x.shape[0]
-    alpha = np.zeros(n + 1)
-    beta = np.zeros(n + 1)
-    alpha[0], beta[0] = x[0], w[0]
     if n == 1:
-        return alpha[:1], beta[:1]
+        return x[:1].copy(), w[:1].copy()
+    cols = x.shape[1:]
+    alpha = np.zeros((n + 1, *cols))  # row n - l: position l
+    beta = np.zeros((n + 1, *cols))
+    alpha[n], beta[n] = x[0], w[0]
     m = n - 1  # nodes still to add: k = 0..m-1 adds node k + 1
     pk = w[1:].copy()
-    gam = np.ones(m)
-    sig = np.zeros(m)
-    t = np.zeros(m)
+    gam = np.ones((m, *cols))
+    sig = np.zeros((m, *cols))
+    t = np.zeros((m, *cols))
     xlam = x[1:]
     with np.errstate(divide="ignore", invalid="ignore"):
         for tau in range(2 * m):
             klo, khi = tau // 2, min(tau, m - 1)
-            if klo > khi:
-                continue
             ks = slice(klo, khi + 1)
-            # positions l = tau - k, as reversed views so that index order follows k
-            a = alpha[tau - khi:tau - klo + 1][::-1]
-            b = beta[tau - khi:tau - klo + 1][::-1]
+            a = alpha[n - tau + klo:n - tau + khi + 1]  # positions l = tau - k
+            b = beta[n - tau + klo:n - tau + khi + 1]
             g, s, tt, p = gam[ks], sig[ks], t[ks], pk[ks]
             rho = b + p
-            tmp = g * rho
             ok = rho > _TINY
+            sb = s * b
             g_new = np.where(ok, b / rho, 1.0)
-            s_new = np.where(ok, p / rho, 0.0)
-            tk = s_new * (a - xlam[ks]) - g_new * tt
+            np.multiply(g, rho, out=b)
+            s.fill(0.0)
+            np.divide(p, rho, out=s, where=ok)  # sigma_new
+            tk = s * (a - xlam[ks]) - g_new * tt
             a -= tk - tt
             # t^2 / sigma as t (t / sigma): t ~ sigma ~ a weight can be 1e-300, t^2 not
-            pk[ks] = np.where(s_new <= _TINY, s * b, tk * (tk / s_new))
-            b[:] = tmp
-            gam[ks], sig[ks], t[ks] = g_new, s_new, tk
-    return alpha[:n], beta[:n]
+            np.multiply(tk, tk / s, out=p)
+            np.copyto(p, sb, where=s <= _TINY)
+            g[...] = g_new
+            tt[...] = tk
+    return alpha[n:0:-1], beta[n:0:-1]
 
 
 def paper_lanczos(eigenvalues: npt.ArrayLike, weights: npt.ArrayLike
