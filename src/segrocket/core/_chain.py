@@ -23,7 +23,9 @@ the chain's own Jacobi matrix must reproduce the eigenvalues and weights
 (:mod:`segrocket.core._certify`), else :class:`~segrocket.IllConditionedError`;
 its sensitivity to the data is measured by solving again with the data
 perturbed by 2**-30 relative (``condition``), and ``error_bound = 8 n eps
-condition`` estimates the relative error of the masses and springs.
+condition`` estimates the relative error of the masses and springs. (The
+solves and the checks are batched, with the results and the order of the
+checks of a one-by-one solve: :func:`segrocket.core._qd.certified_chain`.)
 """
 
 from __future__ import annotations
@@ -48,9 +50,9 @@ from .._validation import (
     freeze,
     positive_number,
 )
-from ._certify import EPS
-from ._jacobi import JACOBI_METHODS, certify_jacobi, power_of_two
-from ._qd import chain_from_spectrum
+from ._certify import jacobi_norm
+from ._jacobi import JACOBI_METHODS
+from ._qd import certified_chain
 from ._screening import sign_condition
 from ._spectrum import checked_spectrum
 from ._weights import blend_spec
@@ -431,38 +433,21 @@ def equivalent_chain(eigenvalues: npt.ArrayLike, b: npt.ArrayLike, c: npt.ArrayL
     w = products / total
     x1 = np.sign(c_s) * np.sqrt(w)
     a = np.sqrt(b_s / c_s)
-    masses, springs, ground, d, e = chain_from_spectrum(lam_s, w, m1, method)
-    scale = power_of_two(float(lam_s[-1]))
-    d2, e2 = _chain_jacobi(masses, springs, ground, scale)
-    if not (np.all(np.isfinite(d2)) and np.all(np.isfinite(e2)) and np.all(masses > 0)
-            and np.all(springs > 0)):
-        raise IllConditionedError(
-            f"equivalent_chain: the masses or springs over- or underflow (masses "
-            f"{masses.min():.3g} .. {masses.max():.3g}): the chain is not representable in "
-            f"double precision")
-    condition = _condition(lam_s, w, m1, method, masses, springs)
-    error_bound = 8.0 * n * EPS * condition
-    if not error_bound <= max_error:
-        raise IllConditionedError(
-            f"equivalent_chain: the chain is ill-conditioned: its masses and springs change "
-            f"by {condition:.3g} times a relative perturbation of the data, so their "
-            f"estimated relative error 8 n eps condition = {error_bound:.3g} is above "
-            f"max_error = {max_error:g}")
-    certify_jacobi(lam_s / scale, w, d2, e2, method, "equivalent_chain (the chain's own J)",
-                   scale, entry_error=error_bound)
+    chain = certified_chain(lam_s, w, m1, method, max_error)
+    masses, springs, ground, d, e, d2, e2, scale = chain[:8]
     _vals, U = (scipy.linalg.eigh_tridiagonal(d2, -e2) if n > 1
                 else (d2.copy(), np.ones((1, 1))))
     U = U * np.where(U[0] * x1 < 0, -1.0, 1.0)  # first row must be x_1 (signs follow c)
     root_m = np.sqrt(masses)
     P_modal = (U / root_m[:, None]) / a[None, :]
-    residuals = _residuals(lam_s / scale, w, b_s, c_s, a, d / scale, e / scale, d2, e2, U,
-                           root_m, P_modal)
+    residuals = _residuals(lam_s / scale, b_s, c_s, a, d / scale, e / scale, d2, e2, U,
+                           root_m, P_modal, chain.check)
     inverse = np.argsort(order)
     return EquivalentChain(
         eigenvalues=lam_s, masses=masses, springs=springs, ground_spring=float(ground),
         sign=int(sign), d=d, e=e, U=U, a=a[inverse], P=P_modal[:, inverse],
         coordinates=tuple(f"q{i + 1}" for i in range(n)), residuals=residuals,
-        condition=condition, error_bound=error_bound)
+        condition=chain.condition, error_bound=chain.error_bound)
 
 
 def _bound(name: str, value: npt.ArrayLike | None, n: int) -> FloatArray:
@@ -474,52 +459,16 @@ def _bound(name: str, value: npt.ArrayLike | None, n: int) -> FloatArray:
     return arr
 
 
-def _chain_jacobi(masses: FloatArray, springs: FloatArray, ground: float,
-                  scale: float) -> tuple[FloatArray, FloatArray]:
-    """The chain's Jacobi matrix ``M^-1/2 K M^-1/2`` divided by ``scale``."""
-    k_all = np.concatenate([[ground], springs, [0.0]]) / scale
-    root = np.sqrt(masses)
-    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
-        d2 = (k_all[:-1] + k_all[1:]) / masses
-        e2 = (k_all[1:-1] / root[:-1]) / root[1:]
-    return d2, e2
+def _residuals(x: FloatArray, b: FloatArray, c: FloatArray, a: FloatArray, d: FloatArray,
+               e: FloatArray, d2: FloatArray, e2: FloatArray, U: FloatArray, root_m: FloatArray,
+               P_modal: FloatArray, checks: Mapping[str, tuple[float, float, int]]
+               ) -> dict[str, float]:
+    """A posteriori residuals of a chain (see :attr:`EquivalentChain.residuals`), scaled data.
 
-
-def _condition(lam: FloatArray, w: FloatArray, m1: float, method: str, masses: FloatArray,
-               springs: FloatArray) -> float:
-    """Relative change of masses and springs per relative perturbation of the data.
-
-    Two probes with the eigenvalues and weights perturbed by ``2**-30`` times
-    standard normal numbers (rigid mode kept at 0), seeded for reproducibility.
+    ``checks``: :func:`~segrocket.core._certify.jacobi_check` of the chain's own J
+    against the data (no entry error).
     """
-    delta = 2.0**-30
-    rng = np.random.default_rng(20240611)
-    ref = np.concatenate([masses, springs])
-    worst = 0.0
-    for _ in range(2):
-        lp = lam * (1.0 + delta * rng.standard_normal(lam.shape))
-        wp = w * (1.0 + delta * rng.standard_normal(w.shape))
-        srt = np.argsort(lp)
-        if np.any(np.diff(lp[srt]) <= 0):
-            return float("inf")
-        try:
-            mp, kp, _g, _d, _e = chain_from_spectrum(lp[srt], wp[srt] / wp.sum(), m1, method,
-                                                     check=False)
-        except (FloatingPointError, ValueError, ZeroDivisionError):  # pragma: no cover
-            return float("inf")
-        with np.errstate(invalid="ignore", over="ignore"):
-            change = np.abs(np.concatenate([mp, kp]) - ref) / ref
-        worst = max(worst, float(np.max(change)) if change.size else 0.0)
-    return worst / delta if np.isfinite(worst) else float("inf")
-
-
-def _residuals(x: FloatArray, w: FloatArray, b: FloatArray, c: FloatArray, a: FloatArray,
-               d: FloatArray, e: FloatArray, d2: FloatArray, e2: FloatArray, U: FloatArray,
-               root_m: FloatArray, P_modal: FloatArray) -> dict[str, float]:
-    """A posteriori residuals of a chain (see :attr:`EquivalentChain.residuals`), scaled data."""
-    from ._certify import jacobi_check, jacobi_norm
     n = x.shape[0]
-    checks = jacobi_check(x, w, d2, e2)
     norm = jacobi_norm(d2, e2)
     e1 = np.zeros(n)
     e1[0] = 1.0
