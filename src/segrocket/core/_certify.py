@@ -28,6 +28,10 @@ weights of J
     random signs), measured with the same factorisation: a weight that is
     sensitive to its eigenvalue or to J is only checked to the accuracy that
     a backward-stable J allows.
+
+:func:`jacobi_checks` checks several matrices at once (the weights of all of
+them, at all their points, in one pass of the factorisation); every number is
+the one :func:`jacobi_check` of that matrix alone gives, to the bit.
 """
 
 from __future__ import annotations
