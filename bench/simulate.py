@@ -6,8 +6,8 @@ of the fastest mode), metrics read off the grid. The new ``step_response`` compu
 same exact samples blockwise (no time loop) on a grid of 4 samples per period and
 locates the metrics between samples. Rockets of N = 3, 24 and 40 segments: Table 1 for
 N = 3, for N = 24 and 40 the Table 1 vehicle split into N segments (m = M/N, h = L/N,
-k = EI/h, I = m h^2/12; derived with method="closed-form"). Best of ``--repeat`` runs,
-both in the same process, same load.
+k = EI/h, I = m h^2/12; derived with method="closed-form"). Best of ``--repeat`` rounds
+in one process, old and new alternating within each round.
 
     python bench/simulate.py [--repeat 3]
 
@@ -23,6 +23,7 @@ from both (the old one is read off the grid).
 from __future__ import annotations
 
 import argparse
+import gc
 import time
 
 import numpy as np
@@ -116,13 +117,34 @@ def old_step_response(loop, r=1.0, *, t_end=None, n_samples=None):
                         excited, lam, loop.names[loop.sensor_index], float(r))
 
 
-def best(fn, repeat):
-    out, best_t = None, np.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        best_t = min(best_t, time.perf_counter() - t)
-    return best_t, out
+def best(fns, repeat):
+    """Best time of each of ``fns`` over ``repeat`` rounds, the functions interleaved within
+    a round (so that a slow spell of a shared machine hits all of them alike) and the
+    garbage collector off while timing (as timeit does: a collection of the SymPy objects
+    left by the derivation would otherwise land in some calls). Returns (times, outputs)."""
+    outs = [None] * len(fns)
+    times = [np.inf] * len(fns)
+    gc.collect()
+    gc.disable()
+    try:
+        for _ in range(repeat):
+            for i, fn in enumerate(fns):
+                t = time.perf_counter()
+                outs[i] = fn()
+                times[i] = min(times[i], time.perf_counter() - t)
+    finally:
+        gc.enable()
+    return times, outs
+
+
+def _old_simulate(rocket):
+    """simulate with the old step response swapped in for one call."""
+    original = _simulation.step_response
+    _simulation.step_response = old_step_response
+    try:
+        return segrocket.simulate(rocket, *PAIR)
+    finally:
+        _simulation.step_response = original
 
 
 PAIR = ("delta", "alpha1")
@@ -138,20 +160,16 @@ def main() -> None:
     for N in (3, 24, 40):
         rocket = (segrocket.derive(3).numeric() if N == 3
                   else segrocket.derive(N, method="closed-form", cache=False).numeric(split(N)))
-        t_new, new = best(lambda rocket=rocket: segrocket.simulate(rocket, *PAIR), args.repeat)
-        original = _simulation.step_response
-        _simulation.step_response = old_step_response
-        try:
-            t_old, old = best(lambda rocket=rocket: segrocket.simulate(rocket, *PAIR),
-                              args.repeat)
-        finally:
-            _simulation.step_response = original
+        (t_new, t_old), (new, old) = best(
+            [lambda rocket=rocket: segrocket.simulate(rocket, *PAIR),
+             lambda rocket=rocket: _old_simulate(rocket)], args.repeat)
         grid = old.t.size
         loop = _loop(rocket, PAIR)
         t_end = float(old.t[-1])
-        t_grid, _ = best(lambda loop=loop, t_end=t_end, grid=grid: _step.step_response(
-            loop, t_end=t_end, n_samples=grid), args.repeat)
-        t_loop_only, _ = best(lambda loop=loop: old_step_response(loop), args.repeat)
+        (t_grid, t_loop_only), _ = best(
+            [lambda loop=loop, t_end=t_end, grid=grid: _step.step_response(
+                loop, t_end=t_end, n_samples=grid),
+             lambda loop=loop: old_step_response(loop)], args.repeat)
         n_states = loop.n_states
         print(f"{N:>3} {n_states:>6} | {t_old:14.3f} {grid:>8} | {t_new:14.3f} "
               f"{new.t.size:>8} | {t_old / t_new:7.1f} | {t_grid:15.3f} "

@@ -124,25 +124,14 @@ class Propagation:
         ks = np.asarray(ks, dtype=np.int64)
         rows = np.asarray(rows, dtype=np.int64)
         i, j = np.divmod(ks, self.block)
-        states = np.empty((ks.size, self._U.shape[0]))
-        # grouped by position in the block (the power E^j), then by output row: a few
-        # small matrix products instead of gathering a matrix per interval
-        order = np.argsort(j, kind="stable")
-        for sel in _groups(j, order):
-            states[sel] = (self._pw[j[sel[0]]] @ self._U[:, i[sel]]).T
+        N1 = self._U.shape[0]
         values = np.empty((ks.size, _NODES))
-        order = np.argsort(rows, kind="stable")
-        for sel in _groups(rows, order):
-            values[sel] = states[sel] @ self._RE[rows[sel[0]]].T
+        chunk = max(1, _STACK // (N1 * N1))  # intervals per gathered stack of E^j
+        for lo in range(0, ks.size, chunk):
+            sl = slice(lo, lo + chunk)
+            states = np.einsum("pab,bp->pa", self._pw[j[sl]], self._U[:, i[sl]])
+            values[sl] = np.einsum("pmb,pb->pm", self._RE[rows[sl]], states)
         return np.asarray(values @ self._fit.T)
-
-
-def _groups(keys: np.ndarray, order: np.ndarray) -> list[np.ndarray]:
-    """Index arrays of the runs of equal ``keys[order]`` (``order`` sorts ``keys``)."""
-    if order.size == 0:
-        return []
-    cuts = np.flatnonzero(np.diff(keys[order])) + 1
-    return np.split(order, cuts)
 
 
 def _augmented(E: FloatArray) -> FloatArray:
