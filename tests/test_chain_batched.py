@@ -6,8 +6,10 @@ the twisted factorisation for every certified matrix (smaller ones padded by row
 ``d = inf``, ``e = 0``). Each result must be the one of a solve one problem at a time, to
 the bit. The reference is the pre-batching code of commit cc075d1, frozen below verbatim
 (``frozen_*``, docstrings shortened): the one-problem RKPW, twisted factorisation and
-check. The chain is compared (``==``: every array and number identical) with the
-one-by-one sequence of the pre-batching ``equivalent_chain`` run on the frozen kernels.
+check. The chain is compared with the one-by-one sequence of the pre-batching
+``equivalent_chain`` run on the frozen kernels: ``==`` (every array and number
+identical) where long double is double, within that double chain's error bound where
+the chain is assembled in a wider type (``segrocket.core._jacobi.WIDE``).
 """
 
 import numpy as np
@@ -367,7 +369,15 @@ def split24():
 
 
 def _assert_same_chain(chain, lam, b, c, monkeypatch):
-    """``chain`` (batched) == the one-by-one solve on the frozen kernels, to the bit."""
+    """``chain`` (batched) against the one-by-one solve on the frozen kernels.
+
+    Where long double is double (``WIDE is float64``) every number is identical. Where it
+    is wider, the chain is assembled from the unrounded WIDE solves (the accuracy fix of
+    the round trips, tests/test_chain_roundtrip.py): it may then differ from the double
+    one-by-one chain by that chain's own error, which its error bound ``8 n eps
+    condition`` covers, and J of the data by the rounding of a double solve (``8 n eps
+    ||J||``); the condition estimate agrees to 1e-4 (its probes move the chain by ~1e-8
+    relative, of which the double solve's rounding is ~1e-13)."""
     order = np.argsort(lam, kind="stable")
     products = (b * c)[order] * chain.sign
     w = products / float(products.sum())
@@ -375,17 +385,34 @@ def _assert_same_chain(chain, lam, b, c, monkeypatch):
         frozen_kernels(patch)
         masses, springs, ground, d, e, condition, error_bound, check = one_by_one(
             lam[order], w, 1.0 / float(products.sum()))
-    for got, want in ((chain.masses, masses), (chain.springs, springs), (chain.d, d),
-                      (chain.e, e)):
-        assert np.array_equal(bits(got), bits(want))
-    assert (chain.ground_spring, chain.condition, chain.error_bound) == (ground, condition,
-                                                                        error_bound)
     x = lam[order] / power_of_two(float(lam[order][-1]))
-    assert chain.residuals["weights"] == check["weights"][0]
-    assert chain.residuals["spectrum"] == check["eigenvalues"][0] / float(np.abs(x).max())
+    if _jacobi.WIDE is np.float64:
+        for got, want in ((chain.masses, masses), (chain.springs, springs), (chain.d, d),
+                          (chain.e, e)):
+            assert np.array_equal(bits(got), bits(want))
+        assert (chain.ground_spring, chain.condition, chain.error_bound) == (
+            ground, condition, error_bound)
+        assert chain.residuals["weights"] == check["weights"][0]
+        assert chain.residuals["spectrum"] == check["eigenvalues"][0] / float(np.abs(x).max())
+        return
+    n = lam.size
+    for got, want in ((chain.masses, masses), (chain.springs, springs)):
+        assert np.max(np.abs(got - want) / want) <= error_bound
+    norm = jacobi_norm(d, e)
+    for got, want in ((chain.d, d), (chain.e, e)):
+        assert np.max(np.abs(got - want), initial=0.0) <= 8 * n * EPS * norm
+    assert chain.ground_spring == pytest.approx(ground, rel=error_bound, abs=0.0)
+    assert chain.condition == pytest.approx(condition, rel=1e-4)
+    # the residuals are the check of the chain's own J (recomputed from its masses)
+    scale = power_of_two(float(lam[order][-1]))
+    d2, e2 = _qd._chain_jacobi(chain.masses, chain.springs, chain.ground_spring, scale)
+    wide = (b.astype(_jacobi.WIDE) * c.astype(_jacobi.WIDE))[order] * chain.sign
+    own = _certify.jacobi_check(lam[order] / scale, (wide / wide.sum()).astype(float), d2, e2)
+    assert chain.residuals["weights"] == own["weights"][0]
+    assert chain.residuals["spectrum"] == own["eigenvalues"][0] / float(np.abs(x).max())
 
 
-def test_vega_chain_unchanged(monkeypatch):
+def test_vega_chain_as_the_one_by_one_solve(monkeypatch):
     """The Vega 3-segment rocket (Table 1), delta -> alpha1: the batched chain is the
     one-by-one chain of the frozen kernels, every number identical."""
     rocket = segrocket.derive(3).numeric()
@@ -394,21 +421,22 @@ def test_vega_chain_unchanged(monkeypatch):
     _assert_same_chain(chain, modal.eigenvalues, modal.b[:, 0], modal.c[0], monkeypatch)
 
 
-def test_split_rocket_chain_unchanged(split24, monkeypatch):
+def test_split_rocket_chain_as_the_one_by_one_solve(split24, monkeypatch):
     """The Table 1 vehicle split into 24 segments (the bench rocket): the same, and the
     chain of the frozen kernels through the batched code is the same too."""
     modal = modal_form(split24)
     chain = segrocket.rocket_chain(split24, "delta", "alpha1", modal=modal)
     _assert_same_chain(chain, modal.eigenvalues, modal.b[:, 0], modal.c[0], monkeypatch)
-    with monkeypatch.context() as patch:
-        frozen_kernels(patch)
-        again = segrocket.rocket_chain(split24, "delta", "alpha1", modal=modal)
-    for name in ("masses", "springs", "d", "e", "U", "P"):
-        assert np.array_equal(bits(getattr(chain, name)), bits(getattr(again, name)))
-    assert dict(chain.residuals) == dict(again.residuals)
+    if _jacobi.WIDE is np.float64:  # (the frozen kernels compute in doubles)
+        with monkeypatch.context() as patch:
+            frozen_kernels(patch)
+            again = segrocket.rocket_chain(split24, "delta", "alpha1", modal=modal)
+        for name in ("masses", "springs", "d", "e", "U", "P"):
+            assert np.array_equal(bits(getattr(chain, name)), bits(getattr(again, name)))
+        assert dict(chain.residuals) == dict(again.residuals)
 
 
-def test_grounded_chain_unchanged(monkeypatch):
+def test_grounded_chain_as_the_one_by_one_solve(monkeypatch):
     """A grounded chain (smallest eigenvalue > 0: primal and dual of the same size)."""
     rng = np.random.default_rng(3)
     lam = np.sort(rng.uniform(0.5, 40.0, 12))

@@ -13,6 +13,7 @@ import pytest
 import segrocket
 from segrocket import equivalent_chain
 from segrocket.core import _highprec
+from segrocket.core._jacobi import WIDE
 
 EPS = 2.0**-53
 
@@ -43,16 +44,23 @@ ACCEPT_SLOW = [("uniform", n, s) for n in (10, 30, 50, 60) for s in range(3)] + 
 
 
 def _check_accepted(family, n, seed):
-    """The data limit of one rounding can be luckily small (uniform n = 20, seed 1: 4.6e-16
-    at condition 45, where a typical rounding costs ~ condition eps = 5e-15): the floor of
-    the comparison is the measured condition times eps, what a typical rounding of these
-    data costs."""
+    """Within 100x of the data limit (the acceptance), in fact within 4x: the chain is
+    assembled from unrounded extended-precision solves (``segrocket.core._jacobi.WIDE``;
+    bench/roundtrip.py and 20 more seeds per size: at most 1.2x, 473 cases). Where long
+    double is double there is no wider type: the chain is then as accurate as a double
+    solve, ~n eps condition, and the data limit of one rounding can be luckily small
+    (uniform n = 20, seed 1: 4.6e-16 at condition 45, where a typical rounding costs ~
+    condition eps = 5e-15), so the floor of the comparison is condition times eps."""
     m, k, lam, phi, data_m, data_k = _round_trip(family, n, seed)
     chain = equivalent_chain(lam, phi, phi)  # never refused
     ours_m, ours_k = _rel(chain.masses, m), _rel(chain.springs, k)
-    floor = max(EPS, chain.condition * EPS)
-    assert ours_m <= 100 * max(data_m, floor), (ours_m, data_m, floor)
-    assert ours_k <= 100 * max(data_k, floor), (ours_k, data_k, floor)
+    if WIDE is not np.float64:
+        assert ours_m <= 4 * max(data_m, EPS), (ours_m, data_m)
+        assert ours_k <= 4 * max(data_k, EPS), (ours_k, data_k)
+    else:  # pragma: no cover (platforms whose long double is double)
+        floor = max(EPS, chain.condition * EPS)
+        assert ours_m <= 100 * max(data_m, floor), (ours_m, data_m, floor)
+        assert ours_k <= 100 * max(data_k, floor), (ours_k, data_k, floor)
     assert max(ours_m, ours_k) <= chain.error_bound
 
 

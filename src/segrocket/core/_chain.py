@@ -51,7 +51,7 @@ from .._validation import (
     positive_number,
 )
 from ._certify import jacobi_norm
-from ._jacobi import JACOBI_METHODS
+from ._jacobi import JACOBI_METHODS, WIDE
 from ._qd import certified_chain
 from ._screening import sign_condition
 from ._spectrum import checked_spectrum
@@ -428,12 +428,16 @@ def equivalent_chain(eigenvalues: npt.ArrayLike, b: npt.ArrayLike, c: npt.ArrayL
     b_s = sign * b_s
     products = sign * products
 
-    total = float(products.sum())
-    m1 = 1.0 / total  # corrected Eq. 28
-    w = products / total
+    # the weights and m1 from the products of the given doubles carried in WIDE (the
+    # products exact to its precision): the chain is assembled from unrounded values
+    kind = WIDE if method == "rkpw" else np.float64
+    wide_products = np.asarray(b_s, dtype=kind) * np.asarray(c_s, dtype=kind)
+    total = wide_products.sum()
+    w_wide = wide_products / total
+    w = np.asarray(w_wide, dtype=float)
     x1 = np.sign(c_s) * np.sqrt(w)
     a = np.sqrt(b_s / c_s)
-    chain = certified_chain(lam_s, w, m1, method, max_error)
+    chain = certified_chain(lam_s, w_wide, 1.0 / total, method, max_error)  # m1: Eq. 28
     masses, springs, ground, d, e, d2, e2, scale = chain[:8]
     _vals, U = (scipy.linalg.eigh_tridiagonal(d2, -e2) if n > 1
                 else (d2.copy(), np.ones((1, 1))))

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -35,7 +35,7 @@ from .._validation import (
 )
 from ._certify import jacobi_check
 
-__all__ = ["jacobi_from_spectrum", "JACOBI_METHODS", "reconstruct", "reconstruct_many",
+__all__ = ["jacobi_from_spectrum", "JACOBI_METHODS", "WIDE", "reconstruct", "reconstruct_many",
            "Scaled", "certify_jacobi", "power_of_two"]
 
 #: ``"rkpw"`` stable O(n^2) (default), ``"lanczos"`` the paper's recursion,
@@ -151,10 +151,19 @@ def power_of_two(value: float) -> float:
     return 1.0 if value == 0 else math.ldexp(1.0, math.frexp(value)[1])
 
 
+#: The floating type of the chain reconstructions (``reconstruct_many(..., wide=True)``):
+#: the platform's long double where it carries more digits than double (the 64-bit
+#: mantissa of x86's extended format, or IEEE quad), else double itself.
+WIDE: type[np.floating[Any]] = (
+    np.longdouble if np.finfo(np.longdouble).nmant > np.finfo(np.float64).nmant else np.float64)
+
+
 class Scaled(NamedTuple):
     """A reconstruction on power-of-two scaled data: J = (d, e) for nodes x, weights p.
 
-    The caller's J is ``(d * scale, e * scale)`` for eigenvalues ``x * scale``.
+    The caller's J is ``(d * scale, e * scale)`` for eigenvalues ``x * scale``;
+    ``x, p, d, e`` are doubles (for the checks). ``e_wide``: the co-diagonal as
+    computed, in :data:`WIDE` for a wide solve (``None`` otherwise: then ``e``).
     """
 
     x: FloatArray
@@ -162,6 +171,7 @@ class Scaled(NamedTuple):
     scale: float
     d: FloatArray
     e: FloatArray
+    e_wide: FloatArray | None = None
 
 
 def reconstruct(lam: FloatArray, w: FloatArray, method: str = "rkpw", *, check: bool = True,
@@ -179,8 +189,8 @@ def reconstruct(lam: FloatArray, w: FloatArray, method: str = "rkpw", *, check: 
     return result.d * result.scale, result.e * result.scale
 
 
-def reconstruct_many(lams: Sequence[FloatArray], ws: Sequence[FloatArray], method: str
-                     ) -> list[Scaled | Exception]:
+def reconstruct_many(lams: Sequence[FloatArray], ws: Sequence[FloatArray], method: str, *,
+                     wide: bool = False) -> list[Scaled | Exception]:
     """Unchecked reconstructions of several data sets (any lengths) on scaled data.
 
     Each is scaled as in :func:`reconstruct`; ``"rkpw"`` solves them all in
@@ -188,6 +198,8 @@ def reconstruct_many(lams: Sequence[FloatArray], ws: Sequence[FloatArray], metho
     which leave every coefficient unchanged to the bit), the others one by
     one. A solver's failure (a Lanczos breakdown) is returned in place of
     its result, for the caller to raise when the old order of checks reaches it.
+    ``wide``: solve ``"rkpw"`` in :data:`WIDE` (the data may be given in it; the
+    returned ``x, p, d, e`` are rounded to doubles, ``e_wide`` keeps the digits).
     """
     data = []
     for lam, w in zip(lams, ws, strict=True):
@@ -196,16 +208,22 @@ def reconstruct_many(lams: Sequence[FloatArray], ws: Sequence[FloatArray], metho
         data.append((lam / scale, p / p.sum(), scale))
     if method == "rkpw":
         n = max(x.shape[0] for x, _p, _s in data)
+        kind = WIDE if wide else np.float64
         # a node of weight 0 below every coefficient (all within [-1, 1]): its sweep
         # adds +0 to each of them and keeps its own t at +0
-        X = np.full((n, len(data)), -4.0)
-        W = np.zeros((n, len(data)))
+        X = np.full((n, len(data)), -4.0, dtype=kind)
+        W = np.zeros((n, len(data)), dtype=kind)
         for k, (x, p, _scale) in enumerate(data):
             X[:x.shape[0], k], W[:x.shape[0], k] = x, p
         alpha, beta = _rkpw(X, W)
         root = np.sqrt(beta[1:])
-        return [Scaled(x, p, scale, alpha[:x.shape[0], k].copy(), root[:x.shape[0] - 1, k].copy())
-                for k, (x, p, scale) in enumerate(data)]
+        out: list[Scaled | Exception] = []
+        for k, (x, p, scale) in enumerate(data):
+            e = root[:x.shape[0] - 1, k]
+            out.append(Scaled(np.asarray(x, dtype=float), np.asarray(p, dtype=float), scale,
+                              alpha[:x.shape[0], k].astype(float), e.astype(float),
+                              e.copy() if wide else None))
+        return out
     results: list[Scaled | Exception] = []
     for x, p, scale in data:
         try:
@@ -257,20 +275,20 @@ def _rkpw(x: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray]:
     (position l is kept at row n - l, so that they are one slice in the order
     of k). ``x`` and ``w`` of shape (n, K) solve K independent problems at
     once, column by column with the operations of one problem of shape (n,)
-    (the results are the same to the bit).
+    (the results are the same to the bit), in the floating type of ``x``.
     """
     n = x.shape[0]
     if n == 1:
         return x[:1].copy(), w[:1].copy()
-    cols = x.shape[1:]
-    alpha = np.zeros((n + 1, *cols))  # row n - l: position l
-    beta = np.zeros((n + 1, *cols))
+    cols, kind = x.shape[1:], x.dtype
+    alpha = np.zeros((n + 1, *cols), dtype=kind)  # row n - l: position l
+    beta = np.zeros((n + 1, *cols), dtype=kind)
     alpha[n], beta[n] = x[0], w[0]
     m = n - 1  # nodes still to add: k = 0..m-1 adds node k + 1
     pk = w[1:].copy()
-    gam = np.ones((m, *cols))
-    sig = np.zeros((m, *cols))
-    t = np.zeros((m, *cols))
+    gam = np.ones((m, *cols), dtype=kind)
+    sig = np.zeros((m, *cols), dtype=kind)
+    t = np.zeros((m, *cols), dtype=kind)
     xlam = x[1:]
     with np.errstate(divide="ignore", invalid="ignore"):
         for tau in range(2 * m):

@@ -44,7 +44,7 @@ import numpy as np
 from .._errors import IllConditionedError
 from .._validation import FloatArray
 from ._certify import EPS, CheckItem, jacobi_checks
-from ._jacobi import Scaled, certify_jacobi, power_of_two, reconstruct_many
+from ._jacobi import WIDE, Scaled, certify_jacobi, power_of_two, reconstruct_many
 
 __all__ = ["Spectra", "reconstruct_spectra", "chain_masses", "CertifiedChain",
            "certified_chain"]
@@ -76,17 +76,23 @@ def reconstruct_spectra(lams: Sequence[FloatArray], ws: Sequence[FloatArray], me
 
     The dual data do not depend on the primal J, so every primal and dual
     problem of every data set is one :func:`~segrocket.core._jacobi.reconstruct_many`.
+    With ``"rkpw"`` the dual weights and both solves are carried in
+    :data:`~segrocket.core._jacobi.WIDE` (``w`` may be given in it), for
+    :func:`chain_masses`.
     """
+    wide = method == "rkpw"
+    kind = WIDE if wide else np.float64
     scaled = []
     problems: list[tuple[FloatArray, FloatArray]] = []
     for lam, w in zip(lams, ws, strict=True):
         scale = power_of_two(float(lam[-1]))
-        lam = lam / scale
+        lam = np.asarray(lam, dtype=kind) / scale
+        w = np.asarray(w, dtype=kind)
         problems.append((lam, w))
         nodes = lam[1:] if lam[0] == 0.0 else lam
         with np.errstate(over="ignore", under="ignore"):
             if lam.shape[0] == 1:
-                dual_w = np.zeros(0)
+                dual_w = np.zeros(0, dtype=kind)
             elif lam[0] == 0.0:
                 dual_w = lam[1:] * w[1:]
             else:
@@ -94,7 +100,8 @@ def reconstruct_spectra(lams: Sequence[FloatArray], ws: Sequence[FloatArray], me
         if nodes.shape[0] > 1:
             problems.append((nodes, dual_w))
         scaled.append((lam, w, scale, dual_w, nodes.shape[0] > 1))
-    solved = iter(reconstruct_many([p[0] for p in problems], [p[1] for p in problems], method))
+    solved = iter(reconstruct_many([p[0] for p in problems], [p[1] for p in problems], method,
+                                   wide=wide))
     return [Spectra(lam, w, scale, next(solved), next(solved) if has_dual else None, dual_w)
             for lam, w, scale, dual_w, has_dual in scaled]
 
@@ -113,12 +120,18 @@ def chain_masses(spectra: Spectra, m1: float
     n = lam.shape[0]
     d, e = primal.d * primal.scale, primal.e * primal.scale
     if n == 1:
-        ground = float(lam[0]) * m1
-        return np.array([m1]), np.zeros(0), ground * scale, d * scale, e * scale
+        ground = float(lam[0] * m1)
+        return np.array([float(m1)]), np.zeros(0), ground * scale, d * scale, e * scale
+    # the products and ratios below in the type the reconstructions were solved in (their
+    # unrounded co-diagonals), rounded to doubles once at the end
+    e_w = (primal.e if primal.e_wide is None else primal.e_wide) * primal.scale
     with np.errstate(all="ignore"):
-        et = dual.e * dual.scale if dual is not None else np.zeros(0)
+        et = (np.zeros(0) if dual is None else
+              (dual.e if dual.e_wide is None else dual.e_wide) * dual.scale)
+        d_out, e_out = d * scale, e * scale
+        e = e_w
         if lam[0] == 0.0:
-            first = float(np.sum(dual_w))  # q_1 = sum lambda_i w_i
+            first = np.sum(dual_w)  # q_1 = sum lambda_i w_i
             ratio = (et / e[:-1]) ** 2  # q_(i+1) / q_i
             q = first * np.concatenate([[1.0], np.cumprod(ratio)])
             h = e * e / q
@@ -126,7 +139,7 @@ def chain_masses(spectra: Spectra, m1: float
             springs = q * masses[:-1]
             ground = 0.0
         else:
-            alpha0 = 1.0 / float(np.sum(dual_w))  # G_11^2 = k_0 / m_1
+            alpha0 = 1.0 / np.sum(dual_w)  # G_11^2 = k_0 / m_1
             # alpha_j = G_jj^2 = k_(j-1) / m_j, beta_j = G_(j+1),j^2 = k_j / m_j:
             # e~_j^2 = alpha_j beta_j, e_j^2 = beta_j alpha_(j+1)
             ratio = (e / et) ** 2  # alpha_(j+1) / alpha_j
@@ -135,7 +148,8 @@ def chain_masses(spectra: Spectra, m1: float
             masses = m1 * np.concatenate([[1.0], np.cumprod(beta / alpha[1:])])
             springs = beta * masses[:-1]
             ground = alpha0 * m1
-        return masses, springs * scale, float(ground) * scale, d * scale, e * scale
+        return (np.asarray(masses, dtype=float), np.asarray(springs, dtype=float) * scale,
+                float(ground) * scale, d_out, e_out)
 
 
 class CertifiedChain(NamedTuple):
@@ -166,6 +180,8 @@ def certified_chain(lam: FloatArray, w: FloatArray, m1: float, method: str,
                     max_error: float) -> CertifiedChain:
     """The chain of ascending distinct ``lam >= 0`` and ``sum w = 1``, checked (see _chain).
 
+    ``w`` and ``m1`` may be given in :data:`~segrocket.core._jacobi.WIDE` (the
+    chain is then assembled from their unrounded values; the checks use doubles).
     The data and the two probes of the condition (:func:`_probe_data`) are
     solved in one pass (:func:`reconstruct_spectra`), the weights of the three
     matrices checked (both reconstructions, then the chain's own J) in one
@@ -178,9 +194,10 @@ def certified_chain(lam: FloatArray, w: FloatArray, m1: float, method: str,
     IllConditionedError
         The first check that fails (the messages of the one-by-one solve).
     """
-    probes, distinct = _probe_data(lam, w)
+    probes, distinct = _probe_data(lam, np.asarray(w, dtype=float))
     main, *probed = reconstruct_spectra([lam, *(p[0] for p in probes)],
                                         [w, *(p[1] for p in probes)], method)
+    w = np.asarray(w, dtype=float)
     if isinstance(main.primal, Exception):
         raise main.primal
     solved = [part for part in (main.primal, main.dual) if isinstance(part, Scaled)]
