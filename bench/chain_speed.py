@@ -7,8 +7,12 @@ vehicle split into N segments (``split`` of bench/simulate.py, derived with
 revision, default the commit before the batched kernels), extracted by ``git archive``
 into a temporary directory under the name ``segrocket_baseline`` and imported next to
 the checked-out one, so both run in the same process under the same load. Best of
-``--repeat`` calls each, interleaved. Also checks that both give the same chain (every
-array and number ``==``).
+``--repeat`` calls each, interleaved. Also compares the chains: ``same`` when every
+array and number is ``==`` (the batched kernels alone change nothing); since the chain is
+assembled in the platform's long double (``segrocket.core._jacobi.WIDE``) the masses and
+springs differ from a double assembly by that assembly's error: the column gives the
+largest relative difference and whether it is within the baseline chain's own
+``error_bound``.
 
     python bench/chain_speed.py [--repeat 7] [--baseline cc075d1]
 """
@@ -67,7 +71,8 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         old = baseline_package(args.baseline, Path(tmp))
-        print(f"{'N':>3} | {'baseline ms':>11} | {'now ms':>8} | {'speed-up':>8} | same chain")
+        print(f"{'N':>3} | {'baseline ms':>11} | {'now ms':>8} | {'speed-up':>8} | "
+              f"chains: same, or max relative difference (within the baseline's bound)")
         for N in args.sizes:
             if N == 3:
                 rocket = segrocket.derive(3).numeric()
@@ -88,8 +93,14 @@ def main() -> None:
                     best[k] = min(best[k], time.perf_counter() - t)
             same = (np.array_equal(modal.eigenvalues, old_modal.eigenvalues)
                     and same_chain(out["old"], out["new"]))
+            a, b = out["new"], out["old"]
+            diff = max(float(np.max(np.abs(a.masses - b.masses) / b.masses)),
+                       float(np.max(np.abs(a.springs - b.springs) / b.springs)))
+            verdict = ("same" if same else
+                       f"{diff:.1e} ({'within' if diff <= b.error_bound else 'BEYOND'} "
+                       f"{b.error_bound:.1e})")
             print(f"{N:>3} | {best['old'] * 1e3:>11.2f} | {best['new'] * 1e3:>8.2f} | "
-                  f"{best['old'] / best['new']:>8.2f} | {same}")
+                  f"{best['old'] / best['new']:>8.2f} | {verdict}")
 
 
 if __name__ == "__main__":

@@ -158,7 +158,7 @@ def main() -> None:
             why += f"; {s['no_reference']} without a converged reference"
         lines.append([fam, nr, str(s["cases"]), why, f"{s['data_m']:.1e} / {s['data_k']:.1e}",
                       f"{s['ours_m']:.1e} / {s['ours_k']:.1e}",
-                      f"{s['ratio_m']:.0f} / {s['ratio_k']:.0f}", str(s["violations"])])
+                      f"{s['ratio_m']:.1f} / {s['ratio_k']:.1f}", str(s["violations"])])
     if args.markdown:
         print("| " + " | ".join(header) + " |")
         print("|" + "|".join(":---" if i < 2 else "---:" for i in range(len(header))) + "|")

@@ -18,6 +18,16 @@ The formulas used (with the corrections of the paper's misprints):
   the digits of weak springs;
 * ``P = M^-1/2 U A^-1`` (Eq. 29) with U the eigenvectors of the chain's J.
 
+With ``method="rkpw"`` the products ``b_i c_i``, the weights, ``m_1``, both
+Jacobi solves and the products of ratios are carried in the platform's long
+double where it is wider than double (:data:`segrocket.core._jacobi.WIDE`: the
+64-bit mantissa of x86's extended format) and rounded to doubles once: the
+ratios multiply the independent rounding errors of two solves by ~n^1.5, which
+the extra 11 bits absorb, so the chain is as accurate as the double data allow
+(within 1.2x of an exact reconstruction from the same doubles on every case of
+``bench/roundtrip.py``; 100x and more with the assembly in doubles). Where long
+double is double the chain is as accurate as a double solve (~n eps condition).
+
 Every chain is checked a posteriori (the tolerance design of the README):
 the chain's own Jacobi matrix must reproduce the eigenvalues and weights
 (:mod:`segrocket.core._certify`), else :class:`~segrocket.IllConditionedError`;
