@@ -251,7 +251,7 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
             f"{int(np.ceil(t_end * fastest / (2 * np.pi) * 3)) + 1})")
     prop = propagate(loop.A, loop.B * r, loop.Yz, t_end, n_samples)
     Y = prop.y
-    # velocities at every B-th sample and at the end (enough for the at-rest verdict)
+    # velocities at every block start and at the end (enough for the at-rest verdict)
     V = prop.velocities(loop.Vz)
     finals = an.finals
     y = {name: Y[i] for i, name in enumerate(loop.names)}
