@@ -466,3 +466,31 @@ def test_refusals_are_those_of_the_one_by_one_solve(method, w, max_error, monkey
         with pytest.raises(IllConditionedError) as alone:
             one_by_one(lam, w / w.sum(), 1.0 / w.sum(), method)
     assert str(batched.value) == str(alone.value)
+
+
+def _doubles_only(patch):
+    """Make WIDE double (as on platforms whose long double is double) in every module."""
+    from segrocket.core import _chain
+    for module in (_jacobi, _qd, _chain):
+        patch.setattr(module, "WIDE", np.float64)
+
+
+@pytest.mark.parametrize("case", ["vega", "grounded"])
+def test_without_a_wider_type_the_chain_is_the_double_one_by_one_solve(case, monkeypatch):
+    """Where long double is double (WIDE is float64) the chain is the one-by-one double
+    solve of the frozen kernels bit for bit (the path of Windows and ARM macOS, run here by
+    setting WIDE to float64); and the wide assembly differs from it (it does on x86)."""
+    if case == "vega":
+        modal = modal_form(segrocket.derive(3).numeric())
+        lam, b, c = modal.eigenvalues, modal.b[:, 0], modal.c[0]
+    else:
+        rng = np.random.default_rng(3)
+        lam = np.sort(rng.uniform(0.5, 40.0, 12))
+        b, c = rng.uniform(0.5, 2.0, 12), rng.uniform(0.5, 2.0, 12)
+    wide = equivalent_chain(lam, b, c, allow_sign_flip=True)
+    with monkeypatch.context() as patch:
+        _doubles_only(patch)
+        narrow = equivalent_chain(lam, b, c, allow_sign_flip=True)
+        _assert_same_chain(narrow, lam, b, c, monkeypatch)
+    if _jacobi.WIDE is not np.float64:
+        assert not np.array_equal(bits(wide.springs), bits(narrow.springs))

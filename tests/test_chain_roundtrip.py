@@ -57,7 +57,7 @@ def _check_accepted(family, n, seed):
     if WIDE is not np.float64:
         assert ours_m <= 4 * max(data_m, EPS), (ours_m, data_m)
         assert ours_k <= 4 * max(data_k, EPS), (ours_k, data_k)
-    else:  # pragma: no cover (platforms whose long double is double)
+    else:  # platforms whose long double is double
         floor = max(EPS, chain.condition * EPS)
         assert ours_m <= 100 * max(data_m, floor), (ours_m, data_m, floor)
         assert ours_k <= 100 * max(data_k, floor), (ours_k, data_k, floor)
@@ -66,6 +66,20 @@ def _check_accepted(family, n, seed):
 
 @pytest.mark.parametrize("family, n, seed", ACCEPT)
 def test_well_conditioned_chains_within_100x_of_the_data_limit(family, n, seed):
+    _check_accepted(family, n, seed)
+
+
+@pytest.mark.parametrize("family, n, seed", [("uniform", 20, 1), ("uniform", 40, 0),
+                                             ("log3", 25, 1)])
+def test_without_a_wider_type_within_100x_of_the_floor(family, n, seed, monkeypatch):
+    """The double-only path (WIDE = float64, as where long double is double): within 100x of
+    max(data limit, condition eps) and of its own bound (uniform n = 20, seed 1 is the
+    luckily rounded case of the docstring above)."""
+    import sys
+
+    from segrocket.core import _chain, _jacobi, _qd
+    for module in (_jacobi, _qd, _chain, sys.modules[__name__]):
+        monkeypatch.setattr(module, "WIDE", np.float64)
     _check_accepted(family, n, seed)
 
 
