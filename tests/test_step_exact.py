@@ -217,9 +217,8 @@ def test_screened_metrics_equal_a_search_of_every_interval(vega, case):
             assert resp.settling_time[name] == np.inf, name  # (-f2, alpha2): 73 s)
             continue
         k = int(out[-1])
-        coef = prop.intervals(np.array([k]), np.array([i]))
-        above = top[i, k] > final + band
-        x = batch_last_crossing(coef, np.array([final + band if above else final - band]))[0]
+        coef = prop.intervals(np.array([k, k]), np.array([i, i]))
+        x = np.nanmax(batch_last_crossing(coef, np.array([final + band, final - band])))
         expected_t = resp.t[k] + 0.5 * (resp.t[1] - resp.t[0]) * (x + 1.0)
         assert resp.settling_time[name] == pytest.approx(expected_t, abs=1e-9), name
     assert overshooting >= 1  # the peak search was exercised

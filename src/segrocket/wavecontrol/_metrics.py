@@ -10,8 +10,8 @@ Settling time
     The last sample outside the band ``|y - final| > 0.02 |final|`` (last block
     outside, last sample in it); then the local maxima of ``|y - final|`` after it
     that come within 0.8 of the band are refined (an excursion between two samples
-    inside the band), and the last crossing of the band is located by bisection on
-    the interpolant of its interval.
+    inside the band), and the last crossing of either edge of the band is located on
+    the interpolant of its interval (Newton's method safeguarded by bisection).
 Overshoot
     The largest ``sign(final) y`` between samples. The interpolant can rise above
     the larger sample of its interval by at most ``dt^2 / 8 max |y''|`` on the
@@ -99,11 +99,13 @@ def settling_times(prop: Propagation, rows: np.ndarray, finals: FloatArray,
                                 batch_maximum(coef, -ones) + finals[j_all])
             hit = excess > band[j_all]
             np.maximum.at(last, j_all[hit], kk[hit])
+    # the last crossing of either edge of the band in that interval (the interpolant can
+    # leave on one side and come back from the other)
     ks = last[active]
-    coef = prop.intervals(ks, rows[active])
-    above = prop.y[rows[active], ks] > finals[active]
-    level = np.where(above, finals[active] + band[active], finals[active] - band[active])
-    x = batch_last_crossing(coef, level)
+    coef = np.vstack([prop.intervals(ks, rows[active])] * 2)
+    f_a, b_a = finals[active], band[active]
+    both = batch_last_crossing(coef, np.concatenate([f_a + b_a, f_a - b_a]))
+    x = np.fmax(both[:ks.size], both[ks.size:])
     t = prop.t[ks] + 0.5 * prop.dt * (x + 1.0)
     out[active] = np.where(np.isnan(x), prop.t[np.minimum(ks + 1, n - 1)], t)
     return out
