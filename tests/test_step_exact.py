@@ -206,7 +206,7 @@ def test_screened_metrics_equal_a_search_of_every_interval(vega, case):
         final = resp.final[name]
         peak = top[i].max() if final > 0 else -bottom[i].min()
         expected = max(0.0, peak - abs(final)) / abs(final) * 100
-        overshooting += expected > 0
+        overshooting += expected > 1e-3
         assert resp.overshoot[name] == pytest.approx(expected, abs=1e-9), name
         band = SETTLING_BAND * abs(final)
         out = np.flatnonzero((top[i] > final + band) | (bottom[i] < final - band))
@@ -221,4 +221,5 @@ def test_screened_metrics_equal_a_search_of_every_interval(vega, case):
         x = np.nanmax(batch_last_crossing(coef, np.array([final + band, final - band])))
         expected_t = resp.t[k] + 0.5 * (resp.t[1] - resp.t[0]) * (x + 1.0)
         assert resp.settling_time[name] == pytest.approx(expected_t, abs=1e-9), name
-    assert overshooting >= 1  # the peak search was exercised
+    if case.startswith("N=3"):  # the peak search was exercised (the beam's (delta, alpha1)
+        assert overshooting >= 1  # overshoots by < 1e-9 %, a rounding-level peak)
