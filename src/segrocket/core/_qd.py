@@ -29,9 +29,9 @@ do not depend on the primal result), solved in one RKPW wavefront; the weights
 of the three certified matrices (the two reconstructions of the data and the
 chain's own J) are then checked in one pass of
 :func:`~segrocket.core._certify.jacobi_checks`. Every number is the one a
-solve one problem at a time gives, to the bit, and the checks are judged, a
-failure raised, in that order: the data's J, the dual J, representability of
-the chain, the condition, the chain's own J.
+solve one problem at a time (in the same floating type) gives, to the bit, and
+the checks are judged, a failure raised, in that order: the data's J, the dual
+J, representability of the chain, the condition, the chain's own J.
 """
 
 from __future__ import annotations
@@ -118,18 +118,16 @@ def chain_masses(spectra: Spectra, m1: float
     if isinstance(primal, Exception) or isinstance(dual, Exception):
         raise ValueError("chain_masses needs solved reconstructions")
     n = lam.shape[0]
-    d, e = primal.d * primal.scale, primal.e * primal.scale
+    d_out = primal.d * primal.scale * scale
+    e_out = primal.e * primal.scale * scale
     if n == 1:
         ground = float(lam[0] * m1)
-        return np.array([float(m1)]), np.zeros(0), ground * scale, d * scale, e * scale
+        return np.array([float(m1)]), np.zeros(0), ground * scale, d_out, e_out
     # the products and ratios below in the type the reconstructions were solved in (their
     # unrounded co-diagonals), rounded to doubles once at the end
-    e_w = (primal.e if primal.e_wide is None else primal.e_wide) * primal.scale
+    e = _solved_codiagonal(primal)
     with np.errstate(all="ignore"):
-        et = (np.zeros(0) if dual is None else
-              (dual.e if dual.e_wide is None else dual.e_wide) * dual.scale)
-        d_out, e_out = d * scale, e * scale
-        e = e_w
+        et = np.zeros(0) if dual is None else _solved_codiagonal(dual)
         if lam[0] == 0.0:
             first = np.sum(dual_w)  # q_1 = sum lambda_i w_i
             ratio = (et / e[:-1]) ** 2  # q_(i+1) / q_i
@@ -150,6 +148,11 @@ def chain_masses(spectra: Spectra, m1: float
             ground = alpha0 * m1
         return (np.asarray(masses, dtype=float), np.asarray(springs, dtype=float) * scale,
                 float(ground) * scale, d_out, e_out)
+
+
+def _solved_codiagonal(part: Scaled) -> FloatArray:
+    """The co-diagonal of a reconstruction as solved (in WIDE for a wide solve), unscaled."""
+    return (part.e if part.e_wide is None else part.e_wide) * part.scale
 
 
 class CertifiedChain(NamedTuple):

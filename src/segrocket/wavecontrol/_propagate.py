@@ -66,7 +66,6 @@ class Propagation:
         A, t = balance(A)
         B, Y = B / t, Y * t[None, :]
         self.scaling = t
-        self.A, self.B, self.rows = A, B, Y
         self.n = n_samples
         self.dt = t_end / (n_samples - 1)
         self.t = np.linspace(0.0, t_end, n_samples)
@@ -76,8 +75,7 @@ class Propagation:
         # of every sample interval (interpolation nodes) and, NODES - 1 of them, one sample
         sub = _augmented(scipy.linalg.expm(aug * (self.dt / (_NODES - 1))))
         nodes = _powers(sub, _NODES)
-        E = _augmented(nodes[-1])
-        self.Phi, self.Gamma = E[:N, :N], E[:N, N]
+        E = _augmented(nodes[-1])  # [[Phi, Gamma], [0, 1]]
         m = max(1, min(_MAX_BLOCK, n_samples, _STACK // (N1 * N1)))
         M = -(-n_samples // m)
         self.block, self.n_blocks = m, M
