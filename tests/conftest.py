@@ -27,3 +27,19 @@ def pytest_unconfigure(config):
 def paper_symbols():
     """Independently created symbols with the same names and assumptions as the model's."""
     return sp.symbols("m I h k T", positive=True)
+
+
+@pytest.fixture(scope="session")
+def vega():
+    """The paper's 3-segment rocket at the Table 1 values, as a numeric model (immutable)."""
+    import segrocket
+
+    return segrocket.derive(3).numeric()
+
+
+@pytest.fixture(scope="session")
+def vega_modal(vega):
+    """The modal form of :func:`vega` (Eqs. 34, 35)."""
+    import segrocket
+
+    return segrocket.modal_form(vega)
