@@ -30,15 +30,16 @@ def chain30():
 
 
 def test_tiny_products_of_exact_data_are_not_called_zero(chain30):
-    """b_i c_i down to 1e-30 are data, not zeros: the chain comes back (it was refused with
-    'b_i c_i = 0 for mode(s) 26, 27, 28'), as accurately as the data allow (100x)."""
+    """b_i c_i down to 1e-30 are data, not zeros: the chain comes back, within its stated
+    bound of the 60-digit truth (and within 100x of the data limit or condition eps)."""
     m, k, lam, phi = chain30
     assert (phi * phi).min() < 1e-20
     chain = equivalent_chain(lam, phi, phi)
     mr, kr, _ = _highprec.chain_from_modal(lam, phi, phi)
     eps = 2.0**-53
-    assert _rel(chain.masses, m) <= 100 * max(_rel(mr, m), eps)
-    assert _rel(chain.springs, k) <= 100 * max(_rel(kr, k), eps)
+    floor = max(eps, chain.condition * eps)
+    assert _rel(chain.masses, m) <= 100 * max(_rel(mr, m), floor)
+    assert _rel(chain.springs, k) <= 100 * max(_rel(kr, k), floor)
     assert max(_rel(chain.masses, m), _rel(chain.springs, k)) <= chain.error_bound
 
 
@@ -71,8 +72,8 @@ def test_screen_messages_give_value_and_bound():
 
 
 def test_user_eigenvalues_are_taken_as_given():
-    """A smallest eigenvalue 1e-9 of the largest is not zeroed (the message used to say
-    '0.0 and 0.0 coincide'): it is a grounded chain with a soft ground spring."""
+    """A smallest eigenvalue 1e-9 of the largest is not zeroed: it is a grounded chain with
+    a soft ground spring."""
     chain = equivalent_chain([1e-9, 1.0, 2.0], [0.3, 0.3, 0.4], [1.0, 1.0, 1.0])
     assert chain.grounded and chain.ground_spring > 0
     with pytest.raises(segrocket.SpectrumError, match=r"are repeated \(equal\)"):
@@ -93,7 +94,7 @@ def test_scaled_eigenvalues_give_the_same_chain(chain30, scale):
 
 
 def test_tiny_eigenvalues_accurate_or_refused():
-    """[1e-300, 2e-300]: the chain reproduces its data (it came back with residual 3.0)."""
+    """[1e-300, 2e-300]: the chain reproduces its data."""
     chain = equivalent_chain([1e-300, 2e-300], [1.0, 1.0], [1.0, 1.0])
     J2 = np.linalg.eigvals(np.linalg.solve(chain.mass_matrix(), chain.stiffness_matrix()
                                            * 1e300))
@@ -110,7 +111,7 @@ def test_underflowing_weight_is_refused_not_called_zero():
 
 
 def test_modal_form_rtol_override_restores_the_fixed_rule():
-    """rtol = 1e-8 (the old default) calls eigenvalues 1e-9 apart repeated; the bounds do not."""
+    """rtol = 1e-8 calls eigenvalues 1e-9 apart repeated; the bounds do not."""
     K = np.diag([1.0, 1.0 + 1e-9, 3.0])
     B, C = np.ones((3, 1)), np.ones((1, 3))
     assert modal_form(np.eye(3), K, B, C).n_modes == 3

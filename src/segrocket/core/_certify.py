@@ -1,54 +1,88 @@
-"""A-posteriori checks of reconstructed Jacobi matrices and chains (the tolerance design).
+"""The tolerance design: what the a-posteriori checks of the inverse problems guarantee.
 
-Every inverse-problem result is checked against the data it was computed
-from, with a bound derived from the conditioning of the check itself; a
+Every reconstruction (:func:`~segrocket.jacobi_from_spectrum`,
+:func:`~segrocket.equivalent_chain`, :func:`~segrocket.rocket_chain`) is
+checked against the data it was computed from, at one of two levels; a
 result that fails raises :class:`~segrocket.IllConditionedError` naming the
-measured residual and the bound. Quantities:
+measured residual, the bound and the eigenvalue concerned. All arithmetic is
+IEEE double on every platform. Quantities (J of order n, data
+``lambda_i, w_i`` ascending, ``sum w = 1``):
 
 ``eps``
-    The unit roundoff of doubles, 2**-53 (``np.finfo(float).eps / 2``).
-eigenvalues of J
-    ``eig(J)`` by the symmetric tridiagonal eigensolver (LAPACK ``stebz``
-    bisection), backward stable: each computed eigenvalue is within
-    ``c n eps ||J||`` of an exact one. The bound is ``tol_lambda = 8 n eps
-    ||J||`` with ``||J|| = max |d| + 2 max e``.
-weights of J
-    The squared first component of the eigenvector for the *given*
-    eigenvalue, computed from a twisted factorisation of ``J - lambda I``
-    (the top-down and bottom-up pivot recurrences meet where the eigenvector
-    is largest, so both run in their stable direction and every component is
-    a product of ratios, kept in logarithms: no underflow down to 1e-308 and
-    far below). Compared in ``log``: ``|log w_J - log w| <= tol_w,i`` with
-    ``tol_w,i = 8 n eps + n^2 eps + s_i`` (the weights of a reconstructed J
-    carry the rounding of its n node insertions, each a sweep of up to n
-    rotations; measured up to 0.15 n^2 eps on Gauss-Legendre data), where
-    ``s_i`` is how much ``log w_J`` changes when the eigenvalue moves by
-    ``tol_lambda`` either way, or when every entry of J moves by its backward
-    error (``tol_lambda`` on d, ``8 n eps`` relative on e; two probes with
-    random signs), measured with the same factorisation: a weight that is
-    sensitive to its eigenvalue or to J is only checked to the accuracy that
-    a backward-stable J allows.
+    The unit roundoff of doubles, 2**-53.
+``tol_lambda = 8 n eps ||J||``, ``||J|| = max |d| + 2 max e``
+    The i-th eigenvalue of J must be within ``tol_lambda`` of ``lambda_i``
+    (the backward error of a stable solver). Measured by LAPACK's symmetric
+    tridiagonal eigensolver (``scipy.linalg.eigvalsh_tridiagonal``, each
+    computed eigenvalue within ``c n eps ||J||`` of an exact one), or decided
+    by Sturm counts: ``#{eig(J) < lambda_i - tol_lambda} = i - 1`` and
+    ``#{eig(J) < lambda_i + tol_lambda} = i`` for every i is exactly
+    ``|eig(J)_i - lambda_i| <= tol_lambda`` (the count of the pivots of
+    ``J - sigma I`` is exact for a J with co-diagonals changed by a few ulps,
+    which moves no eigenvalue by more than ``3 eps ||J||``).
+``tol_w,i = 8 n eps + n^2 eps + s_i``
+    The weight of J at ``lambda_i`` (the squared first component of the
+    eigenvector, from a twisted factorisation of ``J - lambda_i I``, in
+    logarithms: no underflow down to 1e-308) must be within ``tol_w,i`` of
+    ``log w_i``. ``n^2 eps`` covers the rounding of the n node insertions
+    of RKPW (measured up to 0.15 n^2 eps on Gauss-Legendre data); ``s_i``
+    is how much ``log w_J,i`` changes when the eigenvalue moves by
+    ``tol_lambda`` either way, or when every entry of J moves by its
+    backward error (two probes with seeded random signs): a weight that is
+    sensitive to its eigenvalue or to J is only checked to the accuracy a
+    backward-stable J allows.
 
-:func:`jacobi_checks` checks several matrices at once (the weights of all of
-them, at all their points, in one pass of the factorisation); every number is
-the one :func:`jacobi_check` of that matrix alone gives, to the bit.
+The levels:
+
+default check (``certify=False``)
+    Every eigenvalue against ``tol_lambda`` by Sturm counts at the ``2 n``
+    points ``lambda_i -+ tol_lambda`` (one pivot recurrence, vectorised over
+    the points; LAPACK measures the residual only when it fails, for the
+    message), and the weights at a sample of
+    at most :data:`SAMPLE` indices (all of them when ``n <= SAMPLE``; else
+    the four lowest and highest eigenvalues, the eight smallest and four
+    largest weights and equispaced indices) against ``tol_w,i``.
+    Guarantee: J is a Jacobi matrix whose spectrum is that of the data to
+    the backward error of a stable solver, and whose weights agree with the
+    data at the sampled indices. Cost: O(n^2) for the counts, O(n) per
+    sampled point for the weights: 0.3-0.6x the RKPW solve at n = 5000.
+    For a chain, the default checks the Jacobi matrix of the data and the
+    chain's own Jacobi matrix this way, and measures the condition of the
+    masses and springs (two perturbed solves, see
+    :func:`~segrocket.core._qd.certified_chain`).
+full certificate (``certify=True``)
+    Every eigenvalue measured by LAPACK and every weight, and for a chain
+    also the Jacobi
+    matrix of the dual data ``G G^T``. Guarantee: J reproduces all of its
+    data (spectrum and weights determine a Jacobi matrix uniquely) to the
+    bounds above. Cost: the twisted factorisation at 5 n points, O(n^2) in
+    a Python loop over the rows: 15-40x the solve at n = 2000.
+no check (``check=False``, :func:`~segrocket.jacobi_from_spectrum` only)
+    The raw solver; nothing is checked.
+
+Accuracy of a chain at both levels: ``error_bound = 8 n eps condition``
+(``condition`` the measured relative change of the masses and springs per
+relative perturbation of the data), the contract the round trips are tested
+against (mpmath references, :mod:`segrocket.core._highprec`); a chain whose
+``error_bound`` exceeds ``max_error`` is refused.
 """
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Sequence
 
 import numpy as np
 import numpy.typing as npt
 
 from .._validation import FloatArray
 
-__all__ = ["EPS", "jacobi_norm", "twisted_log_weights", "jacobi_check", "jacobi_checks",
-           "CheckItem"]
+__all__ = ["EPS", "SAMPLE", "jacobi_norm", "twisted_log_weights", "sturm_counts",
+           "sample_indices", "jacobi_check"]
 
 #: Unit roundoff of IEEE doubles.
 EPS = float(np.finfo(float).eps) / 2.0
+#: Most weights the default check compares (all of them for matrices up to this order).
+SAMPLE = 32
 _BLOCK = 1 << 23  # entries of one (n, points) work array at most
 _POINTS = 1024  # points of one pass at most (more only cost memory traffic)
 _CHUNK = 1 << 15  # entries of one pass over rows of the work arrays (in cache)
@@ -80,22 +114,18 @@ def twisted_log_weights(d: FloatArray, e: FloatArray, lam: FloatArray
 
 def _twisted(d: FloatArray, e: FloatArray, pivmin: FloatArray, lam: FloatArray,
              owner: npt.NDArray[np.intp]) -> tuple[FloatArray, FloatArray]:
-    """:func:`twisted_log_weights` of several matrices at once.
+    """:func:`twisted_log_weights` of several matrices of one order at once.
 
     Matrix j is ``(d[:, j], e[:, j])`` with its pivot floor ``pivmin[j]``;
-    point i is ``lam[i]`` of matrix ``owner[i]``. Every point goes through the
-    same operations as alone (the results are the same to the bit). A matrix
-    of m >= 2 rows may be padded to n by rows ``d = inf``, ``e = 0``: its
-    pivots are unchanged (the padded ones are inf, ``e^2 / inf = 0``), its
-    ``gamma`` there NaN (never the twist), its bottom-up log sum stays ``-inf``
-    down to row m - 1 (where it starts), so the results are those of the m
-    rows alone, to the bit.
+    point i is ``lam[i]`` of matrix ``owner[i]`` (the probes of one check:
+    every point goes through the operations it would alone).
 
     The two pivot recurrences run side by side (top-down at row s, bottom-up
     at row n - 1 - s); the twist index r is then chosen over all rows at once
-    (the first smallest ``|gamma|``), and the log-sum recurrences are run
-    only as far as r needs (top-down above r, bottom-up below), on the points
-    sorted by r so that those still running are one slice.
+    (the first smallest ``|gamma|``; a NaN ``gamma`` is never chosen), and the
+    log-sum recurrences are run only as far as r needs (top-down above r,
+    bottom-up below), on the points sorted by r so that those still running
+    are one slice.
     """
     n = d.shape[0]
     m = lam.shape[0]
@@ -193,75 +223,118 @@ def _twisted(d: FloatArray, e: FloatArray, pivmin: FloatArray, lam: FloatArray,
     return logw, res
 
 
+def sample_indices(w: FloatArray) -> npt.NDArray[np.intp]:
+    """The indices of the weights the default check compares (ascending, at most SAMPLE).
+
+    All of them for ``n <= SAMPLE``; else the four first and last, the eight
+    smallest and four largest weights, and equispaced indices.
+    """
+    n = w.shape[0]
+    if n <= SAMPLE:
+        return np.arange(n)
+    order = np.argsort(w, kind="stable")
+    picks = np.concatenate([np.arange(4), np.arange(n - 4, n), order[:8], order[-4:]])
+    spread = np.linspace(0, n - 1, SAMPLE - picks.size).round().astype(np.intp)
+    return np.unique(np.concatenate([picks, spread]))
+
+
 def jacobi_check(lam: FloatArray, w: FloatArray, d: FloatArray, e: FloatArray,
-                 entry_error: float = 0.0) -> dict[str, tuple[float, float, int]]:
+                 entry_error: float = 0.0, *, certify: bool = False
+                 ) -> dict[str, tuple[float, float, int]]:
     """Measured residuals and bounds of J against its data (ascending ``lam``, ``sum w = 1``).
 
     Returns ``{"eigenvalues": (residual, bound, index), "weights": (residual, bound,
     index)}`` for the worst entry (largest residual / bound): eigenvalues as
     ``|eig(J)_i - lambda_i|`` against ``tol_lambda``, weights as
-    ``|log w_J,i - log w_i|`` against ``tol_w,i``. A J with a zero or negative
-    co-diagonal entry is not a Jacobi matrix and fails the weight check (residual inf).
+    ``|log w_J,i - log w_i|`` against ``tol_w,i`` (see the module docstring).
+    With ``certify`` every eigenvalue residual is measured (LAPACK) and every
+    weight compared; else the eigenvalues are decided by Sturm counts (the
+    residual is then reported as the bound itself when they pass: it is at
+    most that; when they fail, the LAPACK residual at the first failing index,
+    or inf if LAPACK puts that eigenvalue within the bound) and the weights
+    compared at :func:`sample_indices`. A J with a zero
+    or negative co-diagonal entry is not a Jacobi matrix and fails (residual inf).
     ``entry_error``: a relative error the entries of J are known to carry (an
     equivalent chain's estimated error): it widens the bounds by ``2 entry_error
     ||J||`` (eigenvalues) and ``2 n entry_error`` (log weights).
     """
-    return jacobi_checks([(lam, w, d, e, entry_error)])[0]
+    n = lam.shape[0]
+    tol_lam = (8.0 * n * EPS + 2.0 * entry_error) * jacobi_norm(d, e)
+    if n > 1 and not (np.all(np.isfinite(d)) and np.all(np.isfinite(e)) and np.all(e > 0)):
+        return {"eigenvalues": (np.inf, tol_lam, 0), "weights": (np.inf, 8.0 * n * EPS, 0)}
+    eigenvalues = _eigenvalue_check(lam, d, e, tol_lam, certify)
+    at = np.arange(n) if certify else sample_indices(w)
+    x = lam[at]
+    m = x.shape[0]
+    # the weights at lambda and at lambda -+ tol_lambda (how much they can change within
+    # the eigenvalue bound), and within a backward error of J itself: two probes with
+    # every entry moved by 8 n eps (||J|| for d, relative for e) with random signs (seeded)
+    sd1, se1, sd2, se2 = _probe_signs(n)
+    mats = [(d, e), (d + tol_lam * sd1, e * (1.0 + 8.0 * n * EPS * se1)),
+            (d + tol_lam * sd2, e * (1.0 + 8.0 * n * EPS * se2))]
+    d_all = np.stack([mat[0] for mat in mats], axis=1)
+    e_all = np.stack([mat[1] for mat in mats], axis=1)
+    pivmin = EPS * EPS * np.array([jacobi_norm(*mat) for mat in mats])
+    owner = np.repeat(np.array([0, 1, 2]), [3 * m, m, m])
+    logw = _twisted(d_all, e_all, pivmin, np.concatenate([x, x + tol_lam, x - tol_lam, x, x]),
+                    owner)[0]
+    own, up, down, probe1, probe2 = (logw[i * m:(i + 1) * m] for i in range(5))
+    spread = np.maximum(np.abs(up - own), np.abs(down - own))
+    for probe in (probe1, probe2):
+        spread = np.maximum(spread, np.abs(probe - own))
+    tol_w = 8.0 * n * EPS + n * n * EPS + 2.0 * n * entry_error + spread
+    with np.errstate(divide="ignore"):  # a weight that underflowed to 0: an infinite error
+        w_err = np.abs(own - np.log(w[at]))
+    w_err[~np.isfinite(w_err)] = np.inf
+    i_w = int(np.argmax(w_err / tol_w))
+    return {"eigenvalues": eigenvalues,
+            "weights": (float(w_err[i_w]), float(tol_w[i_w]), int(at[i_w]))}
 
 
-#: ``(lam, w, d, e, entry_error)``: one matrix to check against its data.
-CheckItem = tuple[FloatArray, FloatArray, FloatArray, FloatArray, float]
-
-
-def jacobi_checks(items: Sequence[CheckItem]) -> list[dict[str, tuple[float, float, int]]]:
-    """:func:`jacobi_check` of several matrices (any sizes), the weights all in one pass.
-
-    Each result is that of :func:`jacobi_check` alone, to the bit: matrices
-    of fewer rows than the largest are padded by rows ``d = inf``, ``e = 0``
-    (see :func:`_twisted`), and the eigenvalues of a matrix given twice (the
-    same arrays) are computed once.
-    """
+def _eigenvalue_check(lam: FloatArray, d: FloatArray, e: FloatArray, tol: float,
+                      certify: bool) -> tuple[float, float, int]:
+    """``(residual, tol, index)`` of the eigenvalues (see :func:`jacobi_check`)."""
     import scipy.linalg
 
-    results: list[dict[str, tuple[float, float, int]]] = [{} for _ in items]
-    eigenvalues: dict[tuple[int, int], FloatArray] = {}
-    todo = []
-    for k, (lam, _w, d, e, entry_error) in enumerate(items):
-        n = lam.shape[0]
-        tol_lam = (8.0 * n * EPS + 2.0 * entry_error) * jacobi_norm(d, e)
-        if n > 1 and not (np.all(np.isfinite(d)) and np.all(np.isfinite(e)) and np.all(e > 0)):
-            results[k] = {"eigenvalues": (np.inf, tol_lam, 0),
-                          "weights": (np.inf, 8.0 * n * EPS, 0)}
-            continue
-        key = (id(d), id(e))
-        if key not in eigenvalues:
-            eigenvalues[key] = (scipy.linalg.eigvalsh_tridiagonal(d, -e) if n > 1
-                                else d.copy())
-        lam_err = np.abs(eigenvalues[key] - lam)
-        # the weights at lambda and at lambda -+ tol_lambda (how much they can change within
-        # the eigenvalue bound), and within a backward error of J itself: two probes with
-        # every entry moved by 8 n eps (||J|| for d, relative for e) with random signs (seeded)
-        sd1, se1, sd2, se2 = _probe_signs(n)
-        matrices = [(d, e), (d + tol_lam * sd1, e * (1.0 + 8.0 * n * EPS * se1)),
-                    (d + tol_lam * sd2, e * (1.0 + 8.0 * n * EPS * se2))]
-        todo.append((k, tol_lam, lam_err, matrices))
-    logw = _weights_of(items, todo)
-    for (k, tol_lam, lam_err, _matrices), (at, up, down, probe1, probe2) in zip(todo, logw,
-                                                                               strict=True):
-        lam, w, _d, _e, entry_error = items[k]
-        n = lam.shape[0]
-        spread = np.maximum(np.abs(up - at), np.abs(down - at))
-        for probe in (probe1, probe2):
-            spread = np.maximum(spread, np.abs(probe - at))
-        tol_w = 8.0 * n * EPS + n * n * EPS + 2.0 * n * entry_error + spread
-        with np.errstate(divide="ignore"):  # a weight that underflowed to 0: an infinite error
-            w_err = np.abs(at - np.log(w))
-        w_err[~np.isfinite(w_err)] = np.inf
-        i_lam = int(np.argmax(lam_err))
-        i_w = int(np.argmax(w_err / tol_w))
-        results[k] = {"eigenvalues": (float(lam_err[i_lam]), tol_lam, i_lam),
-                      "weights": (float(w_err[i_w]), float(tol_w[i_w]), i_w)}
-    return results
+    n = lam.shape[0]
+    if n == 1:
+        return float(abs(d[0] - lam[0])), tol, 0
+    if not certify:
+        below = sturm_counts(d, e, np.concatenate([lam - tol, lam + tol]))
+        expected = np.concatenate([np.arange(n), np.arange(1, n + 1)])
+        wrong = np.flatnonzero(below != expected)
+        if not wrong.size:
+            return tol, tol, 0
+        i = int(wrong[0] % n)
+        lapack = scipy.linalg.eigvalsh_tridiagonal(d, -e)
+        res = float(abs(lapack[i] - lam[i]))
+        return (res if res > tol else float("inf")), tol, i
+    err = np.abs(scipy.linalg.eigvalsh_tridiagonal(d, -e) - lam)
+    i = int(np.argmax(err))
+    return float(err[i]), tol, i
+
+
+def sturm_counts(d: FloatArray, e: FloatArray, sigma: FloatArray) -> npt.NDArray[np.intp]:
+    """The number of eigenvalues of J below each point of ``sigma`` (Sturm counts).
+
+    The negative pivots of ``J - sigma I = L D L^T``, one recurrence
+    ``q_j = d_j - sigma - e_(j-1)^2 / q_(j-1)`` vectorised over the points; a
+    pivot 0 gives ``-inf`` next and then ``d_j - sigma`` (the limit of a tiny
+    positive pivot, IEEE arithmetic as in LAPACK's ``dlaneg``).
+    """
+    e2 = e * e
+    q = d[0] - sigma
+    below: npt.NDArray[np.intp] = (q < 0).astype(np.intp)
+    ratio = np.empty_like(q)
+    negative = np.empty(q.shape, dtype=bool)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for j in range(1, d.shape[0]):
+            np.divide(e2[j - 1], q, out=ratio)
+            np.subtract(d[j], sigma, out=q)
+            q -= ratio
+            np.less(q, 0.0, out=negative)
+            below += negative
+    return below
 
 
 @functools.lru_cache(maxsize=64)
@@ -272,40 +345,3 @@ def _probe_signs(n: int) -> tuple[FloatArray, ...]:
     for arr in signs:
         arr.flags.writeable = False
     return tuple(signs)
-
-
-def _weights_of(items: Sequence[CheckItem],
-                todo: list[tuple[int, float, FloatArray, list[tuple[FloatArray, FloatArray]]]]
-                ) -> list[tuple[FloatArray, ...]]:
-    """Log weights of every matrix of ``todo``: J at lambda, lambda + tol, lambda - tol,
-    the two probes at lambda; those of 1 x 1 matrices and of the others in one pass each."""
-    out: list[tuple[FloatArray, ...]] = [() for _ in todo]
-    for single in (True, False):
-        group = [g for g, (k, *_rest) in enumerate(todo) if (items[k][0].shape[0] == 1) == single]
-        if not group:
-            continue
-        mats = [mat for g in group for mat in todo[g][3]]
-        size = max(mat[0].shape[0] for mat in mats)
-        d_all = np.full((size, len(mats)), np.inf)
-        e_all = np.zeros((size - 1, len(mats)))
-        for j, (d, e) in enumerate(mats):
-            d_all[:d.shape[0], j], e_all[:e.shape[0], j] = d, e
-        real = np.arange(size)[:, None] < np.array([mat[0].shape[0] for mat in mats])
-        norm = np.abs(d_all).max(axis=0, initial=0.0, where=real)  # = jacobi_norm of each
-        if size > 1:
-            norm = norm + 2.0 * np.abs(e_all).max(axis=0)
-        pivmin = EPS * EPS * np.maximum(norm, float(np.finfo(float).tiny))
-        points, owner = [], []
-        for j, g in enumerate(group):
-            k, tol_lam, _lam_err, _matrices = todo[g]
-            lam = items[k][0]
-            points += [lam, lam + tol_lam, lam - tol_lam, lam, lam]
-            n = lam.shape[0]
-            owner.append(3 * j + np.repeat(np.array([0, 1, 2]), [3 * n, n, n]))
-        logw = _twisted(d_all, e_all, pivmin, np.concatenate(points), np.concatenate(owner))[0]
-        start = 0
-        for g in group:
-            n = items[todo[g][0]][0].shape[0]
-            out[g] = tuple(logw[start + i * n:start + (i + 1) * n] for i in range(5))
-            start += 5 * n
-    return out

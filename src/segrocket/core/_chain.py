@@ -18,24 +18,16 @@ The formulas used (with the corrections of the paper's misprints):
   the digits of weak springs;
 * ``P = M^-1/2 U A^-1`` (Eq. 29) with U the eigenvectors of the chain's J.
 
-With ``method="rkpw"`` the products ``b_i c_i``, the weights, ``m_1``, both
-Jacobi solves and the products of ratios are carried in the platform's long
-double where it is wider than double (:data:`segrocket.core._jacobi.WIDE`: the
-64-bit mantissa of x86's extended format) and rounded to doubles once: the
-ratios multiply the independent rounding errors of two solves by ~n^1.5, which
-the extra 11 bits absorb, so the chain is as accurate as the double data allow
-(within 1.2x of an exact reconstruction from the same doubles on every case of
-``bench/roundtrip.py``; 100x and more with the assembly in doubles). Where long
-double is double the chain is as accurate as a double solve (~n eps condition).
-
-Every chain is checked a posteriori (the tolerance design of the README):
-the chain's own Jacobi matrix must reproduce the eigenvalues and weights
-(:mod:`segrocket.core._certify`), else :class:`~segrocket.IllConditionedError`;
-its sensitivity to the data is measured by solving again with the data
-perturbed by 2**-30 relative (``condition``), and ``error_bound = 8 n eps
-condition`` estimates the relative error of the masses and springs. (The
-solves and the checks are batched, with the results and the order of the
-checks of a one-by-one solve: :func:`segrocket.core._qd.certified_chain`.)
+Every chain is checked a posteriori (:mod:`segrocket.core._certify`, which
+states what the default check and the full certificate, ``certify=True``,
+guarantee): the Jacobi matrix of the data and the chain's own Jacobi matrix
+must reproduce the eigenvalues and weights, else
+:class:`~segrocket.IllConditionedError`; the sensitivity of the chain to the
+data is measured by solving again with the data perturbed by 2**-30 relative
+(``condition``), and ``error_bound = 8 n eps condition`` bounds the relative
+error of the masses and springs (all in doubles; the round trips against
+mpmath references stay within it). The solves and checks:
+:func:`segrocket.core._qd.certified_chain`.
 """
 
 from __future__ import annotations
@@ -61,7 +53,7 @@ from .._validation import (
     positive_number,
 )
 from ._certify import jacobi_norm
-from ._jacobi import JACOBI_METHODS, WIDE
+from ._jacobi import JACOBI_METHODS
 from ._qd import certified_chain
 from ._screening import sign_condition
 from ._spectrum import checked_spectrum
@@ -107,18 +99,21 @@ class EquivalentChain:
         V^-1``), ``None`` when they are modal.
     residuals : mapping
         ``"spectrum"``: ``max |eig(M^-1 K) - eigenvalues| / max eigenvalue``;
-        ``"weights"``: ``max |log w_chain - log w|`` over the modes (the chain's
-        squared first eigenvector components at the given eigenvalues
-        against ``w_i = b_i c_i / sum_j b_j c_j``);
+        ``"weights"``: ``max |log w_chain - log w|`` over the modes checked
+        (the chain's squared first eigenvector components at the given
+        eigenvalues against ``w_i = b_i c_i / sum_j b_j c_j``; every mode
+        with ``certify=True`` or up to 32 modes, else the sample of the
+        default check);
         ``"rows"``: ``max |J_chain - J| / ||J||``, the agreement of the chain's
         Jacobi matrix with the one reconstructed from the data;
         ``"io"``: the input/output mapping error (``M^1/2 U A^-1 b = e_1``
         and ``c^T = e_1^T P_modal``).
     condition : float
         Measured relative sensitivity of the masses and springs to relative
-        perturbations of the data (eigenvalues and ``b_i c_i``).
+        perturbations of the data (eigenvalues and ``b_i c_i``), the same at
+        both levels of the check.
     error_bound : float
-        ``8 n eps condition``: the estimated relative accuracy of the masses
+        ``8 n eps condition``: the stated relative accuracy of the masses
         and springs (``eps = 2**-53``).
     input, output : str
         Names of the pair ("" when built from raw arrays); for a blend its
@@ -316,11 +311,10 @@ def equivalent_chain(eigenvalues: npt.ArrayLike, b: npt.ArrayLike, c: npt.ArrayL
                      rtol: float = 0.0, zero_rtol: float = 0.0,
                      eigenvalue_bound: npt.ArrayLike | None = None,
                      product_bound: npt.ArrayLike | None = None,
-                     max_error: float = 1e-6) -> EquivalentChain:
+                     max_error: float = 1e-6, certify: bool = False) -> EquivalentChain:
     """Equivalent mass-spring chain of a SISO modal system (Section 2).
 
-    Decisions on the data are exact unless bounds are given (the tolerance
-    design, README "Numerical trust"): a rigid mode is an eigenvalue given
+    Decisions on the data are exact unless bounds are given: a rigid mode is an eigenvalue given
     as 0, "repeated" means equal, a product ``b_i c_i`` is zero only when it
     is 0. :func:`rocket_chain` passes the accuracy bounds of the modal form.
 
@@ -342,10 +336,10 @@ def equivalent_chain(eigenvalues: npt.ArrayLike, b: npt.ArrayLike, c: npt.ArrayL
     rtol : float, default 0
         Adds ``rtol * max eigenvalue`` to every eigenvalue's bound (an
         override: eigenvalues that close to 0 become 0, that close to each
-        other are repeated; ``1e-8`` was the old default).
+        other are repeated).
     zero_rtol : float, default 0
         Adds ``zero_rtol * max |b_j c_j|`` to every product's bound (an
-        override; ``1e-12`` was the old default).
+        override).
     eigenvalue_bound : array_like, shape (n,), optional
         Absolute accuracy of each eigenvalue (e.g.
         :attr:`ModalSystem.eigenvalue_bound`); default 0, exact data.
@@ -355,6 +349,10 @@ def equivalent_chain(eigenvalues: npt.ArrayLike, b: npt.ArrayLike, c: npt.ArrayL
     max_error : float, default 1e-6
         Refuse (:class:`IllConditionedError`) a chain whose estimated relative
         error (:attr:`EquivalentChain.error_bound`) is larger.
+    certify : bool, default False
+        The full certificate (every weight of the data's, the dual and the
+        chain's own Jacobi matrix) instead of the default check; the levels:
+        :mod:`segrocket.core._certify`.
 
     Returns
     -------
@@ -405,6 +403,7 @@ def equivalent_chain(eigenvalues: npt.ArrayLike, b: npt.ArrayLike, c: npt.ArrayL
                          f"{bv.shape[0]} and {cv.shape[0]}")
     method = check_choice("method", method, JACOBI_METHODS)
     allow_sign_flip = check_bool("allow_sign_flip", allow_sign_flip)
+    certify = check_bool("certify", certify)
     rtol = positive_number("rtol", rtol, allow_zero=True)
     zero_rtol = positive_number("zero_rtol", zero_rtol, allow_zero=True)
     max_error = positive_number("max_error", max_error)
@@ -438,23 +437,19 @@ def equivalent_chain(eigenvalues: npt.ArrayLike, b: npt.ArrayLike, c: npt.ArrayL
     b_s = sign * b_s
     products = sign * products
 
-    # the weights and m1 from the products of the given doubles carried in WIDE (the
-    # products exact to its precision): the chain is assembled from unrounded values
-    kind = WIDE if method == "rkpw" else np.float64
-    wide_products = np.asarray(b_s, dtype=kind) * np.asarray(c_s, dtype=kind)
-    total = wide_products.sum()
-    w_wide = wide_products / total
-    w = np.asarray(w_wide, dtype=float)
+    total = float(products.sum())
+    w = products / total
     x1 = np.sign(c_s) * np.sqrt(w)
     a = np.sqrt(b_s / c_s)
-    chain = certified_chain(lam_s, w_wide, 1.0 / total, method, max_error)  # m1: Eq. 28
+    chain = certified_chain(lam_s, w, 1.0 / total, method, max_error,  # m1: Eq. 28
+                            certify=certify)
     masses, springs, ground, d, e, d2, e2, scale = chain[:8]
-    _vals, U = (scipy.linalg.eigh_tridiagonal(d2, -e2) if n > 1
-                else (d2.copy(), np.ones((1, 1))))
+    vals, U = (scipy.linalg.eigh_tridiagonal(d2, -e2) if n > 1
+               else (d2.copy(), np.ones((1, 1))))
     U = U * np.where(U[0] * x1 < 0, -1.0, 1.0)  # first row must be x_1 (signs follow c)
     root_m = np.sqrt(masses)
     P_modal = (U / root_m[:, None]) / a[None, :]
-    residuals = _residuals(lam_s / scale, b_s, c_s, a, d / scale, e / scale, d2, e2, U,
+    residuals = _residuals(lam_s / scale, b_s, c_s, a, d / scale, e / scale, d2, e2, vals, U,
                            root_m, P_modal, chain.check)
     inverse = np.argsort(order)
     return EquivalentChain(
@@ -474,21 +469,22 @@ def _bound(name: str, value: npt.ArrayLike | None, n: int) -> FloatArray:
 
 
 def _residuals(x: FloatArray, b: FloatArray, c: FloatArray, a: FloatArray, d: FloatArray,
-               e: FloatArray, d2: FloatArray, e2: FloatArray, U: FloatArray, root_m: FloatArray,
-               P_modal: FloatArray, checks: Mapping[str, tuple[float, float, int]]
-               ) -> dict[str, float]:
+               e: FloatArray, d2: FloatArray, e2: FloatArray, vals: FloatArray, U: FloatArray,
+               root_m: FloatArray, P_modal: FloatArray,
+               checks: Mapping[str, tuple[float, float, int]]) -> dict[str, float]:
     """A posteriori residuals of a chain (see :attr:`EquivalentChain.residuals`), scaled data.
 
-    ``checks``: :func:`~segrocket.core._certify.jacobi_check` of the chain's own J
-    against the data (no entry error).
+    ``vals, U``: the eigenvalues and eigenvectors of the chain's own J (LAPACK);
+    ``checks``: :func:`~segrocket.core._certify.jacobi_check` of that J against the
+    data (no entry error).
     """
     n = x.shape[0]
     norm = jacobi_norm(d2, e2)
     e1 = np.zeros(n)
     e1[0] = 1.0
     return {
-        "spectrum": checks["eigenvalues"][0] / max(float(np.abs(x).max()),
-                                                   float(np.finfo(float).tiny)),
+        "spectrum": float(np.abs(vals - x).max()) / max(float(np.abs(x).max()),
+                                                        float(np.finfo(float).tiny)),
         "weights": checks["weights"][0],
         "rows": float(max(np.abs(d2 - d).max(), np.abs(e2 - e).max() if n > 1 else 0.0)
                       / norm),

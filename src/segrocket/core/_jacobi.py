@@ -10,7 +10,8 @@ order they are given in) and scaled by powers of two (eigenvalues into
 [-1, 1], weights to a largest weight in [0.5, 1)), so that ``lambda -> s
 lambda`` gives ``J -> s J`` exactly for a power of two ``s`` and nothing
 overflows or underflows anywhere in the double range. The result is then
-checked a posteriori (:mod:`segrocket.core._certify`): its eigenvalues and
+checked a posteriori, by default or fully (``certify=True``; the levels and
+what each guarantees: :mod:`segrocket.core._certify`): its eigenvalues and
 its weights at the given eigenvalues must reproduce the data within the
 stated bounds, else :class:`~segrocket.IllConditionedError`.
 """
@@ -18,14 +19,14 @@ stated bounds, else :class:`~segrocket.IllConditionedError`.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from typing import Any, NamedTuple
+from collections.abc import Mapping
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 
-from .._errors import DataError, IllConditionedError, ShapeError, SpectrumError
+from .._errors import DataError, IllConditionedError, OptionError, ShapeError, SpectrumError
 from .._validation import (
     FloatArray,
     as_finite_vector,
@@ -35,8 +36,8 @@ from .._validation import (
 )
 from ._certify import jacobi_check
 
-__all__ = ["jacobi_from_spectrum", "JACOBI_METHODS", "WIDE", "reconstruct", "reconstruct_many",
-           "Scaled", "certify_jacobi", "power_of_two"]
+__all__ = ["jacobi_from_spectrum", "JACOBI_METHODS", "reconstruct", "solve_scaled", "Scaled",
+           "certify_jacobi", "power_of_two"]
 
 #: ``"rkpw"`` stable O(n^2) (default), ``"lanczos"`` the paper's recursion,
 #: ``"dense"`` an O(n^3) Householder oracle.
@@ -52,7 +53,7 @@ _HINTS = {"lanczos": "; the paper's Lanczos recursion loses orthogonality on suc
 
 
 def jacobi_from_spectrum(eigenvalues: npt.ArrayLike, weights: npt.ArrayLike, *,
-                         method: str = "rkpw", check: bool = True
+                         method: str = "rkpw", check: bool = True, certify: bool = False
                          ) -> tuple[FloatArray, FloatArray]:
     """Reconstruct the Jacobi matrix with given eigenvalues and first eigenvector components.
 
@@ -77,11 +78,14 @@ def jacobi_from_spectrum(eigenvalues: npt.ArrayLike, weights: npt.ArrayLike, *,
         with ``Q e_1 = sqrt(w)``, O(n^3), an independent oracle (normwise
         accurate only: tiny weights are lost, and the check then refuses).
     check : bool, default True
-        Check the result a posteriori: ``eig(J)`` within ``8 n eps ||J||`` of
-        the eigenvalues and the weights of J at the given eigenvalues within
-        ``8 n eps + 8 n eps ||J|| s_i`` of ``log w_i`` (``s_i`` the sensitivity
-        of that weight to its eigenvalue, ``eps = 2**-53``, ``||J|| = max |d| +
-        2 max e``). ``False`` skips it (for benchmarks of the raw methods).
+        Check the result a posteriori (the default check of
+        :mod:`segrocket.core._certify`): every eigenvalue of J within ``8 n
+        eps ||J||`` of the data (``eps = 2**-53``, ``||J|| = max |d| + 2 max
+        e``), and the weights of J at a sample of at most 32 eigenvalues
+        within their bound. ``False``: no check at all (the raw method).
+    certify : bool, default False
+        The full certificate instead: the weights at every eigenvalue too
+        (15-40x the cost of the solve). Needs ``check=True``.
 
     Returns
     -------
@@ -102,7 +106,8 @@ def jacobi_from_spectrum(eigenvalues: npt.ArrayLike, weights: npt.ArrayLike, *,
         If the result fails its check (the message gives the measured
         residual, the bound and the eigenvalue concerned).
     OptionError, ArgumentTypeError
-        If ``method`` is unknown or ``check`` not a bool.
+        If ``method`` is unknown, ``check`` or ``certify`` not a bool, or
+        ``certify=True`` with ``check=False``.
 
     See Also
     --------
@@ -127,6 +132,10 @@ def jacobi_from_spectrum(eigenvalues: npt.ArrayLike, weights: npt.ArrayLike, *,
     """
     method = check_choice("method", method, JACOBI_METHODS)
     check = check_bool("check", check)
+    certify = check_bool("certify", certify)
+    if certify and not check:
+        raise OptionError("certify=True asks for the full check, check=False for none: "
+                          "pass one of them")
     lam = as_finite_vector("eigenvalues", eigenvalues)
     w = as_finite_vector("weights", weights)
     if w.shape != lam.shape:
@@ -142,7 +151,8 @@ def jacobi_from_spectrum(eigenvalues: npt.ArrayLike, weights: npt.ArrayLike, *,
         i, j = order[same[0]], order[same[0] + 1]
         raise SpectrumError(f"eigenvalues must be distinct; eigenvalues[{min(i, j)}] = "
                             f"eigenvalues[{max(i, j)}] = {float(lam[same[0]])!r}")
-    d, e = reconstruct(lam, w, method, check=check, caller="jacobi_from_spectrum")
+    d, e = reconstruct(lam, w, method, check=check, certify=certify,
+                       caller="jacobi_from_spectrum")
     return d, e
 
 
@@ -151,19 +161,10 @@ def power_of_two(value: float) -> float:
     return 1.0 if value == 0 else math.ldexp(1.0, math.frexp(value)[1])
 
 
-#: The floating type of the chain reconstructions (``reconstruct_many(..., wide=True)``):
-#: the platform's long double where it carries more digits than double (the 64-bit
-#: mantissa of x86's extended format, or IEEE quad), else double itself.
-WIDE: type[np.floating[Any]] = (
-    np.longdouble if np.finfo(np.longdouble).nmant > np.finfo(np.float64).nmant else np.float64)
-
-
 class Scaled(NamedTuple):
     """A reconstruction on power-of-two scaled data: J = (d, e) for nodes x, weights p.
 
-    The caller's J is ``(d * scale, e * scale)`` for eigenvalues ``x * scale``;
-    ``x, p, d, e`` are doubles (for the checks). ``e_wide``: the co-diagonal as
-    computed, in :data:`WIDE` for a wide solve (``None`` otherwise: then ``e``).
+    The caller's J is ``(d * scale, e * scale)`` for eigenvalues ``x * scale``.
     """
 
     x: FloatArray
@@ -171,82 +172,56 @@ class Scaled(NamedTuple):
     scale: float
     d: FloatArray
     e: FloatArray
-    e_wide: FloatArray | None = None
 
 
 def reconstruct(lam: FloatArray, w: FloatArray, method: str = "rkpw", *, check: bool = True,
-                caller: str = "jacobi_from_spectrum") -> tuple[FloatArray, FloatArray]:
+                certify: bool = False, caller: str = "jacobi_from_spectrum"
+                ) -> tuple[FloatArray, FloatArray]:
     """``(d, e)`` for checked data: ascending distinct ``lam``, positive ``w`` (any sum).
 
-    Scales by powers of two, solves, checks (unless ``check`` is False) and
-    scales back: exact equivariance under ``lambda -> 2**k lambda``.
+    Scales by powers of two, solves, checks (unless ``check`` is False; the
+    full certificate with ``certify``) and scales back: exact equivariance
+    under ``lambda -> 2**k lambda``.
     """
-    [result] = reconstruct_many([lam], [w], method)
-    if isinstance(result, Exception):
-        raise result
+    result = solve_scaled(lam, w, method)
     if check:
-        certify_jacobi(result.x, result.p, result.d, result.e, method, caller, result.scale)
+        certify_jacobi(result.x, result.p, result.d, result.e, method, caller, result.scale,
+                       certify=certify)
     return result.d * result.scale, result.e * result.scale
 
 
-def reconstruct_many(lams: Sequence[FloatArray], ws: Sequence[FloatArray], method: str, *,
-                     wide: bool = False) -> list[Scaled | Exception]:
-    """Unchecked reconstructions of several data sets (any lengths) on scaled data.
+def solve_scaled(lam: FloatArray, w: FloatArray, method: str) -> Scaled:
+    """The unchecked reconstruction of ``(lam, w)`` on scaled data (see :func:`reconstruct`).
 
-    Each is scaled as in :func:`reconstruct`; ``"rkpw"`` solves them all in
-    one wavefront (shorter ones padded by nodes of weight 0 inserted last,
-    which leave every coefficient unchanged to the bit), the others one by
-    one. A solver's failure (a Lanczos breakdown) is returned in place of
-    its result, for the caller to raise when the old order of checks reaches it.
-    ``wide``: solve ``"rkpw"`` in :data:`WIDE` (the data may be given in it; the
-    returned ``x, p, d, e`` are rounded to doubles, ``e_wide`` keeps the digits).
+    ``lam`` is divided by the power of two above ``max |lam|``, ``w``
+    normalised to sum 1 after a power-of-two scaling (no underflow).
     """
-    data = []
-    for lam, w in zip(lams, ws, strict=True):
-        scale = power_of_two(float(np.abs(lam).max()))
-        p = w / power_of_two(float(w.max()))
-        data.append((lam / scale, p / p.sum(), scale))
+    scale = power_of_two(float(np.abs(lam).max()))
+    p = w / power_of_two(float(w.max()))
+    x, p = lam / scale, p / p.sum()
     if method == "rkpw":
-        n = max(x.shape[0] for x, _p, _s in data)
-        kind = WIDE if wide else np.float64
-        # a node of weight 0 below every coefficient (all within [-1, 1]): its sweep
-        # adds +0 to each of them and keeps its own t at +0
-        X = np.full((n, len(data)), -4.0, dtype=kind)
-        W = np.zeros((n, len(data)), dtype=kind)
-        for k, (x, p, _scale) in enumerate(data):
-            X[:x.shape[0], k], W[:x.shape[0], k] = x, p
-        alpha, beta = _rkpw(X, W)
-        root = np.sqrt(beta[1:])
-        out: list[Scaled | Exception] = []
-        for k, (x, p, scale) in enumerate(data):
-            e = root[:x.shape[0] - 1, k]
-            out.append(Scaled(np.asarray(x, dtype=float), np.asarray(p, dtype=float), scale,
-                              alpha[:x.shape[0], k].astype(float), e.astype(float),
-                              e.copy() if wide else None))
-        return out
-    results: list[Scaled | Exception] = []
-    for x, p, scale in data:
-        try:
-            d, e = paper_lanczos(x, p)[:2] if method == "lanczos" else _dense(x, p)
-        except (IllConditionedError, FloatingPointError, ValueError, ZeroDivisionError) as exc:
-            results.append(exc)
-            continue
-        results.append(Scaled(x, p, scale, d, e))
-    return results
+        alpha, beta = _rkpw(x, p)
+        d, e = alpha, np.sqrt(beta[1:])
+    elif method == "lanczos":
+        d, e = paper_lanczos(x, p)[:2]
+    else:
+        d, e = _dense(x, p)
+    return Scaled(x, p, scale, d, e)
 
 
 def certify_jacobi(x: FloatArray, p: FloatArray, d: FloatArray, e: FloatArray, method: str,
                    caller: str, scale: float = 1.0, entry_error: float = 0.0,
-                   checks: Mapping[str, tuple[float, float, int]] | None = None) -> None:
+                   checks: Mapping[str, tuple[float, float, int]] | None = None, *,
+                   certify: bool = False) -> None:
     """Raise :class:`IllConditionedError` unless J = (d, e) reproduces (x, p) (scaled data).
 
     ``entry_error``: the relative error J's entries are known to carry (widens
     the bounds, see :func:`~segrocket.core._certify.jacobi_check`). ``checks``:
-    that check's result when already computed (by
-    :func:`~segrocket.core._certify.jacobi_checks`, with the same arguments).
+    that check's result when already computed (with the same arguments);
+    ``certify``: the full certificate, else the default check.
     """
     if checks is None:
-        checks = jacobi_check(x, p, d, e, entry_error)
+        checks = jacobi_check(x, p, d, e, entry_error, certify=certify)
     known = (f"; J's entries carry an estimated relative error {entry_error:.2g}"
              if entry_error else "")
     res, bound, i = checks["eigenvalues"]
@@ -273,22 +248,19 @@ def _rkpw(x: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray]:
     coefficients; the update at (k, l) needs (k, l - 1) and (k - 1, l), so
     all (k, l) with k + l = tau are independent and are done together
     (position l is kept at row n - l, so that they are one slice in the order
-    of k). ``x`` and ``w`` of shape (n, K) solve K independent problems at
-    once, column by column with the operations of one problem of shape (n,)
-    (the results are the same to the bit), in the floating type of ``x``.
+    of k).
     """
     n = x.shape[0]
     if n == 1:
         return x[:1].copy(), w[:1].copy()
-    cols, kind = x.shape[1:], x.dtype
-    alpha = np.zeros((n + 1, *cols), dtype=kind)  # row n - l: position l
-    beta = np.zeros((n + 1, *cols), dtype=kind)
+    alpha = np.zeros(n + 1)  # row n - l: position l
+    beta = np.zeros(n + 1)
     alpha[n], beta[n] = x[0], w[0]
     m = n - 1  # nodes still to add: k = 0..m-1 adds node k + 1
     pk = w[1:].copy()
-    gam = np.ones((m, *cols), dtype=kind)
-    sig = np.zeros((m, *cols), dtype=kind)
-    t = np.zeros((m, *cols), dtype=kind)
+    gam = np.ones(m)
+    sig = np.zeros(m)
+    t = np.zeros(m)
     xlam = x[1:]
     with np.errstate(divide="ignore", invalid="ignore"):
         for tau in range(2 * m):

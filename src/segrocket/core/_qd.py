@@ -23,31 +23,26 @@ the diagonal, which the classical null-vector / row-by-row formulas need
 digit of a weak spring ``k_i``).
 
 :func:`certified_chain` does all the work of :func:`~segrocket.equivalent_chain`
-on the sorted data: the data and the two perturbed probes of the condition
-number give six Jacobi reconstructions (primal and dual of each, the dual data
-do not depend on the primal result), solved in one RKPW wavefront; the weights
-of the three certified matrices (the two reconstructions of the data and the
-chain's own J) are then checked in one pass of
-:func:`~segrocket.core._certify.jacobi_checks`. Every number is the one a
-solve one problem at a time (in the same floating type) gives, to the bit, and
-the checks are judged, a failure raised, in that order: the data's J, the dual
-J, representability of the chain, the condition, the chain's own J.
+on the sorted data, in doubles, one problem at a time, and judges the checks
+in this order: the Jacobi matrix of the data, that of the dual data (with
+``certify=True``), representability of the chain, its condition (two
+solves of perturbed data), the chain's own Jacobi matrix (the levels: see
+:mod:`segrocket.core._certify`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import NamedTuple
 
 import numpy as np
 
 from .._errors import IllConditionedError
 from .._validation import FloatArray
-from ._certify import EPS, CheckItem, jacobi_checks
-from ._jacobi import WIDE, Scaled, certify_jacobi, power_of_two, reconstruct_many
+from ._certify import EPS, jacobi_check
+from ._jacobi import Scaled, certify_jacobi, power_of_two, solve_scaled
 
-__all__ = ["Spectra", "reconstruct_spectra", "chain_masses", "CertifiedChain",
-           "certified_chain"]
+__all__ = ["Spectra", "solve_spectra", "chain_masses", "CertifiedChain", "certified_chain"]
 
 
 class Spectra(NamedTuple):
@@ -59,51 +54,38 @@ class Spectra(NamedTuple):
     ``(lam, w)``; ``dual``: that of ``G G^T`` (nodes ``lam[1:]``, weights
     ``lam w`` free-free; nodes ``lam``, weights ``w / lam`` grounded), ``None``
     when there is none (n = 1, or free-free with n = 2); ``dual_weights``: those
-    weights (empty for n = 1). A solver's failure stands in place of its result.
+    weights (empty for n = 1).
     """
 
     lam: FloatArray
     w: FloatArray
     scale: float
-    primal: Scaled | Exception
-    dual: Scaled | Exception | None
+    primal: Scaled
+    dual: Scaled | None
     dual_weights: FloatArray
 
 
-def reconstruct_spectra(lams: Sequence[FloatArray], ws: Sequence[FloatArray], method: str
-                        ) -> list[Spectra]:
-    """Both reconstructions of each data set (ascending distinct ``lam >= 0``, ``sum w = 1``).
+def solve_spectra(lam: FloatArray, w: FloatArray, method: str,
+                  primal: Scaled | None = None) -> Spectra:
+    """Both reconstructions of one data set (ascending distinct ``lam >= 0``, ``sum w = 1``).
 
-    The dual data do not depend on the primal J, so every primal and dual
-    problem of every data set is one :func:`~segrocket.core._jacobi.reconstruct_many`.
-    With ``"rkpw"`` the dual weights and both solves are carried in
-    :data:`~segrocket.core._jacobi.WIDE` (``w`` may be given in it), for
-    :func:`chain_masses`.
+    ``primal``: the reconstruction of ``(lam, w)`` when already solved. Solver
+    failures (a Lanczos breakdown, floating-point errors) propagate.
     """
-    wide = method == "rkpw"
-    kind = WIDE if wide else np.float64
-    scaled = []
-    problems: list[tuple[FloatArray, FloatArray]] = []
-    for lam, w in zip(lams, ws, strict=True):
-        scale = power_of_two(float(lam[-1]))
-        lam = np.asarray(lam, dtype=kind) / scale
-        w = np.asarray(w, dtype=kind)
-        problems.append((lam, w))
-        nodes = lam[1:] if lam[0] == 0.0 else lam
-        with np.errstate(over="ignore", under="ignore"):
-            if lam.shape[0] == 1:
-                dual_w = np.zeros(0, dtype=kind)
-            elif lam[0] == 0.0:
-                dual_w = lam[1:] * w[1:]
-            else:
-                dual_w = w / lam
-        if nodes.shape[0] > 1:
-            problems.append((nodes, dual_w))
-        scaled.append((lam, w, scale, dual_w, nodes.shape[0] > 1))
-    solved = iter(reconstruct_many([p[0] for p in problems], [p[1] for p in problems], method,
-                                   wide=wide))
-    return [Spectra(lam, w, scale, next(solved), next(solved) if has_dual else None, dual_w)
-            for lam, w, scale, dual_w, has_dual in scaled]
+    scale = power_of_two(float(lam[-1]))
+    lam = lam / scale
+    if primal is None:
+        primal = solve_scaled(lam, w, method)
+    nodes = lam[1:] if lam[0] == 0.0 else lam
+    with np.errstate(over="ignore", under="ignore"):
+        if lam.shape[0] == 1:
+            dual_w = np.zeros(0)
+        elif lam[0] == 0.0:
+            dual_w = lam[1:] * w[1:]
+        else:
+            dual_w = w / lam
+    dual = solve_scaled(nodes, dual_w, method) if nodes.shape[0] > 1 else None
+    return Spectra(lam, w, scale, primal, dual, dual_w)
 
 
 def chain_masses(spectra: Spectra, m1: float
@@ -115,19 +97,15 @@ def chain_masses(spectra: Spectra, m1: float
     0, is for the caller's representability check to refuse.
     """
     lam, _w, scale, primal, dual, dual_w = spectra
-    if isinstance(primal, Exception) or isinstance(dual, Exception):
-        raise ValueError("chain_masses needs solved reconstructions")
     n = lam.shape[0]
     d_out = primal.d * primal.scale * scale
     e_out = primal.e * primal.scale * scale
     if n == 1:
         ground = float(lam[0] * m1)
         return np.array([float(m1)]), np.zeros(0), ground * scale, d_out, e_out
-    # the products and ratios below in the type the reconstructions were solved in (their
-    # unrounded co-diagonals), rounded to doubles once at the end
-    e = _solved_codiagonal(primal)
+    e = primal.e * primal.scale
     with np.errstate(all="ignore"):
-        et = np.zeros(0) if dual is None else _solved_codiagonal(dual)
+        et = np.zeros(0) if dual is None else dual.e * dual.scale
         if lam[0] == 0.0:
             first = np.sum(dual_w)  # q_1 = sum lambda_i w_i
             ratio = (et / e[:-1]) ** 2  # q_(i+1) / q_i
@@ -146,13 +124,7 @@ def chain_masses(spectra: Spectra, m1: float
             masses = m1 * np.concatenate([[1.0], np.cumprod(beta / alpha[1:])])
             springs = beta * masses[:-1]
             ground = alpha0 * m1
-        return (np.asarray(masses, dtype=float), np.asarray(springs, dtype=float) * scale,
-                float(ground) * scale, d_out, e_out)
-
-
-def _solved_codiagonal(part: Scaled) -> FloatArray:
-    """The co-diagonal of a reconstruction as solved (in WIDE for a wide solve), unscaled."""
-    return (part.e if part.e_wide is None else part.e_wide) * part.scale
+        return masses, springs * scale, float(ground) * scale, d_out, e_out
 
 
 class CertifiedChain(NamedTuple):
@@ -163,7 +135,8 @@ class CertifiedChain(NamedTuple):
     power of two); ``condition, error_bound``: as in
     :class:`~segrocket.EquivalentChain`; ``check``:
     :func:`~segrocket.core._certify.jacobi_check` of ``(d2, e2)`` against the
-    scaled data without entry error (the chain's residuals).
+    scaled data without entry error, at the level asked for (the chain's
+    residuals).
     """
 
     masses: FloatArray
@@ -180,75 +153,50 @@ class CertifiedChain(NamedTuple):
 
 
 def certified_chain(lam: FloatArray, w: FloatArray, m1: float, method: str,
-                    max_error: float) -> CertifiedChain:
-    """The chain of ascending distinct ``lam >= 0`` and ``sum w = 1``, checked (see _chain).
+                    max_error: float, *, certify: bool = False) -> CertifiedChain:
+    """The chain of ascending distinct ``lam >= 0`` and ``sum w = 1``, checked (see _qd).
 
-    ``w`` and ``m1`` may be given in :data:`~segrocket.core._jacobi.WIDE` (the
-    chain is then assembled from their unrounded values; the checks use doubles).
-    The data and the two probes of the condition (:func:`_probe_data`) are
-    solved in one pass (:func:`reconstruct_spectra`), the weights of the three
-    matrices checked (both reconstructions, then the chain's own J) in one
-    more (:func:`~segrocket.core._certify.jacobi_checks`); the checks are then
-    judged, and a failure raised, in the order of a one-by-one solve (see the
-    module docstring).
+    ``certify``: the full certificate (every weight of the data's, the dual
+    and the chain's own Jacobi matrix), else the default check.
 
     Raises
     ------
     IllConditionedError
-        The first check that fails (the messages of the one-by-one solve).
+        The first check that fails, in the order of the module docstring.
     """
-    probes, distinct = _probe_data(lam, np.asarray(w, dtype=float))
-    main, *probed = reconstruct_spectra([lam, *(p[0] for p in probes)],
-                                        [w, *(p[1] for p in probes)], method)
-    w = np.asarray(w, dtype=float)
-    if isinstance(main.primal, Exception):
-        raise main.primal
-    solved = [part for part in (main.primal, main.dual) if isinstance(part, Scaled)]
-    items: list[CheckItem] = [(part.x, part.p, part.d, part.e, 0.0) for part in solved]
+    name = "equivalent_chain"
     scale = power_of_two(float(lam[-1]))
-    chain = (main.dual if isinstance(main.dual, Exception)
-             else _unchecked_chain(main, probed, distinct, m1, scale, max_error))
-    if isinstance(chain, CertifiedChain):
-        # the chain's own J: with its estimated error (the check) and without (the
-        # residuals: which weight is the worst depends on the bounds)
-        own = (lam / scale, w, chain.d2, chain.e2)
-        items += [(*own, chain.error_bound), (*own, 0.0)]
-    checks = jacobi_checks(items)
-    for part, check in zip(solved, checks, strict=False):
-        certify_jacobi(part.x, part.p, part.d, part.e, method, "equivalent_chain", part.scale,
-                       checks=check)
-    if isinstance(chain, Exception):
-        raise chain
-    certify_jacobi(lam / scale, w, chain.d2, chain.e2, method,
-                   "equivalent_chain (the chain's own J)", scale, entry_error=chain.error_bound,
-                   checks=checks[-2])
-    return chain._replace(check=checks[-1])
-
-
-def _unchecked_chain(main: Spectra, probed: list[Spectra], distinct: bool, m1: float,
-                     scale: float, max_error: float) -> CertifiedChain | Exception:
-    """The chain of solved data, or the failure of representability or condition."""
+    primal = solve_scaled(lam / scale, w, method)
+    certify_jacobi(primal.x, primal.p, primal.d, primal.e, method, name, primal.scale,
+                   certify=certify)
+    main = solve_spectra(lam, w, method, primal)
+    if certify and main.dual is not None:
+        dual = main.dual
+        certify_jacobi(dual.x, dual.p, dual.d, dual.e, method, name, dual.scale, certify=True)
     masses, springs, ground, d, e = chain_masses(main, m1)
     d2, e2 = _chain_jacobi(masses, springs, ground, scale)
     if not (np.all(np.isfinite(d2)) and np.all(np.isfinite(e2)) and np.all(masses > 0)
             and np.all(springs > 0)):
-        return IllConditionedError(
+        raise IllConditionedError(
             f"equivalent_chain: the masses or springs over- or underflow (masses "
             f"{masses.min():.3g} .. {masses.max():.3g}): the chain is not representable in "
             f"double precision")
-    condition = _condition(probed, distinct, m1, masses, springs)
-    if isinstance(condition, Exception):
-        return condition  # pragma: no cover
+    condition = _condition(lam, w, m1, method, masses, springs)
     n = masses.shape[0]
     error_bound = 8.0 * n * EPS * condition
     if not error_bound <= max_error:
-        return IllConditionedError(
+        raise IllConditionedError(
             f"equivalent_chain: the chain is ill-conditioned: its masses and springs change "
             f"by {condition:.3g} times a relative perturbation of the data, so their "
             f"estimated relative error 8 n eps condition = {error_bound:.3g} is above "
             f"max_error = {max_error:g}")
+    # the chain's own J: with its estimated error (the check) and without (the residuals)
+    x = lam / scale
+    certify_jacobi(x, w, d2, e2, method, "equivalent_chain (the chain's own J)", scale,
+                   entry_error=error_bound, certify=certify)
+    check = jacobi_check(x, w, d2, e2, certify=certify)
     return CertifiedChain(masses, springs, ground, d, e, d2, e2, scale, condition, error_bound,
-                          {})
+                          check)
 
 
 def _chain_jacobi(masses: FloatArray, springs: FloatArray, ground: float,
@@ -262,55 +210,36 @@ def _chain_jacobi(masses: FloatArray, springs: FloatArray, ground: float,
     return d2, e2
 
 
-def _probe_data(lam: FloatArray, w: FloatArray
-                ) -> tuple[list[tuple[FloatArray, FloatArray]], bool]:
-    """The data of :func:`_condition`'s probes, and whether all of them are distinct.
+#: Relative size of the perturbations of :func:`_condition`.
+_DELTA = 2.0**-30
+
+
+def _condition(lam: FloatArray, w: FloatArray, m1: float, method: str, masses: FloatArray,
+               springs: FloatArray) -> float:
+    """Relative change of masses and springs per relative perturbation of the data.
 
     Two probes with the eigenvalues and weights perturbed by ``2**-30`` times
     standard normal numbers (rigid mode kept at 0), seeded for reproducibility,
-    each sorted (weights normalised): those before the first with repeated
-    eigenvalues (which make the condition infinite).
+    each sorted (weights normalised) and solved unchecked. Infinite if a probe
+    has repeated eigenvalues or its solver fails with a floating-point, value or
+    zero-division error; another failure of the solver propagates.
     """
     rng = np.random.default_rng(20240611)
-    probes: list[tuple[FloatArray, FloatArray]] = []
+    ref = np.concatenate([masses, springs])
+    worst = 0.0
     for _ in range(2):
         lp = lam * (1.0 + _DELTA * rng.standard_normal(lam.shape))
         wp = w * (1.0 + _DELTA * rng.standard_normal(w.shape))
         srt = np.argsort(lp)
         if np.any(np.diff(lp[srt]) <= 0):
-            return probes, False
-        probes.append((lp[srt], wp[srt] / wp.sum()))
-    return probes, True
-
-
-#: Relative size of the perturbations of :func:`_probe_data`.
-_DELTA = 2.0**-30
-
-
-def _condition(probed: list[Spectra], distinct: bool, m1: float, masses: FloatArray,
-               springs: FloatArray) -> float | Exception:
-    """Relative change of masses and springs per relative perturbation of the data.
-
-    From the probes of :func:`_probe_data` (solved, unchecked): infinite if a
-    probe has repeated eigenvalues or its solver failed with a floating-point,
-    value or zero-division error; another failure of the solver is returned, to
-    be raised.
-    """
-    ref = np.concatenate([masses, springs])
-    worst = 0.0
-    for spectra in probed:
-        for part in (spectra.primal, spectra.dual):
-            if isinstance(part, (FloatingPointError, ValueError, ZeroDivisionError)):
-                return float("inf")  # pragma: no cover
-            if isinstance(part, Exception):
-                return part  # pragma: no cover
+            return float("inf")
         try:
+            with np.errstate(all="ignore"):
+                spectra = solve_spectra(lp[srt], wp[srt] / wp.sum(), method)
             mp, kp, _g, _d, _e = chain_masses(spectra, m1)
         except (FloatingPointError, ValueError, ZeroDivisionError):  # pragma: no cover
             return float("inf")
         with np.errstate(invalid="ignore", over="ignore"):
             change = np.abs(np.concatenate([mp, kp]) - ref) / ref
         worst = max(worst, float(np.max(change)) if change.size else 0.0)
-    if not distinct:
-        return float("inf")
     return worst / _DELTA if np.isfinite(worst) else float("inf")

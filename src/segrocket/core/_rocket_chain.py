@@ -15,7 +15,8 @@ __all__ = ["rocket_chain"]
 
 
 def rocket_chain(rocket: NumericRocket | ModalSystem, input: BlendSpec, output: BlendSpec, *,
-                 method: str = "rkpw", modal: ModalSystem | None = None) -> EquivalentChain:
+                 method: str = "rkpw", modal: ModalSystem | None = None,
+                 certify: bool = False) -> EquivalentChain:
     """Equivalent chain of one actuator/sensor pair of a rocket model (Table 2, Eq. 36).
 
     Parameters
@@ -35,6 +36,9 @@ def rocket_chain(rocket: NumericRocket | ModalSystem, input: BlendSpec, output: 
         Inverse-eigenvalue solver (see :func:`jacobi_from_spectrum`).
     modal : ModalSystem, optional
         Reuse an existing modal form of ``rocket`` (a NumericRocket).
+    certify : bool, default False
+        The full certificate of the chain instead of the default check (see
+        :func:`equivalent_chain`).
 
     Returns
     -------
@@ -94,7 +98,7 @@ def rocket_chain(rocket: NumericRocket | ModalSystem, input: BlendSpec, output: 
     try:
         chain = equivalent_chain(modal.eigenvalues, b, c, method=method, allow_sign_flip=True,
                                  eigenvalue_bound=modal.eigenvalue_bound,
-                                 product_bound=modal.blend_bound(w, v))
+                                 product_bound=modal.blend_bound(w, v), certify=certify)
     except SignConditionError as exc:
         raise SignConditionError(f"pair ({blend_spec(w.weights, explicit)}, {v.label}): "
                                  f"{exc}") from None
