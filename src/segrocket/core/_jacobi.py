@@ -19,7 +19,7 @@ stated bounds, else :class:`~segrocket.IllConditionedError`.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import NamedTuple
 
 import numpy as np
@@ -36,8 +36,8 @@ from .._validation import (
 )
 from ._certify import jacobi_check
 
-__all__ = ["jacobi_from_spectrum", "JACOBI_METHODS", "reconstruct", "solve_scaled", "solve_many",
-           "Scaled", "certify_jacobi", "power_of_two"]
+__all__ = ["jacobi_from_spectrum", "JACOBI_METHODS", "reconstruct", "solve_scaled", "Scaled",
+           "certify_jacobi", "power_of_two"]
 
 #: ``"rkpw"`` stable O(n^2) (default), ``"lanczos"`` the paper's recursion,
 #: ``"dense"`` an O(n^3) Householder oracle.
@@ -196,37 +196,17 @@ def solve_scaled(lam: FloatArray, w: FloatArray, method: str) -> Scaled:
     ``lam`` is divided by the power of two above ``max |lam|``, ``w``
     normalised to sum 1 after a power-of-two scaling (no underflow).
     """
-    return solve_many([lam], [w], method)[0]
-
-
-def solve_many(lams: Sequence[FloatArray], ws: Sequence[FloatArray], method: str
-               ) -> list[Scaled]:
-    """:func:`solve_scaled` of several data sets (any lengths).
-
-    ``"rkpw"`` solves them all in one wavefront (shorter ones padded by nodes
-    of weight 0 inserted last, which leave every coefficient unchanged to the
-    bit: each result is that of its problem alone); the other methods one by
-    one, a solver's failure (a Lanczos breakdown) propagating at once.
-    """
-    data = []
-    for lam, w in zip(lams, ws, strict=True):
-        scale = power_of_two(float(np.abs(lam).max()))
-        p = w / power_of_two(float(w.max()))
-        data.append((lam / scale, p / p.sum(), scale))
-    if method != "rkpw":
-        solve = paper_lanczos if method == "lanczos" else _dense
-        return [Scaled(x, p, scale, *solve(x, p)[:2]) for x, p, scale in data]
-    n = max(x.shape[0] for x, _p, _s in data)
-    # a node of weight 0 below every coefficient (all within [-1, 1]): its sweep adds +0
-    # to each of them and keeps its own t at +0
-    X = np.full((n, len(data)), -4.0)
-    W = np.zeros((n, len(data)))
-    for k, (x, p, _scale) in enumerate(data):
-        X[:x.shape[0], k], W[:x.shape[0], k] = x, p
-    alpha, beta = _rkpw(X, W)
-    root = np.sqrt(beta[1:])
-    return [Scaled(x, p, scale, alpha[:x.shape[0], k].copy(), root[:x.shape[0] - 1, k].copy())
-            for k, (x, p, scale) in enumerate(data)]
+    scale = power_of_two(float(np.abs(lam).max()))
+    p = w / power_of_two(float(w.max()))
+    x, p = lam / scale, p / p.sum()
+    if method == "rkpw":
+        alpha, beta = _rkpw(x, p)
+        d, e = alpha, np.sqrt(beta[1:])
+    elif method == "lanczos":
+        d, e = paper_lanczos(x, p)[:2]
+    else:
+        d, e = _dense(x, p)
+    return Scaled(x, p, scale, d, e)
 
 
 def certify_jacobi(x: FloatArray, p: FloatArray, d: FloatArray, e: FloatArray, method: str,
@@ -268,22 +248,19 @@ def _rkpw(x: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray]:
     coefficients; the update at (k, l) needs (k, l - 1) and (k - 1, l), so
     all (k, l) with k + l = tau are independent and are done together
     (position l is kept at row n - l, so that they are one slice in the order
-    of k). ``x`` and ``w`` of shape (n, K) solve K independent problems at
-    once, column by column with the operations of one problem of shape (n,)
-    (the results are the same to the bit).
+    of k).
     """
     n = x.shape[0]
     if n == 1:
         return x[:1].copy(), w[:1].copy()
-    cols = x.shape[1:]
-    alpha = np.zeros((n + 1, *cols))  # row n - l: position l
-    beta = np.zeros((n + 1, *cols))
+    alpha = np.zeros(n + 1)  # row n - l: position l
+    beta = np.zeros(n + 1)
     alpha[n], beta[n] = x[0], w[0]
     m = n - 1  # nodes still to add: k = 0..m-1 adds node k + 1
     pk = w[1:].copy()
-    gam = np.ones((m, *cols))
-    sig = np.zeros((m, *cols))
-    t = np.zeros((m, *cols))
+    gam = np.ones(m)
+    sig = np.zeros(m)
+    t = np.zeros(m)
     xlam = x[1:]
     with np.errstate(divide="ignore", invalid="ignore"):
         for tau in range(2 * m):

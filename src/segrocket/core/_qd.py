@@ -23,19 +23,20 @@ the diagonal, which the classical null-vector / row-by-row formulas need
 digit of a weak spring ``k_i``).
 
 :func:`certified_chain` does all the work of :func:`~segrocket.equivalent_chain`
-on the sorted data, in doubles, and judges the checks
+on the sorted data, in doubles, one problem at a time, and judges the checks
 in this order: the Jacobi matrix of the data, that of the dual data (with
 ``certify=True``), representability of the chain, its condition (two
 solves of perturbed data), the chain's own Jacobi matrix (the levels: see
-:mod:`segrocket.core._certify`). The data, the dual data and those of the
-two perturbed solves are one RKPW wavefront (six problems in one pass of
-the recurrence: 2-2.5x faster per chain of 24 or 40 masses than six solves
-one by one, measured by ``bench/chain_speed.py``).
+:mod:`segrocket.core._certify`). One problem at a time: solving the six
+problems of a chain (data, dual, two perturbed probes of each) in one padded
+RKPW wavefront is 1.1-2.0x faster per ``rocket_chain`` call (N = 3, 24, 40;
+``bench/chain_speed.py --baseline`` a revision with it), below the 2x that
+would pay for its machinery.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import NamedTuple
 
 import numpy as np
@@ -43,7 +44,7 @@ import numpy as np
 from .._errors import IllConditionedError
 from .._validation import FloatArray
 from ._certify import EPS, jacobi_check
-from ._jacobi import Scaled, certify_jacobi, power_of_two, solve_many
+from ._jacobi import Scaled, certify_jacobi, power_of_two, solve_scaled
 
 __all__ = ["Spectra", "solve_spectra", "chain_masses", "CertifiedChain", "certified_chain"]
 
@@ -68,34 +69,27 @@ class Spectra(NamedTuple):
     dual_weights: FloatArray
 
 
-def solve_spectra(lams: Sequence[FloatArray], ws: Sequence[FloatArray], method: str
-                  ) -> list[Spectra]:
-    """Both reconstructions of each data set (ascending distinct ``lam >= 0``, ``sum w = 1``).
+def solve_spectra(lam: FloatArray, w: FloatArray, method: str,
+                  primal: Scaled | None = None) -> Spectra:
+    """Both reconstructions of one data set (ascending distinct ``lam >= 0``, ``sum w = 1``).
 
-    The dual data do not depend on the primal J, so every primal and dual
-    problem of every data set is one :func:`~segrocket.core._jacobi.solve_many`
-    (one RKPW wavefront). Solver failures (a Lanczos breakdown) propagate.
+    ``primal``: the reconstruction of ``(lam, w)`` when already solved. Solver
+    failures (a Lanczos breakdown, floating-point errors) propagate.
     """
-    scaled = []
-    problems: list[tuple[FloatArray, FloatArray]] = []
-    for lam, w in zip(lams, ws, strict=True):
-        scale = power_of_two(float(lam[-1]))
-        lam = lam / scale
-        problems.append((lam, w))
-        nodes = lam[1:] if lam[0] == 0.0 else lam
-        with np.errstate(over="ignore", under="ignore"):
-            if lam.shape[0] == 1:
-                dual_w = np.zeros(0)
-            elif lam[0] == 0.0:
-                dual_w = lam[1:] * w[1:]
-            else:
-                dual_w = w / lam
-        if nodes.shape[0] > 1:
-            problems.append((nodes, dual_w))
-        scaled.append((lam, w, scale, dual_w, nodes.shape[0] > 1))
-    solved = iter(solve_many([p[0] for p in problems], [p[1] for p in problems], method))
-    return [Spectra(lam, w, scale, next(solved), next(solved) if has_dual else None, dual_w)
-            for lam, w, scale, dual_w, has_dual in scaled]
+    scale = power_of_two(float(lam[-1]))
+    lam = lam / scale
+    if primal is None:
+        primal = solve_scaled(lam, w, method)
+    nodes = lam[1:] if lam[0] == 0.0 else lam
+    with np.errstate(over="ignore", under="ignore"):
+        if lam.shape[0] == 1:
+            dual_w = np.zeros(0)
+        elif lam[0] == 0.0:
+            dual_w = lam[1:] * w[1:]
+        else:
+            dual_w = w / lam
+    dual = solve_scaled(nodes, dual_w, method) if nodes.shape[0] > 1 else None
+    return Spectra(lam, w, scale, primal, dual, dual_w)
 
 
 def chain_masses(spectra: Spectra, m1: float
@@ -176,12 +170,10 @@ def certified_chain(lam: FloatArray, w: FloatArray, m1: float, method: str,
     """
     name = "equivalent_chain"
     scale = power_of_two(float(lam[-1]))
-    probes, distinct = _probe_data(lam, w)
-    main, *probed = solve_spectra([lam, *(p[0] for p in probes)], [w, *(p[1] for p in probes)],
-                                  method)
-    primal = main.primal
+    primal = solve_scaled(lam / scale, w, method)
     certify_jacobi(primal.x, primal.p, primal.d, primal.e, method, name, primal.scale,
                    certify=certify)
+    main = solve_spectra(lam, w, method, primal)
     if certify and main.dual is not None:
         dual = main.dual
         certify_jacobi(dual.x, dual.p, dual.d, dual.e, method, name, dual.scale, certify=True)
@@ -193,7 +185,7 @@ def certified_chain(lam: FloatArray, w: FloatArray, m1: float, method: str,
             f"equivalent_chain: the masses or springs over- or underflow (masses "
             f"{masses.min():.3g} .. {masses.max():.3g}): the chain is not representable in "
             f"double precision")
-    condition = _condition(probed, distinct, m1, masses, springs)
+    condition = _condition(lam, w, m1, method, masses, springs)
     n = masses.shape[0]
     error_bound = 8.0 * n * EPS * condition
     if not error_bound <= max_error:
@@ -222,44 +214,35 @@ def _chain_jacobi(masses: FloatArray, springs: FloatArray, ground: float,
     return d2, e2
 
 
-#: Relative size of the perturbations of :func:`_probe_data`.
+#: Relative size of the perturbations of :func:`_condition`.
 _DELTA = 2.0**-30
 
 
-def _probe_data(lam: FloatArray, w: FloatArray
-                ) -> tuple[list[tuple[FloatArray, FloatArray]], bool]:
-    """The data of :func:`_condition`'s probes, and whether all of them are distinct.
+def _condition(lam: FloatArray, w: FloatArray, m1: float, method: str, masses: FloatArray,
+               springs: FloatArray) -> float:
+    """Relative change of masses and springs per relative perturbation of the data.
 
     Two probes with the eigenvalues and weights perturbed by ``2**-30`` times
     standard normal numbers (rigid mode kept at 0), seeded for reproducibility,
-    each sorted (weights normalised): those before the first with repeated
-    eigenvalues (which make the condition infinite).
+    each sorted (weights normalised) and solved unchecked. Infinite if a probe
+    has repeated eigenvalues or its solver fails with a floating-point, value or
+    zero-division error; another failure of the solver propagates.
     """
     rng = np.random.default_rng(20240611)
-    probes: list[tuple[FloatArray, FloatArray]] = []
+    ref = np.concatenate([masses, springs])
+    worst = 0.0
     for _ in range(2):
         lp = lam * (1.0 + _DELTA * rng.standard_normal(lam.shape))
         wp = w * (1.0 + _DELTA * rng.standard_normal(w.shape))
         srt = np.argsort(lp)
         if np.any(np.diff(lp[srt]) <= 0):
-            return probes, False
-        probes.append((lp[srt], wp[srt] / wp.sum()))
-    return probes, True
-
-
-def _condition(probed: list[Spectra], distinct: bool, m1: float, masses: FloatArray,
-               springs: FloatArray) -> float:
-    """Relative change of masses and springs per relative perturbation of the data.
-
-    From the solved probes of :func:`_probe_data`: infinite if a probe has
-    repeated eigenvalues or its masses and springs are not finite.
-    """
-    if not distinct:
-        return float("inf")
-    ref = np.concatenate([masses, springs])
-    worst = 0.0
-    for spectra in probed:
-        mp, kp, _g, _d, _e = chain_masses(spectra, m1)
+            return float("inf")
+        try:
+            with np.errstate(all="ignore"):
+                spectra = solve_spectra(lp[srt], wp[srt] / wp.sum(), method)
+            mp, kp, _g, _d, _e = chain_masses(spectra, m1)
+        except (FloatingPointError, ValueError, ZeroDivisionError):  # pragma: no cover
+            return float("inf")
         with np.errstate(invalid="ignore", over="ignore"):
             change = np.abs(np.concatenate([mp, kp]) - ref) / ref
         worst = max(worst, float(np.max(change)) if change.size else 0.0)
