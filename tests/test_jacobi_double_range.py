@@ -1,5 +1,5 @@
 """Jacobi reconstruction over the whole double range: tiny weights, scaling, data order,
-and the a-posteriori check of every method (issue: numerical trust).
+and the a-posteriori check of every method.
 
 References are computed with mpmath (segrocket.core._highprec): Gauss nodes refined by
 Newton at 60 digits and weights from the Christoffel function, both correctly rounded.
@@ -34,8 +34,8 @@ def hermite200():
 
 
 def test_rkpw_gauss_laguerre_weights_down_to_1e_300(laguerre180):
-    """Accurate Laguerre data, weights to 1.7e-298: error <= 1e-12 ||J|| (was 0.5 before the
-    underflow fix: t^2 of a weight-sized t underflowed)."""
+    """Accurate Laguerre data, weights to 1.7e-298: error <= 1e-12 ||J|| (t^2 of a
+    weight-sized t would underflow: RKPW carries t^2 / sigma as t (t / sigma))."""
     lam, w, d0, e0 = laguerre180
     assert w.min() < 1e-297
     d, e = jacobi_from_spectrum(lam, w)
@@ -108,7 +108,7 @@ def test_decimal_scaling_gives_the_scaled_matrix(scale):
 
 def test_huge_eigenvalues_give_finite_exact_results():
     """[1e199, 1e200] with equal weights: d = mean of the nodes, e = half their distance
-    (was nan/inf: the squares overflowed)."""
+    (finite: the data are scaled by a power of two before anything is squared)."""
     d, e = jacobi_from_spectrum([1e199, 1e200], [1.0, 1.0])
     np.testing.assert_allclose(d, [5.5e199, 5.5e199], rtol=1e-14)
     np.testing.assert_allclose(e, [4.5e199], rtol=1e-14)

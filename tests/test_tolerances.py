@@ -1,4 +1,4 @@
-"""The tolerance design (issue: numerical trust): exact decisions on user data, bounds from
+"""The tolerance design: exact decisions on user data, bounds from
 the computation for computed data, messages with values and bounds, and chains that are
 accurate or refused (mpmath references from segrocket.core._highprec)."""
 
@@ -21,7 +21,7 @@ def _chain_matrices(m, k):
 
 @pytest.fixture(scope="module")
 def chain30():
-    """The issue's example: a free-free chain of 30 masses, masses and springs uniform in
+    """A free-free chain of 30 masses, masses and springs uniform in
     [0.5, 2], modal data correctly rounded from 60+ digits."""
     rng = np.random.default_rng(30)
     m, k = rng.uniform(0.5, 2.0, 30), rng.uniform(0.5, 2.0, 29)

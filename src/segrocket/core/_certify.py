@@ -45,7 +45,8 @@ default check (``certify=False``)
     Guarantee: J is a Jacobi matrix whose spectrum is that of the data to
     the backward error of a stable solver, and whose weights agree with the
     data at the sampled indices. Cost: O(n^2) for the counts, O(n) per
-    sampled point for the weights: 0.3-0.6x the RKPW solve at n = 5000.
+    sampled point for the weights: with the RKPW solve 1.3-1.7x the solve
+    alone at n = 1000-5000 (``bench/core.py``).
     For a chain, the default checks the Jacobi matrix of the data and the
     chain's own Jacobi matrix this way, and measures the condition of the
     masses and springs (two perturbed solves, see
@@ -56,7 +57,7 @@ full certificate (``certify=True``)
     matrix of the dual data ``G G^T``. Guarantee: J reproduces all of its
     data (spectrum and weights determine a Jacobi matrix uniquely) to the
     bounds above. Cost: the twisted factorisation at 5 n points, O(n^2) in
-    a Python loop over the rows: 15-40x the solve at n = 2000.
+    a Python loop over the rows: 10-60x the solve at n = 1000-5000.
 no check (``check=False``, :func:`~segrocket.jacobi_from_spectrum` only)
     The raw solver; nothing is checked.
 

@@ -85,7 +85,7 @@ def jacobi_from_spectrum(eigenvalues: npt.ArrayLike, weights: npt.ArrayLike, *,
         within their bound. ``False``: no check at all (the raw method).
     certify : bool, default False
         The full certificate instead: the weights at every eigenvalue too
-        (15-40x the cost of the solve). Needs ``check=True``.
+        (10-60x the cost of the solve at n = 1000-5000). Needs ``check=True``.
 
     Returns
     -------
