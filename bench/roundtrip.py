@@ -4,7 +4,8 @@ For each case a true object is built, its spectral data are computed in high pre
 (mpmath, segrocket.core._highprec) and rounded to doubles; then
 
 * ``ours``: segrocket reconstructs from those doubles (``equivalent_chain`` for chains,
-  ``jacobi_from_spectrum`` for Gauss data), or refuses with an error;
+  ``jacobi_from_spectrum`` for Gauss data) with the default check (the full certificate
+  with ``--certify``), or refuses with an error;
 * ``data``: an exact (60-digit) reconstruction from the *same* doubles: its error against
   the true object is the "data limit", what rounding the data to doubles already costs.
 
@@ -16,7 +17,7 @@ Chains: random free-free chains, masses and springs uniform in [0.5, 2] or log-u
 weights, nodes and weights correctly rounded (Newton and the Christoffel function at 60
 digits).
 
-    python bench/roundtrip.py [--seeds 4] [--quick] [--markdown]
+    python bench/roundtrip.py [--seeds 4] [--quick] [--markdown] [--certify]
 
 Prints one row per family and size range: cases, refusals by reason, the worst data limit,
 the worst error of ours (accepted results only), the worst ratio, and how many accepted
@@ -53,7 +54,7 @@ def relerr(x, ref):
     return float(np.max(np.abs(x - ref) / np.abs(ref))) if ref.size else 0.0
 
 
-def run_chain(family: str, n: int, rng: np.random.Generator) -> dict:
+def run_chain(family: str, n: int, rng: np.random.Generator, certify: bool) -> dict:
     m, k = chain_case(family, n, rng)
     try:
         lam, phi = hp.chain_modal_data(m, k)
@@ -65,7 +66,7 @@ def run_chain(family: str, n: int, rng: np.random.Generator) -> dict:
     except RuntimeError:  # the 60/120-digit reconstructions disagree: no data limit
         out = {"data_m": np.nan, "data_k": np.nan, "no_reference": "data limit"}
     try:
-        chain = segrocket.equivalent_chain(lam, phi, phi)
+        chain = segrocket.equivalent_chain(lam, phi, phi, certify=certify)
     except segrocket.IllConditionedError as exc:
         out["refused"] = "ill-conditioned" if "ill-conditioned" in str(exc) else "residual"
         return out
@@ -81,7 +82,7 @@ def run_chain(family: str, n: int, rng: np.random.Generator) -> dict:
     return out
 
 
-def run_gauss(family: str, n: int) -> dict:
+def run_gauss(family: str, n: int, certify: bool) -> dict:
     lam, w, d0, e0 = hp.gauss_rule(family, n)
     norm = np.abs(d0).max() + 2 * np.abs(e0).max()
     dr, er = hp.rkpw(lam, w)
@@ -89,7 +90,7 @@ def run_gauss(family: str, n: int) -> dict:
            "minw": float(w.min())}
     out["data_k"] = out["data_m"]
     try:
-        d, e = segrocket.jacobi_from_spectrum(lam, w)
+        d, e = segrocket.jacobi_from_spectrum(lam, w, certify=certify)
     except segrocket.IllConditionedError:
         out["refused"] = "residual"
         return out
@@ -122,6 +123,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=4, help="random chains per (family, n)")
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     parser.add_argument("--markdown", action="store_true", help="print a markdown table")
+    parser.add_argument("--certify", action="store_true", help="the full certificate")
     args = parser.parse_args()
     sizes = {"uniform": [2, 5, 10, 20, 30, 40, 50, 60], "log3": [2, 5, 10, 15, 20, 25, 40, 60],
              "log5": [5, 10, 20, 40], "log8": [5, 10, 20, 40]}
@@ -136,15 +138,15 @@ def main() -> None:
     groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
     t0 = time.perf_counter()
     for fam, ns in sizes.items():
-        rng = np.random.default_rng(abs(hash(fam)) % 2**32 if False else len(fam) * 1009)
+        rng = np.random.default_rng(len(fam) * 1009)
         for n in ns:
             # the acceptance ranges get their own rows
             key = (fam, _range_label(fam, n))
             for _ in range(args.seeds):
-                groups[key].append(run_chain(fam, n, rng))
+                groups[key].append(run_chain(fam, n, rng, args.certify))
     for fam, ns in gauss.items():
         for n in ns:
-            groups[(f"gauss-{fam}", f"{n}")].append(run_gauss(fam, n))
+            groups[(f"gauss-{fam}", f"{n}")].append(run_gauss(fam, n, args.certify))
     elapsed = time.perf_counter() - t0
     header = ["family", "n", "cases", "refused by ours (why)", "data limit m / k",
               "ours m / k", "ours / data m / k", "off by more than bound"]
