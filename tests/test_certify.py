@@ -37,6 +37,19 @@ def test_sturm_counts_are_the_eigenvalue_counts():
         assert np.array_equal(counts[~near], np.searchsorted(eig, sigma[~near]))
 
 
+def test_eigenvalues_closer_than_the_bound_pass_the_counts():
+    """Data eigenvalues closer than tol_lambda (a rigid mode and a 1e-15 one, as two
+    weakly coupled sub-chains give): the intervals overlap, the counts still decide."""
+    lam, w = np.array([0.0, 1e-15, 1.0, 2.0]), np.array([0.3, 0.2, 0.25, 0.25])
+    x, p, d, e = _scaled(lam, w)
+    assert 8 * 4 * EPS * jacobi_norm(d, e) > 1e-15
+    for certify in (False, True):
+        res, bound, _i = jacobi_check(x, p, d, e, certify=certify)["eigenvalues"]
+        assert res <= bound
+    shifted = d + 1e-3
+    assert jacobi_check(x, p, shifted, e)["eigenvalues"][0] > 1e-4
+
+
 @pytest.mark.parametrize("certify", [False, True])
 def test_a_corrupted_entry_is_caught_at_both_levels(certify, monkeypatch):
     """One diagonal entry deep in J moved by 100 tol_lambda: the spectrum moves past the

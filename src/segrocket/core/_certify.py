@@ -15,9 +15,9 @@ IEEE double on every platform. Quantities (J of order n, data
     (the backward error of a stable solver). Measured by LAPACK's symmetric
     tridiagonal eigensolver (``scipy.linalg.eigvalsh_tridiagonal``, each
     computed eigenvalue within ``c n eps ||J||`` of an exact one), or decided
-    by Sturm counts: ``#{eig(J) < lambda_i - tol_lambda} = i - 1`` and
-    ``#{eig(J) < lambda_i + tol_lambda} = i`` for every i is exactly
-    ``|eig(J)_i - lambda_i| <= tol_lambda`` (the count of the pivots of
+    by Sturm counts: ``#{eig(J) < lambda_i - tol_lambda} <= i - 1`` and
+    ``#{eig(J) < lambda_i + tol_lambda} >= i`` is exactly ``lambda_i -
+    tol_lambda <= eig(J)_i < lambda_i + tol_lambda`` (the count of the pivots of
     ``J - sigma I`` is exact for a J with co-diagonals changed by a few ulps,
     which moves no eigenvalue by more than ``3 eps ||J||``).
 ``tol_w,i = 8 n eps + n^2 eps + s_i``
@@ -301,9 +301,10 @@ def _eigenvalue_check(lam: FloatArray, d: FloatArray, e: FloatArray, tol: float,
     if n == 1:
         return float(abs(d[0] - lam[0])), tol, 0
     if not certify:
+        # eig(J)_i >= lambda_i - tol: at most i - 1 below; eig(J)_i < lambda_i + tol: i below
         below = sturm_counts(d, e, np.concatenate([lam - tol, lam + tol]))
-        expected = np.concatenate([np.arange(n), np.arange(1, n + 1)])
-        wrong = np.flatnonzero(below != expected)
+        index = np.arange(n)
+        wrong = np.flatnonzero(np.concatenate([below[:n] > index, below[n:] < index + 1]))
         if not wrong.size:
             return tol, tol, 0
         i = int(wrong[0] % n)
