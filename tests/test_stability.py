@@ -148,3 +148,107 @@ def test_flutter_bracket_in_50_digits_n24_beam():
     assert d <= 1e-8
     assert not _mp_unstable(_mp_elastic_eigenvalues(24, params, crit.thrust * (1 - d)))
     assert _mp_unstable(_mp_elastic_eigenvalues(24, params, crit.thrust * (1 + d)))
+
+
+def _pencil(n, params=None):
+    from segrocket.core._stability import deflated_pencil
+    from segrocket.model._matrices import linear_parts
+    return deflated_pencil(linear_parts(n, params))
+
+
+def _beam(n):
+    return dict(beam_parameters(n, length=30.0, mass=1.5e5, EI=6e8, thrust=0.0))
+
+
+def _matched(values, reference):
+    """``reference`` reordered to ``values``, each to its nearest (one to one: the order of
+    a complex pair depends on the rounding of its real parts)."""
+    nearest = np.abs(values[:, None] - reference[None, :]).argmin(axis=1)
+    assert sorted(nearest) == list(range(reference.size))
+    return reference[nearest]
+
+
+@pytest.mark.parametrize("n, params", [(3, None), (10, None), (50, "beam"), (200, "beam")])
+def test_spectrum_agrees_with_a_dense_qz_solve(n, params):
+    """The eigenvalues from B(T) = L^T K(T)^-1 L against QZ on the pencil (K(T), S)
+    (scipy.linalg.eigvals(A, B), an independent route), below and above the critical
+    thrust: the five lowest (the ones that decide stability) to 1e-11, every one within
+    the first-order error both routes share, n eps lambda / lambda_1 (the low modes set
+    the scale of B, the high ones the scale of S)."""
+    import scipy.linalg
+    params = _beam(n) if params == "beam" else params
+    pencil = _pencil(n, params)
+    crit = critical_thrust(n, params)
+    for thrust in (0.0, 0.5 * crit.thrust, 0.99 * crit.thrust, 1.2 * crit.thrust):
+        ours = pencil.eigenvalues(thrust)
+        qz = _matched(ours, scipy.linalg.eigvals(pencil.K0 + thrust * pencil.K1, pencil.S))
+        low = min(5, n - 1)
+        np.testing.assert_allclose(ours[:low], qz[:low], rtol=1e-11)
+        scale = 100 * n * np.finfo(float).eps * np.abs(qz) / np.abs(qz[0])
+        assert np.all(np.abs(ours - qz) <= np.maximum(scale, 1e-11) * np.abs(qz))
+
+
+@pytest.mark.parametrize("n, params", [(4, None), (6, "beam")])
+def test_spectrum_agrees_with_50_digits(n, params):
+    """Every elastic eigenvalue, below and above the critical thrust, against mpmath.eig of
+    the full model in 50 digits (the rigid 0 dropped), to 1e-12."""
+    params = _beam(n) if params == "beam" else params or {}
+    crit = critical_thrust(n, params)
+    for thrust in (0.3 * crit.thrust, 1.1 * crit.thrust):
+        mp = np.array([complex(v) for v in _mp_elastic_eigenvalues(n, params, thrust)])
+        mp = mp[np.argsort(np.abs(mp))][1:]        # the rigid rotation (0) dropped
+        ours = _pencil(n, params).eigenvalues(thrust)
+        np.testing.assert_allclose(ours, _matched(ours, mp), rtol=1e-12)
+
+
+@pytest.mark.parametrize("n, params", [(4, None), (6, None), (8, "beam")])
+def test_flutter_function_bound_covers_the_50_digit_value(n, params):
+    """The rounding bound of (lambda_a - lambda_b)^2 from the reordered Schur block holds
+    against the same quantity from 50-digit eigenvalues of the full model, near the root
+    (where it decides the certificate) and away from it; and it is not vacuous."""
+    params = _beam(n) if params == "beam" else params or {}
+    crit = critical_thrust(n, params)
+    pencil = _pencil(n, params)
+    a, b = crit.modes
+    below = pencil.eigenvalues(crit.thrust * (1 - 1e-3)).real
+    lo = (below[a - 3] + below[a - 2]) / 2 if a > 2 else -np.inf
+    hi = (below[b - 2] + below[b - 1]) / 2 if b - 1 < below.size else np.inf
+    for rel in (-1e-3, -1e-7, 1e-7, 1e-3):
+        thrust = crit.thrust * (1 + rel)
+        gap2, err = pencil.pair_gap2(thrust, (lo, hi))
+        with mpmath.workdps(50):
+            mp = sorted(_mp_elastic_eigenvalues(n, params, thrust),
+                        key=lambda v: (float(mpmath.re(v)), float(mpmath.im(v))))
+            exact = mpmath.re((mp[a - 1] - mp[b - 1]) ** 2)
+        assert abs(gap2 - float(exact)) <= err
+        assert err < 0.01 * abs(float(exact))     # decides the sign 1e-7 from the root
+
+
+@pytest.mark.parametrize("n, params", [(10, None), (50, "beam"), (200, "beam")])
+def test_certificate_holds_in_a_dense_qz_solve(n, params):
+    """The certified bracket T (1 -+ accuracy), checked by QZ on the pencil (independent of
+    the B(T) route): every eigenvalue real and positive below, a complex pair above."""
+    import scipy.linalg
+    params = _beam(n) if params == "beam" else params
+    crit = critical_thrust(n, params)
+    pencil = _pencil(n, params)
+    assert crit.kind == "flutter" and crit.accuracy <= 1e-8
+
+    def spectrum(thrust):
+        return scipy.linalg.eigvals(pencil.K0 + thrust * pencil.K1, pencil.S)
+
+    below, above = spectrum(crit.thrust * (1 - crit.accuracy)), spectrum(
+        crit.thrust * (1 + crit.accuracy))
+    assert np.all(below.imag == 0) and np.all(below.real > 0)
+    assert np.count_nonzero(np.abs(above.imag) > 1e-7 * np.abs(above)) == 2
+
+
+def test_exactly_singular_stiffness():
+    """Where K(T) is exactly singular B(T) does not exist: the spectrum comes from QZ (a zero
+    eigenvalue) and the certified block is refused."""
+    from segrocket.core._stability import DeflatedPencil
+    pencil = DeflatedPencil(np.eye(2), -np.eye(2), np.diag([1.0, 2.0]), 0)
+    np.testing.assert_array_equal(pencil.eigenvalues(1.0), [0.0, 0.0])
+    np.testing.assert_allclose(pencil.eigenvalues(0.5), [0.25, 0.5], rtol=1e-15)
+    with pytest.raises(segrocket.SpectrumError, match="exactly singular"):
+        pencil.cluster(1.0, (-1.0, 1.0))

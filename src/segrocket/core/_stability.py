@@ -12,9 +12,21 @@ real and positive; the follower thrust makes the system lose stability
 either by an eigenvalue through zero (divergence, ``det K~(T) = 0``) or by
 two eigenvalues meeting and leaving the real axis as a complex pair
 (flutter). The pencil is scaled by ``D = diag(k)^(-1/2)`` so that
-``D K~ D = 1 + T G``; every eigenvalue is computed by the QZ algorithm on
-the pencil (not on ``S^-1 K~``, whose norm, about the highest eigenvalue,
-would swamp the low modes for large N).
+``D K~ D = 1 + T G``.
+
+Every spectrum is that of one standard matrix: with the Cholesky factor
+``S = L L^T``, computed once, the reciprocals ``mu = 1 / lambda`` are the
+eigenvalues of
+
+    B(T) = L^T K~(T)^-1 L,
+
+formed per thrust by an LU factorisation of ``K~(T)`` and solved by the
+LAPACK Hessenberg-QR routines (``geev``, ``gees`` with reordering). The
+reciprocal matters: the low modes, the ones that meet or cross zero, are the
+largest eigenvalues of ``B``, resolved to the working precision of ``||B||``;
+the direct form ``L^-1 K~ L^-T`` (like ``S^-1 K~``) has a norm about the
+highest eigenvalue, which swamps the low modes for large N (at N = 500 the
+ratio of the extreme eigenvalues is about 1e10).
 
 The critical thrust (:func:`critical_thrust`) is found without reading a
 grid: a march in T with steps predicted from the shrinking gaps between
@@ -24,13 +36,19 @@ neighbouring eigenvalues brackets the first loss of stability; then
   (``det(1 + T G) = prod (1 + T mu)``), with its condition number;
 * flutter: the root of ``f(T) = (lambda_a - lambda_b)^2`` for the two
   eigenvalues that meet, computed from the 2 x 2 block of the reordered
-  generalised Schur form (an analytic function of T with a simple root,
-  unlike the eigenvalues themselves, which have a square-root branch
+  real Schur form of ``B(T)`` (an analytic function of T with a simple
+  root, unlike the eigenvalues themselves, which have a square-root branch
   point there), by Brent's method;
 
 and the result certifies itself: the spectrum is stable at ``T (1 - d)``
 and unstable at ``T (1 + d)``, each decided with a margin above the
-rounding-error bound, for the stated relative accuracy ``d``.
+rounding-error bound, for the stated relative accuracy ``d``. The bound
+(:meth:`DeflatedPencil.cluster`) is first order in the backward errors of
+the three factorisations: Cholesky (``L L^T = S + F``, ``||F|| <= (n+1) eps
+||L||_F^2``), LU with partial pivoting (``K~ + E``, ``||E|| <= 3 n eps
+||L_K||_F ||U_K||_F``) and the real Schur form with the product ``L^T X``
+(``B + E_B``, ``||E_B|| <= n eps (||B||_F + ||L||_F ||X||_F)``), carried to
+the decisive eigenvalues through their left and right invariant subspaces.
 """
 
 from __future__ import annotations
@@ -38,6 +56,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -50,13 +69,85 @@ from ..model._matrices import LinearParts, linear_parts
 from ..model._parameters import check_segments
 
 __all__ = ["CriticalThrust", "critical_thrust", "StabilityMap", "stability_map",
-           "DeflatedPencil", "deflated_pencil", "elastic_pencil", "search_critical"]
+           "DeflatedPencil", "Cluster", "deflated_pencil", "elastic_pencil", "search_critical"]
 
 #: Relative accuracies tried, in order, when certifying a critical thrust.
 _CERTIFY = (1e-10, 1e-9, 3e-9, 1e-8, 3e-8, 1e-7, 1e-6)
 #: The accuracy :func:`critical_thrust` guarantees.
 ACCURACY = 1e-8
 _EPS = float(np.finfo(float).eps)
+
+
+def _norm2(A: FloatArray) -> float:
+    """The spectral norm: the root of the largest eigenvalue of ``A^T A``."""
+    n = A.shape[1]
+    if n == 0:
+        return 0.0
+    top = scipy.linalg.eigh(A.T @ A, eigvals_only=True, subset_by_index=[n - 1, n - 1])
+    return math.sqrt(max(float(top[0]), 0.0))
+
+
+def _gamma(m: int) -> float:
+    """Higham's ``gamma_m = m eps / (1 - m eps)``, the rounding factor of an m-term sum."""
+    return m * _EPS / (1 - m * _EPS)
+
+
+def _sorted(lam: npt.NDArray[np.complex128]) -> npt.NDArray[np.complex128]:
+    return np.asarray(lam[np.lexsort((lam.imag, lam.real))])
+
+
+@dataclass(frozen=True)
+class _Reduced:
+    """``B(T) = L^T K(T)^-1 L`` with the LU factors of ``K(T)`` and ``X = K(T)^-1 L``."""
+
+    B: FloatArray
+    lu: FloatArray
+    piv: npt.NDArray[np.int32]
+    X: FloatArray
+
+
+@dataclass(frozen=True)
+class Cluster:
+    """The eigenvalues of a pencil in a window of real parts, as a block of ``B(T)``.
+
+    Made by :meth:`DeflatedPencil.cluster`. ``block`` (k x k) is the leading
+    block of the reordered real Schur form of ``B(T)``: its eigenvalues are
+    the reciprocals ``mu = 1 / lambda`` of the k eigenvalues in the window.
+    ``bound`` bounds (first order, a factor 2 for the neglected terms) the
+    2-norm of the perturbation of that block caused by rounding, so that
+    every similarity invariant of the exact block lies within it (``nan``
+    when not asked for). ``eigenvalues`` are all the pencil's eigenvalues
+    ``lambda`` at that thrust, sorted by real part (then imaginary).
+    """
+
+    block: FloatArray
+    bound: float
+    eigenvalues: npt.NDArray[np.complex128]
+
+    def gap2(self) -> tuple[float, float]:
+        """``((lambda_a - lambda_b)^2, error bound)`` of a block of two eigenvalues.
+
+        With ``t = mu_a + mu_b`` and ``p = mu_a mu_b`` the block's trace and
+        determinant, ``(lambda_a - lambda_b)^2 = (t^2 - 4 p) / p^2``: analytic
+        in T, with a simple root where the two eigenvalues meet.
+        """
+        a, e = self.block, self.bound
+        t = float(a[0, 0] + a[1, 1])
+        p = float(a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0])
+        g_mu = t * t - 4.0 * p
+        gap2 = g_mu / (p * p)
+        if not math.isfinite(e):
+            return gap2, e
+        # |d t| <= 2 e, |d p| <= |adj(a)|_F |d a|_F + e^2 <= sqrt2 |a|_F e + 2 e^2
+        dt = 2.0 * e
+        dp = math.sqrt(2.0) * float(np.linalg.norm(a)) * e + 2.0 * e * e
+        if dp >= abs(p):
+            return gap2, math.inf
+        dg_mu = 2.0 * abs(t) * dt + dt * dt + 4.0 * dp
+        # (g + dg) / (p - dp)^2 - g / p^2, bounded for |dp| < |p|
+        q = (abs(p) - dp) ** 2
+        err = dg_mu / q + abs(g_mu) * (1.0 / q - 1.0 / (p * p))
+        return gap2, err
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,6 +157,10 @@ class DeflatedPencil:
     ``S`` is symmetric positive definite and ``K0`` (the thrust-free
     stiffness) is scaled to unit diagonal. ``rigid`` is the number of rigid
     modes that were eliminated (they come first in the mode numbering).
+
+    The spectra are computed from ``B(T) = L^T (K0 + T K1)^-1 L``, ``S = L
+    L^T`` (factorised once): its eigenvalues are ``1 / lambda`` (see the
+    module notes for why the reciprocal).
     """
 
     K0: FloatArray
@@ -77,42 +172,130 @@ class DeflatedPencil:
     def size(self) -> int:
         return int(self.K0.shape[0])
 
+    @cached_property
+    def cholesky(self) -> FloatArray:
+        """The lower Cholesky factor ``L`` of ``S``."""
+        return np.asarray(scipy.linalg.cholesky(self.S, lower=True, check_finite=False))
+
+    @cached_property
+    def norms(self) -> tuple[float, float]:
+        """``(||K0||_2, ||K1||_2)``."""
+        return _norm2(self.K0), _norm2(self.K1)
+
+    def _reduce(self, thrust: float) -> _Reduced | None:
+        """``B(T)`` and its factors; None if ``K0 + T K1`` is exactly singular (an LU pivot 0)."""
+        K = self.K0 + thrust * self.K1
+        getrf, getrs = scipy.linalg.get_lapack_funcs(("getrf", "getrs"), (K,))
+        lu, piv, info = getrf(K, overwrite_a=True)
+        if info > 0:
+            return None
+        L = self.cholesky
+        X, _ = getrs(lu, piv, L)
+        return _Reduced(L.T @ X, lu, piv, X)
+
     def eigenvalues(self, thrust: float) -> npt.NDArray[np.complex128]:
-        """The elastic eigenvalues at ``thrust``, sorted by real part (then imaginary)."""
-        alpha, beta = scipy.linalg.eigvals(self.K0 + thrust * self.K1, self.S,
-                                           homogeneous_eigvals=True)
-        lam = np.asarray(alpha / beta, dtype=complex)
-        return np.asarray(lam[np.lexsort((lam.imag, lam.real))])
+        """The elastic eigenvalues at ``thrust``, sorted by real part (then imaginary).
 
-    def pair_gap2(self, thrust: float, window: tuple[float, float]) -> tuple[float, float]:
-        """``((lambda_a - lambda_b)^2, error bound)`` of the two eigenvalues whose real parts
-        lie in ``window``, from the 2 x 2 leading block of the reordered QZ form."""
+        ``1 / eig(B(T))``; at a thrust where ``K0 + T K1`` is exactly singular
+        in floating point (a divergence root to the last bit: B does not
+        exist) by the QZ algorithm on the pencil.
+        """
+        reduced = self._reduce(thrust)
+        if reduced is None:
+            alpha, beta = scipy.linalg.eigvals(self.K0 + thrust * self.K1, self.S,
+                                               homogeneous_eigvals=True)
+            return _sorted(np.asarray(alpha / beta, dtype=complex))
+        mu = scipy.linalg.eigvals(reduced.B, overwrite_a=True, check_finite=False)
+        return _sorted(np.asarray(1.0 / mu, dtype=complex))
+
+    def cluster(self, thrust: float, window: tuple[float, float], *,
+                bound: bool = True) -> Cluster:
+        """The eigenvalues whose real parts lie in ``window`` as a block of ``B(thrust)``.
+
+        The real Schur form of ``B`` is reordered (LAPACK ``gees``) to bring
+        them to the leading block. With ``bound``, the rounding-error bound of
+        that block, first order in the componentwise backward errors (Higham,
+        "Accuracy and Stability of Numerical Algorithms", 2nd ed., Thms 8.5,
+        9.4, 10.3) of the Cholesky factorisation (``|F| <= gamma_(n+1) |L|
+        |L^T|``), the LU solve (``|E_j| <= gamma_(3n) P^T |L_K| |U_K|`` per
+        column), the product ``L^T X`` (``gamma_n |L^T| |X|``) and,
+        normwise, the real Schur form (``n eps ||B||_F``). They reach the
+        block through the bases of its invariant subspaces: ``U, W`` (right,
+        left) for ``B`` with ``W^T U = 1``, and ``X_p = L^-T U``, ``Y_p =
+        K^-T L W`` for the pencil ``(S, K)`` (``Y_p^T K X_p = 1``, ``Y_p^T S
+        X_p = block``), for example ``|Y_p|^T |L| |L^T| |X_p|`` for the
+        Cholesky term; the 2-norms of the four k x k terms are summed and
+        doubled for the second-order terms.
+
+        Raises
+        ------
+        SpectrumError
+            If ``K0 + T K1`` is exactly singular, or the reordering fails.
+        """
         lo, hi = window
-        A = self.K0 + thrust * self.K1
+        reduced = self._reduce(thrust)
+        if reduced is None:
+            raise SpectrumError(f"the stiffness K0 + T K1 is exactly singular at "
+                                f"T = {thrust:.17g} N")
+        n = self.size
+        norm_B = float(np.linalg.norm(reduced.B))
 
-        def inside(alpha: Any, beta: Any) -> Any:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                re = np.real(alpha / beta)
-            return (re > lo) & (re < hi)
+        def inside(wr: float, wi: float) -> bool:
+            re = wr / (wr * wr + wi * wi)    # real part of lambda = 1 / (wr + i wi)
+            return bool(lo < re < hi)
 
-        AA, BB, alpha, beta, _, _ = scipy.linalg.ordqz(A, self.S, sort=inside, output="real")
-        count = int(np.count_nonzero(inside(alpha, beta)))
+        gees = scipy.linalg.get_lapack_funcs("gees", (reduced.B,))
+        T, k, wr, wi, Q, _, info = gees(inside, reduced.B, compute_v=int(bound), sort_t=1,
+                                        overwrite_a=True)
+        if info != 0:
+            raise SpectrumError(f"the real Schur form of B at T = {thrust:.10g} N could not "
+                                f"be reordered (LAPACK gees info = {info})")
+        lam = _sorted(np.asarray(1.0 / (wr + 1j * wi), dtype=complex))
+        block = np.array(T[:k, :k])
+        if not bound or k == 0:
+            return Cluster(block, math.nan, lam)
+        Z = np.zeros((k, n - k))
+        if k < n:   # the left subspace [1, Z] Q^T: block Z - Z T_22 = T_12
+            trsyl = scipy.linalg.get_lapack_funcs("trsyl", (T,))
+            Z, scale, info = trsyl(T[:k, :k], T[k:, k:], T[:k, k:], isgn=-1)
+            if info < 0 or scale == 0:
+                raise SpectrumError(f"the invariant subspace at T = {thrust:.10g} N could "
+                                    f"not be separated (LAPACK trsyl info = {info})")
+            Z = Z / scale
+        U = Q[:, :k]
+        W = Q @ np.vstack([np.eye(k), Z.T])
+        L = self.cholesky
+        getrs = scipy.linalg.get_lapack_funcs("getrs", (reduced.lu,))
+        right = scipy.linalg.solve_triangular(L, U, lower=True, trans="T", check_finite=False)
+        left, _ = getrs(reduced.lu, reduced.piv, L @ W, trans=1)
+        # componentwise first-order bounds, each a k x k matrix of absolute values
+        aU, aX, aL = np.abs(U), np.abs(reduced.X), np.abs(L)
+        XU = aX @ aU
+        lower = np.tril(reduced.lu, -1) + np.eye(n)
+        upper = np.triu(reduced.lu)
+        chol = np.abs(left).T @ (aL @ (aL.T @ np.abs(right)))
+        perm = np.arange(n)           # P K = L_K U_K: row i of P K is row perm[i] of K
+        for i, j in enumerate(reduced.piv):
+            perm[i], perm[j] = perm[j], perm[i]
+        solve = np.abs(left[perm]).T @ (np.abs(lower) @ (np.abs(upper) @ XU))
+        product = np.abs(W).T @ (aL.T @ XU)
+        first = (_gamma(n + 1) * np.linalg.norm(chol, 2) + _gamma(3 * n)
+                 * np.linalg.norm(solve, 2) + _gamma(n) * np.linalg.norm(product, 2)
+                 + _gamma(n) * np.linalg.norm(W, 2) * norm_B)
+        return Cluster(block, 2.0 * float(first), lam)
+
+    def pair_gap2(self, thrust: float, window: tuple[float, float], *,
+                  bound: bool = True) -> tuple[float, float]:
+        """``((lambda_a - lambda_b)^2, error bound)`` of the two eigenvalues whose real parts
+        lie in ``window``, from the 2 x 2 leading block of the reordered Schur form of
+        ``B(thrust)`` (the bound is ``nan`` without ``bound``)."""
+        part = self.cluster(thrust, window, bound=bound)
+        count = part.block.shape[0]
         if count != 2:
+            lo, hi = window
             raise SpectrumError(f"internal: {count} eigenvalues in the flutter window "
                                 f"[{lo:.6g}, {hi:.6g}] at T = {thrust:.10g} N (expected 2)")
-        a, b = AA[:2, :2], BB[:2, :2]
-        p = b[0, 0] * b[1, 1]
-        q = -(a[0, 0] * b[1, 1] + a[1, 1] * b[0, 0] - a[1, 0] * b[0, 1])
-        r = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
-        gap2 = (q * q - 4.0 * p * r) / (p * p)
-        # QZ is backward stable: the pencil computed is (A + E, S + F) with |E| <= n eps |A|,
-        # |F| <= n eps |S|. The pair's sum and product then move by at most about
-        # (|E| + |lambda| |F|) / sigma_min(b), and gap2 = sum^2 - 4 product by 8 |lambda|
-        # times that (first order); a factor 2 for safety.
-        lam = abs(q / p) / 2 + math.sqrt(abs(gap2)) / 2
-        sigma = float(np.linalg.svd(b, compute_uv=False)[-1])
-        backward = self.size * _EPS * (np.linalg.norm(A) + lam * np.linalg.norm(self.S))
-        return float(gap2), float(16 * lam * backward / sigma)
+        return part.gap2()
 
 
 def elastic_pencil(M: FloatArray, K0: FloatArray, K1: FloatArray,
@@ -237,30 +420,46 @@ def _is_stable(lam: npt.NDArray[np.complex128]) -> bool:
     return bool(np.all(np.abs(lam.imag) <= 1e-7 * scale) and np.all(lam.real > 0))
 
 
-def _divergence_thrusts(pencil: DeflatedPencil) -> list[tuple[float, float]]:
-    """Positive thrusts with ``det(K0 + T K1) = 0``: ``(T, relative error bound)``, ascending.
+def _first_divergence(pencil: DeflatedPencil) -> tuple[float, float] | None:
+    """The least positive thrust with ``det(K0 + T K1) = 0``: ``(T, relative error bound)``.
 
-    They are the eigenvalues of the pencil ``(K0, -K1)``; the bound is the first-order
-    perturbation bound ``n eps (|K0| + T |K1|) |y| |x| / (T |y^H K1 x|)``.
+    ``1 / T`` is the largest real positive eigenvalue ``nu`` of ``C = -K0^-1 K1``;
+    its right and left vectors (inverse iteration on ``C - nu``) give the
+    first-order perturbation bound ``n eps (|K0| + T |K1|) |y| |x| / (T |y^T K1 x|)``
+    of the pencil ``(K0, -K1)``.
     """
     K0, K1 = pencil.K0, pencil.K1
-    (alpha, beta), left, right = scipy.linalg.eig(K0, -K1, left=True, right=True,
-                                                  homogeneous_eigvals=True)
-    n0, n1 = np.linalg.norm(K0, 2), np.linalg.norm(K1, 2)
-    out = []
-    for j in range(alpha.size):
-        if beta[j] == 0:
-            continue
-        t = alpha[j] / beta[j]
-        if t.real <= 0 or abs(t.imag) > 1e-12 * abs(t):
-            continue
-        y, x = left[:, j], right[:, j]
-        dot = abs(np.vdot(y, K1 @ x))
-        if dot == 0:
-            continue
-        kappa = np.linalg.norm(y) * np.linalg.norm(x) * (n0 + t.real * n1) / (t.real * dot)
-        out.append((float(t.real), float(pencil.size * _EPS * kappa)))
-    return sorted(out)
+    n = pencil.size
+    getrf, getrs = scipy.linalg.get_lapack_funcs(("getrf", "getrs"), (K0,))
+    lu0, piv0, info = getrf(K0)
+    if info > 0:
+        raise SpectrumError("the thrust-free stiffness K0 of the elastic pencil is singular")
+    C = -getrs(lu0, piv0, K1)[0]
+    nu = scipy.linalg.eigvals(C, check_finite=False)
+    real = nu[(nu.real > 0) & (np.abs(nu.imag) <= 1e-12 * np.abs(nu))].real
+    if not real.size:
+        return None
+    top = float(real.max())
+    shifted = C - top * np.eye(n)
+    lu, piv, _ = getrf(shifted)
+    pivots = np.abs(np.diag(lu))
+    floor = _EPS * max(float(np.linalg.norm(C, 1)), top)    # a zero pivot made eps |C|
+    np.fill_diagonal(lu, np.where(pivots < floor, floor, np.diag(lu)))
+    x = np.ones(n)
+    y = np.ones(n)
+    for _ in range(3):  # one step is enough for a simple eigenvalue; two more polish
+        x = getrs(lu, piv, x)[0]
+        x /= np.linalg.norm(x)
+        y = getrs(lu, piv, y, trans=1)[0]
+        y /= np.linalg.norm(y)
+    y = getrs(lu0, piv0, y, trans=1)[0]     # left vector of the pencil: y^T (K0 + T K1) = 0
+    dot = abs(float(y @ (K1 @ x)))
+    if dot == 0:
+        return None
+    t = 1.0 / top
+    n0, n1 = pencil.norms
+    kappa = float(np.linalg.norm(y)) * (n0 + t * n1) / (t * dot)
+    return t, float(n * _EPS * kappa)
 
 
 def critical_thrust(n_segments: int, params: Mapping[str, Any] | None = None) -> CriticalThrust:
@@ -325,9 +524,9 @@ def search_critical(pencil: DeflatedPencil, n: int, accuracy: float = ACCURACY
     ``n`` is the number of modes, rigid ones included, for the result), certified to the
     relative ``accuracy`` (else a :class:`SpectrumError`)."""
     levels = tuple(d for d in _CERTIFY if d <= accuracy)
-    divergence = _divergence_thrusts(pencil)
-    scale = 1.0 / max(float(np.linalg.norm(pencil.K1, 2)), float(np.finfo(float).tiny))
-    t_max = divergence[0][0] if divergence else 1e4 * scale
+    divergence = _first_divergence(pencil)
+    scale = 1.0 / max(pencil.norms[1], float(np.finfo(float).tiny))
+    t_max = divergence[0] if divergence else 1e4 * scale
     path_t, path_l = [0.0], [pencil.eigenvalues(0.0)]
     t, step = 0.0, 0.02 * min(scale, t_max)
     previous_gaps: FloatArray | None = None
@@ -349,14 +548,23 @@ def search_critical(pencil: DeflatedPencil, n: int, accuracy: float = ACCURACY
                 step_next = min(step_next, max(1.2 * float(ahead.min()), 1e-6 * t_next))
         previous_gaps, t, step = gaps, t_next, step_next
     if unstable_at is None:  # reached t_max while stable
-        if not divergence:
+        if divergence is None:
             raise SpectrumError(f"no divergence or flutter found for thrusts up to "
                                 f"{t_max:.6g} N (1e4 times the model's thrust scale)")
-        return _certify_divergence(pencil, n, divergence[0], path_t, path_l, levels)
-    # narrow the bracket by bisection (away from the root the verdict is unambiguous)
+        return _certify_divergence(pencil, n, divergence, path_t, path_l, levels)
+    # narrow the bracket by bisection until it isolates the loss of stability: a
+    # divergence root, or one complex pair whose window (below) holds the two meeting
+    # eigenvalues at both ends (away from the root the verdict is unambiguous)
     t_lo, t_hi = path_t[-2], unstable_at
     lam_lo, lam_hi = path_l[-2], path_l[-1]
-    while t_hi - t_lo > 1e-3 * t_hi:
+    while True:
+        complex_pair = np.abs(lam_hi.imag) > 1e-7 * np.abs(lam_hi)
+        if not complex_pair.any() and divergence and divergence[0] <= t_hi:
+            return _certify_divergence(pencil, n, divergence, path_t, path_l, levels)
+        if np.count_nonzero(complex_pair) == 2 and _flutter_window(lam_lo, lam_hi)[2]:
+            break
+        if t_hi - t_lo <= 1e-3 * t_hi:
+            break
         mid = (t_lo + t_hi) / 2
         lam = pencil.eigenvalues(mid)
         path_t.append(mid)
@@ -365,11 +573,30 @@ def search_critical(pencil: DeflatedPencil, n: int, accuracy: float = ACCURACY
             t_lo, lam_lo = mid, lam
         else:
             t_hi, lam_hi = mid, lam
-    complex_pair = np.abs(lam_hi.imag) > 1e-7 * np.abs(lam_hi)
-    if not complex_pair.any() and divergence and divergence[0][0] <= t_hi:
-        return _certify_divergence(pencil, n, divergence[0], path_t, path_l, levels)
     return _refine_flutter(pencil, n, (t_lo, t_hi), (lam_lo, lam_hi), path_t, path_l,
                            divergence, levels)
+
+
+def _flutter_window(lam_lo: npt.NDArray[np.complex128], lam_hi: npt.NDArray[np.complex128]
+                    ) -> tuple[int, tuple[float, float], bool]:
+    """The real pair below a bracket that meets above it: ``(i, window, isolated)``.
+
+    ``i`` indexes the pair in ``lam_lo`` (the neighbouring real pair whose
+    midpoint is nearest the complex pair of ``lam_hi``), ``window`` the real
+    parts between it and its neighbours (midpoints), and ``isolated`` whether
+    exactly two eigenvalues lie in the window at both ends of the bracket.
+    """
+    pair = int(np.argmax(np.abs(lam_hi.imag)))
+    centre = lam_hi[pair].real
+    mids = (lam_lo.real[:-1] + lam_lo.real[1:]) / 2
+    i = int(np.argmin(np.abs(mids - centre)))
+    lo = (lam_lo.real[i - 1] + lam_lo.real[i]) / 2 if i > 0 else -np.inf
+    hi = (lam_lo.real[i + 1] + lam_lo.real[i + 2]) / 2 if i + 2 < lam_lo.size else np.inf
+
+    def count(lam: npt.NDArray[np.complex128]) -> int:
+        return int(np.count_nonzero((lam.real > lo) & (lam.real < hi)))
+
+    return i, (float(lo), float(hi)), count(lam_lo) == 2 and count(lam_hi) == 2
 
 
 def _result(n: int, thrust: float, kind: str, modes: tuple[int, ...], eigenvalue: float,
@@ -385,14 +612,23 @@ def _result(n: int, thrust: float, kind: str, modes: tuple[int, ...], eigenvalue
 def _certify_divergence(pencil: DeflatedPencil, n: int, root: tuple[float, float],
                         path_t: list[float], path_l: list[npt.NDArray[np.complex128]],
                         levels: tuple[float, ...]) -> CriticalThrust:
+    """Certify the divergence: at ``T (1 -+ d)`` the lowest eigenvalue, alone in a window
+    below the others, is positive, respectively negative, by more than its error bound
+    (the sign of ``mu = 1 / lambda`` against :meth:`DeflatedPencil.cluster`'s bound)."""
     thrust, error = root
+    near = path_l[int(np.argmin(np.abs(np.asarray(path_t) - thrust)))]
+    window = (-math.inf, float(near.real[1]) / 2 if near.size > 1 else math.inf)
     for d in levels:
         if d < 4 * error:
             continue
-        below, above = pencil.eigenvalues(thrust * (1 - d)), pencil.eigenvalues(thrust * (1 + d))
-        if _is_stable(below) and below[0].real > 0 and above[0].real < 0:
+        below = pencil.cluster(thrust * (1 - d), window)
+        above = pencil.cluster(thrust * (1 + d), window)
+        if below.block.shape != (1, 1) or above.block.shape != (1, 1):
+            continue
+        if _is_stable(below.eigenvalues) and below.block[0, 0] > below.bound \
+                and above.block[0, 0] < -above.bound:
             path_t += [thrust * (1 - d), thrust * (1 + d)]
-            path_l += [below, above]
+            path_l += [below.eigenvalues, above.eigenvalues]
             return _result(n, thrust, "divergence", (pencil.rigid + 1,), 0.0, d, path_t,
                            path_l, pencil.rigid)
     raise SpectrumError(f"the divergence at T = {thrust:.10g} N could not be certified to a "
@@ -403,21 +639,16 @@ def _certify_divergence(pencil: DeflatedPencil, n: int, root: tuple[float, float
 def _refine_flutter(pencil: DeflatedPencil, n: int, bracket: tuple[float, float],
                     spectra: tuple[npt.NDArray[np.complex128], npt.NDArray[np.complex128]],
                     path_t: list[float], path_l: list[npt.NDArray[np.complex128]],
-                    divergence: list[tuple[float, float]], levels: tuple[float, ...]
+                    divergence: tuple[float, float] | None, levels: tuple[float, ...]
                     ) -> CriticalThrust:
     (t_lo, t_hi), (lam_lo, lam_hi) = bracket, spectra
-    pair = int(np.argmax(np.abs(lam_hi.imag)))
-    centre = lam_hi[pair].real
-    # the neighbouring real pair below the bracket whose midpoint is nearest the new pair
-    mids = (lam_lo.real[:-1] + lam_lo.real[1:]) / 2
-    i = int(np.argmin(np.abs(mids - centre)))
-    # the window between the pair and its neighbours (midpoints below the bracket)
-    lo = (lam_lo.real[i - 1] + lam_lo.real[i]) / 2 if i > 0 else -np.inf
-    hi = (lam_lo.real[i + 1] + lam_lo.real[i + 2]) / 2 if i + 2 < lam_lo.size else np.inf
-    window = (float(lo), float(hi))
+    i, window, _ = _flutter_window(lam_lo, lam_hi)
+    evaluated: dict[float, float] = {}
 
     def f(thrust: float) -> float:
-        return pencil.pair_gap2(thrust, window)[0]
+        value = pencil.pair_gap2(thrust, window, bound=False)[0]
+        evaluated[thrust] = value
+        return value
 
     f_lo, f_hi = f(t_lo), f(t_hi)
     if not f_lo > 0 > f_hi:
@@ -426,21 +657,24 @@ def _refine_flutter(pencil: DeflatedPencil, n: int, bracket: tuple[float, float]
     from scipy.optimize import brentq  # here: importing scipy.optimize costs 0.3 s
     root = float(brentq(f, t_lo, t_hi, xtol=0.1 * levels[0] * t_lo, rtol=4 * _EPS,
                         maxiter=200))
-    if divergence and divergence[0][0] < root:
-        return _certify_divergence(pencil, n, divergence[0], path_t, path_l, levels)
-    # f is nearly linear over the bracket: the smallest certifiable accuracy
-    slope = abs(f_hi - f_lo) / (t_hi - t_lo)
-    reachable = 2 * pencil.pair_gap2(root, window)[1] / (slope * root)
+    if divergence and divergence[0] < root:
+        return _certify_divergence(pencil, n, divergence, path_t, path_l, levels)
+    # the local slope of f: the secant over the last bracket of the root finder
+    a = max(t for t, v in evaluated.items() if v > 0)
+    b = min(t for t, v in evaluated.items() if v <= 0)
+    slope = abs(evaluated[a] - evaluated[b]) / (b - a)
+    at = pencil.cluster(root, window)
+    reachable = at.gap2()[1] / (slope * root)
     for d in (d for d in levels if d >= reachable):
         below_t, above_t = root * (1 - d), root * (1 + d)
-        g_below, err_below = pencil.pair_gap2(below_t, window)
-        g_above, err_above = pencil.pair_gap2(above_t, window)
-        below = pencil.eigenvalues(below_t)
-        if g_below > err_below and g_above < -err_above and _is_stable(below):
+        below, above = pencil.cluster(below_t, window), pencil.cluster(above_t, window)
+        if below.block.shape != (2, 2) or above.block.shape != (2, 2):
+            continue
+        (g_below, err_below), (g_above, err_above) = below.gap2(), above.gap2()
+        if g_below > err_below and g_above < -err_above and _is_stable(below.eigenvalues):
             path_t += [below_t, above_t]
-            path_l += [below, pencil.eigenvalues(above_t)]
-            at = pencil.eigenvalues(root)
-            meet = float(np.mean(at.real[i:i + 2]))
+            path_l += [below.eigenvalues, above.eigenvalues]
+            meet = float(np.mean(at.eigenvalues.real[i:i + 2]))
             return _result(n, root, "flutter", (pencil.rigid + i + 1, pencil.rigid + i + 2),
                            meet, d, path_t, path_l, pencil.rigid)
     raise SpectrumError(f"the flutter at T = {root:.10g} N could not be certified to a "
