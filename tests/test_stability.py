@@ -252,3 +252,22 @@ def test_exactly_singular_stiffness():
     np.testing.assert_allclose(pencil.eigenvalues(0.5), [0.25, 0.5], rtol=1e-15)
     with pytest.raises(segrocket.SpectrumError, match="exactly singular"):
         pencil.cluster(1.0, (-1.0, 1.0))
+
+
+def test_finite_element_pencil_is_certified_at_64_elements():
+    """The free-free unit beam of 64 cubic elements (the finest continuum_beam allows) flutters
+    within 1e-3 of Beal's P L^2 / EI = 109.69 (T. R. Beal, AIAA J. 3, 1965), certified to
+    1e-8; QZ on the same pencil confirms the bracket."""
+    import scipy.linalg
+
+    from segrocket.core._continuum import beam_matrices
+    from segrocket.core._stability import elastic_pencil, search_critical
+    M, K0, K1, R = beam_matrices(1.0, 1.0, 1.0, 64)
+    pencil = elastic_pencil(M, K0, K1, R)
+    crit = search_critical(pencil, M.shape[0])
+    assert crit.kind == "flutter" and crit.accuracy <= 1e-8
+    assert crit.thrust == pytest.approx(109.69, rel=1e-3)
+    below, above = (scipy.linalg.eigvals(pencil.K0 + t * pencil.K1, pencil.S)
+                    for t in (crit.thrust * (1 - crit.accuracy), crit.thrust * (1 + crit.accuracy)))
+    assert np.all(below.imag == 0) and np.all(below.real > 0)
+    assert np.count_nonzero(np.abs(above.imag) > 1e-7 * np.abs(above)) == 2

@@ -43,12 +43,14 @@ neighbouring eigenvalues brackets the first loss of stability; then
 and the result certifies itself: the spectrum is stable at ``T (1 - d)``
 and unstable at ``T (1 + d)``, each decided with a margin above the
 rounding-error bound, for the stated relative accuracy ``d``. The bound
-(:meth:`DeflatedPencil.cluster`) is first order in the backward errors of
-the three factorisations: Cholesky (``L L^T = S + F``, ``||F|| <= (n+1) eps
-||L||_F^2``), LU with partial pivoting (``K~ + E``, ``||E|| <= 3 n eps
-||L_K||_F ||U_K||_F``) and the real Schur form with the product ``L^T X``
-(``B + E_B``, ``||E_B|| <= n eps (||B||_F + ||L||_F ||X||_F)``), carried to
-the decisive eigenvalues through their left and right invariant subspaces.
+(:meth:`DeflatedPencil.cluster`) is first order in the rounding errors of
+the route, each componentwise: the Cholesky factorisation (``L L^T = S +
+F``), the solve ``X = K~^-1 L`` (through its residual ``K~ X - L``, computed,
+with the error of that computation), the product ``L^T X`` and, normwise, the
+real Schur form of ``B``; they reach the decisive eigenvalues through the
+left and right invariant subspaces of their block. It covers the solve of
+the pencil as formed: the formation (the elimination of the rigid modes,
+the scaling) is exact in exact arithmetic and its rounding is not in it.
 """
 
 from __future__ import annotations
@@ -124,6 +126,15 @@ class Cluster:
     bound: float
     eigenvalues: npt.NDArray[np.complex128]
 
+    def mean(self) -> float:
+        """The mean real part of the block's eigenvalues ``lambda = 1 / mu``:
+        ``trace / (k det)`` for k = 2, ``1 / mu`` for k = 1."""
+        a = self.block
+        if a.shape == (1, 1):
+            return float(1.0 / a[0, 0])
+        det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+        return float((a[0, 0] + a[1, 1]) / (2 * det))
+
     def gap2(self) -> tuple[float, float]:
         """``((lambda_a - lambda_b)^2, error bound)`` of a block of two eigenvalues.
 
@@ -155,8 +166,9 @@ class DeflatedPencil:
     """The elastic part of a structure, rigid modes eliminated: ``(K0 + T K1) x = lambda S x``.
 
     ``S`` is symmetric positive definite and ``K0`` (the thrust-free
-    stiffness) is scaled to unit diagonal. ``rigid`` is the number of rigid
-    modes that were eliminated (they come first in the mode numbering).
+    stiffness) has a unit diagonal (:func:`deflated_pencil` and
+    :func:`elastic_pencil` make it the identity). ``rigid`` is the number of
+    rigid modes that were eliminated (they come first in the mode numbering).
 
     The spectra are computed from ``B(T) = L^T (K0 + T K1)^-1 L``, ``S = L
     L^T`` (factorised once): its eigenvalues are ``1 / lambda`` (see the
@@ -214,18 +226,19 @@ class DeflatedPencil:
 
         The real Schur form of ``B`` is reordered (LAPACK ``gees``) to bring
         them to the leading block. With ``bound``, the rounding-error bound of
-        that block, first order in the componentwise backward errors (Higham,
-        "Accuracy and Stability of Numerical Algorithms", 2nd ed., Thms 8.5,
-        9.4, 10.3) of the Cholesky factorisation (``|F| <= gamma_(n+1) |L|
-        |L^T|``), the LU solve (``|E_j| <= gamma_(3n) P^T |L_K| |U_K|`` per
-        column), the product ``L^T X`` (``gamma_n |L^T| |X|``) and,
-        normwise, the real Schur form (``n eps ||B||_F``). They reach the
-        block through the bases of its invariant subspaces: ``U, W`` (right,
-        left) for ``B`` with ``W^T U = 1``, and ``X_p = L^-T U``, ``Y_p =
-        K^-T L W`` for the pencil ``(S, K)`` (``Y_p^T K X_p = 1``, ``Y_p^T S
-        X_p = block``), for example ``|Y_p|^T |L| |L^T| |X_p|`` for the
-        Cholesky term; the 2-norms of the four k x k terms are summed and
-        doubled for the second-order terms.
+        that block, first order in the componentwise errors (Higham, "Accuracy
+        and Stability of Numerical Algorithms", 2nd ed., sections 3.5, 10.1) of
+        the Cholesky factorisation (``|F| <= gamma_(n+1) |L| |L^T|``), the
+        solve (``X = K^-1 (L - R)`` exactly, ``R`` the residual, computed to
+        within ``gamma_(n+1) (|K| |X| + |L|)``), the product ``L^T X``
+        (``gamma_n |L^T| |X|``) and, normwise, the real Schur form (``n eps
+        ||B||_F``). They reach the block through the bases of its invariant
+        subspaces: ``U, W`` (right, left) for ``B`` with ``W^T U = 1``, and
+        ``X_p = L^-T U``, ``Y_p = K^-T L W`` for the pencil ``(S, K)``
+        (``Y_p^T K X_p = 1``, ``Y_p^T S X_p = block``): ``|Y_p|^T |F| |X_p|``,
+        ``|Y_p|^T |R| |U|``, ``|W|^T |L^T| |X| |U|`` and ``|W| ||E_B||``; the
+        2-norms of these k x k terms are summed and doubled for the
+        second-order terms.
 
         Raises
         ------
@@ -271,16 +284,15 @@ class DeflatedPencil:
         # componentwise first-order bounds, each a k x k matrix of absolute values
         aU, aX, aL = np.abs(U), np.abs(reduced.X), np.abs(L)
         XU = aX @ aU
-        lower = np.tril(reduced.lu, -1) + np.eye(n)
-        upper = np.triu(reduced.lu)
+        K = self.K0 + thrust * self.K1
+        # X = K^-1 (L - R) exactly, R the residual: computed, it is within
+        # gamma_(n+1) (|K| |X| + |L|) of the exact one
+        residual = np.abs(L - K @ reduced.X) @ aU + _gamma(n + 1) * (np.abs(K) @ XU + aL @ aU)
         chol = np.abs(left).T @ (aL @ (aL.T @ np.abs(right)))
-        perm = np.arange(n)           # P K = L_K U_K: row i of P K is row perm[i] of K
-        for i, j in enumerate(reduced.piv):
-            perm[i], perm[j] = perm[j], perm[i]
-        solve = np.abs(left[perm]).T @ (np.abs(lower) @ (np.abs(upper) @ XU))
+        solve = np.abs(left).T @ residual
         product = np.abs(W).T @ (aL.T @ XU)
-        first = (_gamma(n + 1) * np.linalg.norm(chol, 2) + _gamma(3 * n)
-                 * np.linalg.norm(solve, 2) + _gamma(n) * np.linalg.norm(product, 2)
+        first = (_gamma(n + 1) * np.linalg.norm(chol, 2) + np.linalg.norm(solve, 2)
+                 + _gamma(n) * np.linalg.norm(product, 2)
                  + _gamma(n) * np.linalg.norm(W, 2) * norm_B)
         return Cluster(block, 2.0 * float(first), lam)
 
@@ -306,7 +318,11 @@ def elastic_pencil(M: FloatArray, K0: FloatArray, K1: FloatArray,
     every T on which it is nilpotent (the rigid motions: ``K0 R = 0`` and
     ``K1 R`` in ``M R``). With W an M-orthogonal complement of R the other
     eigenvalues are those of ``(W^T K W, W^T M W)``: in the basis [R, W] the
-    operator is block upper triangular.
+    operator is block upper triangular. With the Cholesky factor ``W^T K0 W =
+    C^T C`` (positive definite: K0 is, off its null space span R) the pencil is
+    returned in the coordinates ``C W^T v``, where the thrust-free stiffness is
+    the identity: the conditioning of the stiffness (about ``(L/h)^4`` for
+    finite elements) stays in its formation rather than in every solve.
     """
     R = np.linalg.qr(rigid)[0]
     MR = M @ R
@@ -314,9 +330,17 @@ def elastic_pencil(M: FloatArray, K0: FloatArray, K1: FloatArray,
     W = scipy.linalg.null_space(MR.T)
     S = W.T @ M @ W
     A0, A1 = W.T @ K0 @ W, W.T @ K1 @ W
-    d = 1.0 / np.sqrt(np.diag(A0))
-    scale = d[:, None] * d[None, :]
-    return DeflatedPencil(A0 * scale, A1 * scale, (S + S.T) / 2 * scale, rigid.shape[1])
+    # A0 = C^T C (symmetric positive definite: K0 is, off its null space span R): in the
+    # coordinates C v the thrust-free stiffness is the identity, as for the rocket
+    C = scipy.linalg.cholesky((A0 + A0.T) / 2, lower=False)
+
+    def congruence(A: FloatArray) -> FloatArray:
+        half = scipy.linalg.solve_triangular(C, A.T, trans="T").T       # A C^-1
+        return np.asarray(scipy.linalg.solve_triangular(C, half, trans="T"))  # C^-T A C^-1
+
+    S1 = congruence(S)
+    return DeflatedPencil(np.eye(A0.shape[0]), congruence(A1), (S1 + S1.T) / 2,
+                          rigid.shape[1])
 
 
 def deflated_pencil(parts: LinearParts) -> DeflatedPencil:
@@ -642,13 +666,17 @@ def _refine_flutter(pencil: DeflatedPencil, n: int, bracket: tuple[float, float]
                     divergence: tuple[float, float] | None, levels: tuple[float, ...]
                     ) -> CriticalThrust:
     (t_lo, t_hi), (lam_lo, lam_hi) = bracket, spectra
-    i, window, _ = _flutter_window(lam_lo, lam_hi)
+    i, window, isolated = _flutter_window(lam_lo, lam_hi)
     evaluated: dict[float, float] = {}
+    if isolated:  # far from the root the eigenvalues give f to working accuracy
+        for t, lam in ((t_lo, lam_lo), (t_hi, lam_hi)):
+            a, b = lam[(lam.real > window[0]) & (lam.real < window[1])]
+            evaluated[t] = float(((a - b) ** 2).real)
 
     def f(thrust: float) -> float:
-        value = pencil.pair_gap2(thrust, window, bound=False)[0]
-        evaluated[thrust] = value
-        return value
+        if thrust not in evaluated:
+            evaluated[thrust] = pencil.pair_gap2(thrust, window, bound=False)[0]
+        return evaluated[thrust]
 
     f_lo, f_hi = f(t_lo), f(t_hi)
     if not f_lo > 0 > f_hi:
@@ -659,13 +687,10 @@ def _refine_flutter(pencil: DeflatedPencil, n: int, bracket: tuple[float, float]
                         maxiter=200))
     if divergence and divergence[0] < root:
         return _certify_divergence(pencil, n, divergence, path_t, path_l, levels)
-    # the local slope of f: the secant over the last bracket of the root finder
-    a = max(t for t, v in evaluated.items() if v > 0)
-    b = min(t for t, v in evaluated.items() if v <= 0)
-    slope = abs(evaluated[a] - evaluated[b]) / (b - a)
-    at = pencil.cluster(root, window)
-    reachable = at.gap2()[1] / (slope * root)
-    for d in (d for d in levels if d >= reachable):
+    reachable = 0.0
+    for d in levels:
+        if d < reachable:
+            continue
         below_t, above_t = root * (1 - d), root * (1 + d)
         below, above = pencil.cluster(below_t, window), pencil.cluster(above_t, window)
         if below.block.shape != (2, 2) or above.block.shape != (2, 2):
@@ -674,9 +699,14 @@ def _refine_flutter(pencil: DeflatedPencil, n: int, bracket: tuple[float, float]
         if g_below > err_below and g_above < -err_above and _is_stable(below.eigenvalues):
             path_t += [below_t, above_t]
             path_l += [below.eigenvalues, above.eigenvalues]
-            meet = float(np.mean(at.eigenvalues.real[i:i + 2]))
+            # the pair's mean real part, tr / (2 det) of the block, is analytic in T: the
+            # average over T (1 -+ d) is its value at the root to O(d^2)
+            meet = (below.mean() + above.mean()) / 2
             return _result(n, root, "flutter", (pencil.rigid + i + 1, pencil.rigid + i + 2),
                            meet, d, path_t, path_l, pencil.rigid)
+        # f is nearly linear near the root: the smallest accuracy these bounds can certify
+        drop = g_below - g_above
+        reachable = 2 * d * max(err_below, err_above) / drop if drop > 0 else 0.0
     raise SpectrumError(f"the flutter at T = {root:.10g} N could not be certified to a "
                         f"relative accuracy of {levels[-1]:g}")
 
