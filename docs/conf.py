@@ -1,22 +1,27 @@
 """Sphinx configuration of the segrocket documentation site.
 
-Build (warnings are errors, as in ``.ci/run``)::
+Build (warnings are errors, as in ``.ci/run``; no network access needed)::
 
     pip install -e '.[docs]'
     sphinx-build -W --keep-going -b html docs docs/_build/html
 
-The pages that live elsewhere in the repository are copied here at the start of every
-build, so that they are never edited twice (the copies are git-ignored):
+The guide, the developer notes and the landing page are files under ``docs/``. At the
+start of every build this file copies or generates the rest (git-ignored):
 
-* ``guide/``: one page per ``##`` section of ``README.md`` (links and images rewritten);
 * ``derivation/``: ``derivation/MODEL.md`` and the derivation records;
 * ``notebooks/``: the notebooks, rendered from their stored outputs (never executed here);
 * ``api/index.rst``: the API reference, one entry per name in ``segrocket.__all__``
-  (grouped by subpackage), plus :mod:`segrocket.plotting` and :mod:`segrocket.paper`.
+  (grouped by subpackage), plus :mod:`segrocket.plotting` and :mod:`segrocket.paper`;
+* ``_generated/*.md``: the tables whose numbers the code computes (the paper checks, the
+  stability margins of the paper's loops, the continuum convergence study), computed by
+  this build so that no number in them is older than the code.
 """
 
 from __future__ import annotations
 
+import ast
+import math
+import os
 import re
 import shutil
 import sys
@@ -38,11 +43,13 @@ version = release = segrocket.__version__
 extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
+    "sphinx.ext.intersphinx",
     "sphinx.ext.mathjax",
     "numpydoc",
     "myst_nb",
 ]
-exclude_patterns = ["_build", "guide/_*", "notebooks/_*", "README.md", "execute_notebooks.py"]
+exclude_patterns = ["_build", "_inv", "_generated", "notebooks/_*", "jupyter_execute",
+                    "execute_notebooks.py"]
 templates_path = ["_templates"]
 html_theme = "furo"
 html_title = f"segrocket {release}"
@@ -62,6 +69,16 @@ numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 
+# Links into the projects segrocket builds on. The inventories are local files
+# (docs/_inv, written by docs/_inv/make_inventories.py): the build never touches the network.
+intersphinx_mapping = {
+    "numpy": ("https://numpy.org/doc/stable/", "_inv/numpy.inv"),
+    "scipy": ("https://docs.scipy.org/doc/scipy/", "_inv/scipy.inv"),
+    "sympy": ("https://docs.sympy.org/latest/", "_inv/sympy.inv"),
+    "control": ("https://python-control.readthedocs.io/en/latest/", "_inv/control.inv"),
+}
+intersphinx_timeout = 1
+
 # --- pages copied from the repository ------------------------------------------------------
 _TITLES = {  # API groups: defining subpackage -> title
     "segrocket.symbolic": "Symbolic derivation (SymPy, Kane's method)",
@@ -71,100 +88,13 @@ _TITLES = {  # API groups: defining subpackage -> title
     "segrocket.app": "Studies",
 }
 _ERRORS = "Errors and warnings"
-
-
-def _slug(heading: str) -> str:
-    """The anchor MyST (and GitHub) give a heading."""
-    text = re.sub(r"[`*_]", "", heading.strip().lower())
-    text = re.sub(r"[^\w\- ]", "", text)
-    return text.replace(" ", "-")
-
-
-def _sections(markdown: str) -> tuple[str, list[tuple[str, str]]]:
-    """The README's intro and its ``##`` sections ``(heading, body)`` (code fences kept)."""
-    intro: list[str] = []
-    sections: list[tuple[str, list[str]]] = []
-    fence = False
-    for line in markdown.splitlines():
-        if line.startswith("```"):
-            fence = not fence
-        if not fence and line.startswith("## "):
-            sections.append((line[3:].strip(), []))
-        elif sections:
-            sections[-1][1].append(line)
-        else:
-            intro.append(line)
-    return "\n".join(intro), [(h, "\n".join(b)) for h, b in sections]
-
-
-def _rewrite_links(text: str, anchors: dict[str, str], page_dir: str) -> str:
-    """Links of a README section as seen from ``docs/<page_dir>/``."""
-    up = "../" * (page_dir.count("/") + 1)
-
-    def link(m: re.Match[str]) -> str:
-        label, target = m.group(1), m.group(2)
-        if re.match(r"[a-z]+://|mailto:", target):
-            return m.group(0)
-        path, _, anchor = target.partition("#")
-        if not path:  # an anchor of the README: the page of its section
-            page = anchors.get(anchor)
-            return f"[{label}]({page}.md#{anchor})" if page else label
-        if path.startswith("docs/"):
-            return f"[{label}]({up}{path[len('docs/'):]}{'#' + anchor if anchor else ''})"
-        if path.startswith(("derivation/", "notebooks/")) and (ROOT / path).exists():
-            return f"[{label}]({up}{target})"
-        return label  # a file outside the site: the text alone
-
-    return re.sub(r"(?<!!)\[([^\]]+)\]\(([^)\s]+)\)", link, text)
-
-
-def _rewrite_images(text: str, page_dir: str) -> str:
-    up = "../" * (page_dir.count("/") + 1)
-    return re.sub(r"!\[([^\]]*)\]\(docs/([^)]+)\)", rf"![\1]({up}\2)", text)
-
-
-def _promote(body: str) -> str:
-    """``### x`` -> ``## x`` outside code fences (the section becomes a page)."""
-    out, fence = [], False
-    for line in body.splitlines():
-        if line.startswith("```"):
-            fence = not fence
-        if not fence and re.match(r"#{3,6} ", line):
-            line = line[1:]
-        out.append(line)
-    return "\n".join(out)
+GENERATED = DOCS / "_generated"
 
 
 def _write(path: Path, text: str) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     if not path.exists() or path.read_text(encoding="utf-8") != text:  # keep mtimes
         path.write_text(text, encoding="utf-8")
-
-
-def _stage_readme() -> None:
-    intro, sections = _sections((ROOT / "README.md").read_text(encoding="utf-8"))
-    pages = [(_slug(h), h, b) for h, b in sections]
-    anchors: dict[str, str] = {}
-    for slug, heading, body in pages:
-        anchors[_slug(heading)] = slug
-        for line in body.splitlines():
-            m = re.match(r"#{3,6} (.*)", line)
-            if m:
-                anchors.setdefault(_slug(m.group(1)), slug)
-    folder = DOCS / "guide"
-    if folder.exists():
-        shutil.rmtree(folder)
-    body = intro.split("\n", 1)[1] if intro.startswith("# ") else intro  # drop "# segrocket"
-    _write(folder / "_intro.md", _rewrite_images(_rewrite_links(body, anchors, "guide"),
-                                                 "guide"))
-    toc = []
-    for slug, heading, body in pages:
-        text = f"# {heading}\n" + _promote(body)
-        text = _rewrite_images(_rewrite_links(text, anchors, "guide"), "guide")
-        _write(folder / f"{slug}.md", text + "\n")
-        toc.append(slug)
-    _write(folder / "index.md", "# User guide\n\nThe sections of the README, one page each.\n\n"
-           "```{toctree}\n:maxdepth: 2\n\n" + "\n".join(toc) + "\n```\n")
 
 
 def _stage_tree(source: str, pattern: str) -> None:
@@ -230,23 +160,88 @@ def _stage_api() -> None:
         lines += [title, "-" * len(title), "", ".. autosummary::", "   :toctree: generated",
                   "", *(f"   {n}" for n in names), ""]
     for module in (segrocket.plotting, segrocket.paper):
-        title = f":mod:`{module.__name__}`"
         lines += [module.__name__, "-" * len(module.__name__), "",
                   f".. automodule:: {module.__name__}", "   :no-members:", "",
                   f".. currentmodule:: {module.__name__}", "", ".. autosummary::",
                   "   :toctree: generated", "", *(f"   {n}" for n in module.__all__), ""]
-        del title
     _write(DOCS / "api" / "index.rst", "\n".join(lines))
 
 
-def _stage_misprints() -> None:
-    rows = ["| where | misprint |", "| --- | --- |"]
-    rows += [f"| {k} | {v} |" for k, v in segrocket.paper.MISPRINTS.items()]
-    _write(DOCS / "guide" / "_misprints.md", "\n".join(rows) + "\n")
+# --- tables computed by this build -----------------------------------------------------------
+def _md_table(header: list[str], rows: list[list[str]], align: str = "") -> str:
+    align = align or "l" * len(header)
+    rule = ["---:" if a == "r" else ":---" for a in align]
+    lines = [header, rule, *rows]
+    return "\n".join("| " + " | ".join(r) + " |" for r in lines) + "\n"
 
 
-_stage_readme()
+def _generate_paper() -> None:
+    result = segrocket.paper.reproduce_paper(GENERATED / "paper", figures=False)
+    checks = result["checks"]
+    rows = [[c["name"], str(c["ours"]), str(c["paper"]),
+             "misprint" if c.get("misprint") else ("yes" if c["passed"] else "**no**")]
+            for c in checks]
+    passed = sum(c["passed"] for c in checks)
+    _write(GENERATED / "paper_checks.md",
+           f"{passed} of {len(checks)} checks pass.\n\n"
+           + _md_table(["check", "segrocket", "paper", "agrees"], rows))
+    misprints = [[k, v] for k, v in segrocket.paper.MISPRINTS.items()]
+    _write(GENERATED / "misprints.md", _md_table(["where", "misprint"], misprints))
+
+
+def _generate_margins() -> None:
+    vega = segrocket.derive(3).numeric()
+    rows = []
+    for u, y, label in (("delta", "alpha1", "(δ, α₁)"), ("-f2", "alpha2", "(−f₂, α₂)"),
+                        ("-f3", "alpha3", "(−f₃, α₃)")):
+        chain = segrocket.rocket_chain(vega, u, y)
+        m = segrocket.close_loop(segrocket.rocket_plant(vega, chain), segrocket.wbc(chain)).margins()
+        rows.append([label, f"{m['gain_margin']:.3f} ({m['gain_margin_db']:.2f} dB)",
+                     f"{m['phase_crossover']:.2f}", f"{m['phase_margin']:.2f}°",
+                     f"{m['gain_crossover']:.2f}", f"{1e3 * m['delay_margin']:.2f} ms"])
+    _write(GENERATED / "margins.md", _md_table(
+        ["loop", "gain margin", "phase crossover [rad/s]", "phase margin",
+         "gain crossover [rad/s]", "delay margin"], rows, "lrrrrr"))
+
+
+def _generate_convergence() -> None:
+    study = segrocket.convergence(length=30.0, mass=1.5e5, EI=6e8, thrust=2.3e6)
+    rows = []
+    for c in study.comparison():
+        def fmt(x: object) -> str:
+            return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.9g}"
+        rows.append([str(c.get("quantity", "")), fmt(c.get("extrapolated")),
+                     fmt(c.get("order")), fmt(c.get("finite_elements")),
+                     fmt(c.get("published"))])
+    _write(GENERATED / "convergence.md", study.table(markdown=True) + "\n")
+    _write(GENERATED / "convergence_comparison.md", _md_table(
+        ["quantity", "chains, extrapolated", "observed order", "finite elements",
+         "published"], rows, "lrrrr"))
+
+
+def _generate_benchmarks() -> None:
+    parts = []
+    for script in sorted((ROOT / "bench").glob("*.py")):
+        if script.name.startswith("_"):
+            continue
+        doc = ast.get_docstring(ast.parse(script.read_text(encoding="utf-8"))) or ""
+        parts.append(f"## `bench/{script.name}`\n\n```text\n{doc.strip()}\n```\n")
+    _write(GENERATED / "benchmarks.md", "\n".join(parts))
+
+
+def _generate_cli_help() -> None:
+    from segrocket.app._cli import build_parser
+
+    os.environ["COLUMNS"] = "100"  # argparse wraps the help at the terminal width
+
+    _write(GENERATED / "cli_help.md", "```\n" + build_parser().format_help() + "```\n")
+
+
 _stage_derivation()
 _stage_notebooks()
 _stage_api()
-_stage_misprints()
+_generate_paper()
+_generate_margins()
+_generate_convergence()
+_generate_cli_help()
+_generate_benchmarks()
