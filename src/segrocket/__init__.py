@@ -44,7 +44,7 @@ if TYPE_CHECKING:  # the real signatures, for type checkers (the runtime import 
     from .app import ConvergenceStudy, convergence
     from .app._nonlinear_study import NonlinearStudy, equal_authority_limits, nonlinear_study
     from .app._optimise import BlendOptimum, optimise_blend
-    from .core import (  # continuum and stability (issue 13), blends (issue 15)
+    from .core import (  # continuum and stability, blends
         BlendFeasibility,
         BlendMap,
         ContinuumBeam,
@@ -101,12 +101,12 @@ _LAZY = {
     **dict.fromkeys(["WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant",
                      "rocket_plant", "close_loop", "StepResponse", "step_response", "simulate",
                      "RobustnessStudy", "robustness_study"], "segrocket.wavecontrol"),
-    # continuum rockets and stability boundaries (issue 13)
+    # continuum rockets and stability boundaries
     **dict.fromkeys(["beam_parameters", "rocket_matrices"], "segrocket.model"),
     **dict.fromkeys(["critical_thrust", "CriticalThrust", "stability_map", "StabilityMap",
                      "continuum_beam", "ContinuumBeam"], "segrocket.core"),
     **dict.fromkeys(["convergence", "ConvergenceStudy"], "segrocket.app"),
-    # blended actuators and sensors (issue 15)
+    # blended actuators and sensors
     **dict.fromkeys(["feasible_blend", "BlendFeasibility", "blend_map", "BlendMap"],
                     "segrocket.core"),
     **dict.fromkeys(["optimise_blend", "BlendOptimum"], "segrocket.app._optimise"),

@@ -1,4 +1,4 @@
-"""Figures of blended actuators and sensors (issue 15): the feasible region and the comparison
+"""Figures of blended actuators and sensors: the feasible region and the comparison
 of a single pair with a blend (chains and step responses side by side)."""
 
 from __future__ import annotations

@@ -334,7 +334,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-# --- segrocket converge (issue 13: the continuum limit) ------------------------------------
+# --- segrocket converge (the continuum limit) ----------------------------------------------
 def _segment_list(text: str) -> list[int]:
     """``"2,4,8"`` -> [2, 4, 8]; ``"a,b,...,z"`` -> powers of b/a from a to z when they reach
     z exactly (``2,4,...,64`` -> 2, 4, 8, 16, 32, 64), else the arithmetic progression."""

@@ -1,4 +1,4 @@
-"""The ``segrocket optimise`` command: optimised blends of actuators and sensors (issue 15)."""
+"""The ``segrocket optimise`` command: optimised blends of actuators and sensors."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Optimised blends of actuators and sensors (issue 15; the paper's Section 6 future work).
+"""Optimised blends of actuators and sensors (the paper's Section 6 future work).
 
 :func:`optimise_blend` searches the input weights ``w``, the output weights ``v`` and,
 optionally, the WBC tuning ``omega`` and the thruster positions ``s`` for the blend that

@@ -47,7 +47,7 @@ def reproduce_paper(out_dir: str | Path = "segrocket-paper", *, figures: bool = 
     Returns
     -------
     dict
-        JSON-ready (documented in the README): eigenvalues, b, c, pairs,
+        JSON-ready: eigenvalues, b, c, pairs,
         chains with their step metrics, every check (ours, paper, relative
         difference, passed), figure paths, misprints and ``"passed"``. The
         key ``"_responses"`` holds the :class:`StepResponse` objects

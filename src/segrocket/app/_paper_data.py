@@ -96,7 +96,8 @@ EQ36 = {
     ("-f3", "alpha3"): (("1", "1", "1"), ("1", "1.302", "0.257"), ("1", "0.489", "0.065")),
 }
 
-#: Misprints established by recomputation (see the README).
+#: Misprints established by recomputation: with these corrections every value of Table 2
+#: and Eq. 36 is reproduced to the printed digits.
 MISPRINTS = {
     "Eq. 34 third eigenvalue": "printed 309.0; the model gives 5244/17 = 308.47 (Table 2 agrees)",
     "Eq. 28 first mass": "printed m1 = sqrt(1 / sum b_i c_i); Table 2 needs m1 = 1 / sum b_i c_i",

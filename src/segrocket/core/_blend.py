@@ -1,4 +1,4 @@
-"""Feasibility of blended actuators and sensors (issue 15): the sign condition over blends.
+"""Feasibility of blended actuators and sensors: the sign condition over blends.
 
 A blend ``b = B w``, ``c = C v`` (``B``: the modal input columns of the chosen actuators,
 ``C``: the modal output rows of the chosen sensors, transposed) satisfies Eq. 30/31 when

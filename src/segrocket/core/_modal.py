@@ -1,7 +1,7 @@
 """Modal form of an undamped linear system (paper Eqs. 1-3; Eq. 34, 35 for the rocket).
 
-The modal form knows its own accuracy (the tolerance design of the README,
-"Numerical trust"). The QZ algorithm returns eigenpairs that are exact for
+The modal form knows its own accuracy (the tolerance design of the numerical
+notes of the documentation). The QZ algorithm returns eigenpairs that are exact for
 ``(K + E, M + F)`` with ``||E|| <= c n eps ||K||``, ``||F|| <= c n eps ||M||``;
 to first order this moves
 
@@ -353,8 +353,7 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
         (dropped), an eigenvalue within it of zero is set to 0 (a rigid
         mode), and two eigenvalues closer than the sum of their bounds are
         "repeated". A number overrides the bounds with the fixed rule
-        ``rtol * max |eigenvalue|`` (``DEFAULT_RTOL = 1e-8`` was the old
-        default).
+        ``rtol * max |eigenvalue|`` (e.g. ``DEFAULT_RTOL = 1e-8``).
 
     Returns
     -------

@@ -17,8 +17,8 @@ from ._weights import BlendSpec, blend_spec
 
 __all__ = ["PairScreen", "Screening", "screen", "sign_condition", "ZERO_RTOL"]
 
-#: The old fixed relative threshold for "zero" products, kept as the documented value of
-#: the ``zero_rtol`` override (``screen(modal, zero_rtol=ZERO_RTOL)`` restores it).
+#: A fixed relative threshold for "zero" products, for the ``zero_rtol`` override:
+#: ``screen(modal, zero_rtol=ZERO_RTOL)`` judges products by it instead of their bounds.
 ZERO_RTOL = 1e-12
 
 
@@ -219,7 +219,7 @@ def screen(modal: ModalSystem, *, zero_rtol: float | None = None,
         computation that produced ``b`` and ``c`` can resolve; 0, i.e.
         "exactly zero", for a ModalSystem built from exact data). A number
         overrides that with the fixed relative rule ``|b_i c_i| <= zero_rtol
-        * max_j |b_j c_j|`` (``ZERO_RTOL = 1e-12`` was the old default).
+        * max_j |b_j c_j|`` (e.g. ``ZERO_RTOL = 1e-12``).
     pairs : sequence of (input, output), optional
         Screen these pairs only; each input and output may be a name or a
         blend (``({"delta": 1.0, "f3": -0.2}, "alpha1")``, see

@@ -1,7 +1,7 @@
 """The one check of a spectrum shared by the modal form and the chain reconstruction.
 
-Tolerance design (see also :mod:`segrocket.core._modal` and the README, "Numerical
-trust"): every decision "zero", "real", "non-negative" or "repeated" is taken
+Tolerance design (see also :mod:`segrocket.core._modal` and the numerical notes of
+the documentation): every decision "zero", "real", "non-negative" or "repeated" is taken
 against an *absolute bound per eigenvalue*:
 
 * for data the user gives (:func:`~segrocket.equivalent_chain` on arrays) the
@@ -26,8 +26,9 @@ from .._validation import FloatArray
 
 __all__ = ["checked_spectrum", "DEFAULT_RTOL"]
 
-#: The old fixed relative tolerance: kept as the documented value of the ``rtol``
-#: overrides (``modal_form(..., rtol=DEFAULT_RTOL)`` restores the old behaviour).
+#: A fixed relative tolerance for the ``rtol`` overrides: ``modal_form(...,
+#: rtol=DEFAULT_RTOL)`` judges eigenvalues by ``rtol * max |eigenvalue|`` instead of
+#: their error bounds.
 DEFAULT_RTOL = 1e-8
 
 

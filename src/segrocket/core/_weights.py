@@ -1,6 +1,6 @@
 """Blended actuators and sensors: one command over several inputs, one reading of several outputs.
 
-A *blend* keeps the system SISO (issue 15; the paper's future work): the command ``u``
+A *blend* keeps the system SISO (the paper's future work, Section 6): the command ``u``
 drives every input with a fixed weight, ``u_k = w_k u``, so the modal input is
 ``b = b_modal w``; the sensor reads ``y = sum_i v_i y_i``, so ``c = v c_modal``.
 A single name is the blend with one weight 1, so every pair is a blend.

@@ -156,8 +156,8 @@ def rocket_matrices(n_segments: int, params: Mapping[str, Any] | None = None) ->
         :data:`segrocket.VEGA`). ``m, I, h`` are scalars or sequences of
         length N (bottom segment first), ``k`` a scalar or a sequence of
         length N - 1 (the spring between segments j and j + 1), ``T`` a
-        scalar. Unlike :meth:`segrocket.SymbolicRocket.numeric`, ``T`` may be
-        0 (no thrust: a free chain of rigid bodies). Optional ``s``: the
+        scalar; ``T`` may be 0 (no thrust: a free chain of rigid bodies), as
+        in :meth:`segrocket.SymbolicRocket.numeric`. Optional ``s``: the
         position of the lateral thrusters, a fraction in [0, 1] of the
         segment height from its base, a scalar (every thruster) or a
         sequence of length N; default 1 (the top, the paper's model). Only

@@ -40,8 +40,8 @@ from ._step import SETTLING_BAND, StepResponse
 __all__ = ["nonlinear_step_response", "Limits"]
 
 #: The integrator: explicit Dormand-Prince 8(5,3). The loop is not stiff (its fastest
-#: closed-loop modes are resolved anyway to locate the metrics); DOP853 needed 2.2x fewer
-#: right-hand-side evaluations than LSODA and was 3.3x faster on the 10-segment rocket.
+#: closed-loop modes are resolved anyway to locate the metrics), and DOP853 needs fewer
+#: right-hand-side evaluations than LSODA for the accuracy the metrics need.
 _METHOD = "DOP853"
 
 #: Per input name: a bound on its magnitude (saturation) or on its rate.
