@@ -1,6 +1,6 @@
-"""Benchmark of optimise_blend on the paper's 3-segment rocket (issue 15: under 60 s).
+"""Benchmark of optimise_blend on the paper's 3-segment rocket (budget: under 60 s).
 
-Baseline, measured in the same run: the search a user does by hand today, every single
+Baseline, measured in the same run: the search by hand, every single
 actuator/sensor pair through the public ``simulate`` (the 3 feasible ones of Section 5
 simulated, the 9 others rejected by Eq. 30/31). Then ``optimise_blend`` with its defaults
 (settling objective, every actuator and sensor, seed 0), and with ``tune=True`` and with

@@ -1,13 +1,13 @@
-"""Benchmark of the continuum-rocket routes (issue 13).
+"""Benchmark of the continuum-rocket routes.
 
 * ``rocket_matrices(N)`` (O(N^2), no SymPy) for N up to 2000, against a
   baseline measured in the same run: the same model from its defining
   formulas with dense matrix products, ``M = C^T (diag(I) + D^T diag(m) D) C``
-  (O(N^3)); the two agree to 1e-12. Target: N = 1000 in under 1 s.
+  (O(N^3)); the two agree to 1e-12. Budget: N = 1000 in under 1 s.
 * ``critical_thrust(N)`` for the 30 m Vega split into N segments, against a
   baseline in the same run: reading the first unstable point off a grid of
   201 thrusts with ``modal_form`` (which only brackets the thrust to 0.5 %
-  of the range). Target: N = 64 in under 2 s, relative accuracy 1e-8.
+  of the range). Budget: N = 64 in under 2 s, relative accuracy 1e-8.
 
 Best of ``--repeat`` runs, this process (the model needs no SymPy).
 
@@ -82,7 +82,7 @@ def main():
         assert diff < 1e-12, diff
         times[n] = fast
         print(f"| {n} | {fast:.4f} | {slow:.4f} | {slow / fast:.1f}x | {diff:.1e} |", flush=True)
-    print(f"\nN = 1000 in {times[1000]:.3f} s (target < 1 s: "
+    print(f"\nN = 1000 in {times[1000]:.3f} s (budget < 1 s: "
           f"{'met' if times[1000] < 1 else 'NOT met'}); time(2000) / time(1000) = "
           f"{times[2000] / times[1000]:.1f} (O(N^2): 4)\n")
 
@@ -99,7 +99,7 @@ def main():
               f"| {grid_s:.2f} | {grid_s / seconds:.0f}x | {grid_t:.6g} |", flush=True)
         if n == 64:
             target = seconds
-    print(f"\ncritical_thrust at N = 64 in {target:.3f} s (target < 2 s: "
+    print(f"\ncritical_thrust at N = 64 in {target:.3f} s (budget < 2 s: "
           f"{'met' if target < 2 else 'NOT met'})")
 
 

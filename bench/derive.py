@@ -1,4 +1,4 @@
-"""Benchmark of the symbolic derivation (issue: performance).
+"""Benchmark of the symbolic derivation.
 
 Every measurement runs in a fresh Python process with the cache off
 (``derive(..., cache=False)``), timing the ``derive`` call itself (the
@@ -15,7 +15,7 @@ lazy import of ``sympy.physics.mechanics`` included, interpreter start-up and
 
 Then the CLI in new processes: ``segrocket derive --segments N -q`` with an
 empty cache, then again (cache hit), wall-clock, median of ``--repeat``.
-Last, the targets of issue 13 against the measured fast-path times: uniform
+Last, the budgets the fast path is held to, against its measured times: uniform
 N = 40 <= 15 s and N = 64 <= 60 s, non-uniform N = 10 <= 10 s, each with
 matrices identical to the closed form.
 
@@ -121,13 +121,13 @@ def cli_table(sizes, repeat):
     return rows
 
 
-#: Issue 13: (uniform, N, seconds) for the fast path, fresh process, cache off.
+#: Budgets: (uniform, N, seconds) for the fast path, fresh process, cache off.
 TARGETS = ((True, 40, 15.0), (True, 64, 60.0), (False, 10, 10.0))
 
 
 def targets(result):
-    print("\n### Targets (fast Kane path, fresh process, cache off)\n")
-    print("| model | N | fast Kane [s] | target [s] | identical to closed form | met |")
+    print("\n### Budgets (fast Kane path, fresh process, cache off)\n")
+    print("| model | N | fast Kane [s] | budget [s] | identical to closed form | met |")
     print("|:---|---:|---:|---:|:---|:---|")
     for uniform, n, limit in TARGETS:
         rows = [r for r in result.get("uniform" if uniform else "nonuniform", ())

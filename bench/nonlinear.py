@@ -1,4 +1,4 @@
-"""Benchmark of the nonlinear rocket (issue: nonlinear validation).
+"""Benchmark of the nonlinear rocket.
 
 * derivation of ``derive_nonlinear(N)`` in a fresh process, cache off (N = 3, 5, 10);
 * a 30 s closed-loop manoeuvre (WBC designed on the linear model, 0.01 rad step of the

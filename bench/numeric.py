@@ -1,4 +1,4 @@
-"""Benchmark of numeric evaluation in batches (issue: performance).
+"""Benchmark of numeric evaluation in batches.
 
 For uniform N = 3, 6, 10 (and non-uniform N = 3) and all parameters drawn
 uniformly within +-20 % of Table 1, prints parameter sets per second for
@@ -10,7 +10,7 @@ uniformly within +-20 % of Table 1, prints parameter sets per second for
   model the monomial form (parameter monomials times constant coefficient
   matrices, C broadcast, not copied per set);
 * ``trees``: the same compiled expression trees evaluated entry by entry (the
-  form used before, and still used for non-uniform models),
+  form non-uniform models use),
 
 and the ratios batch / loop and raw / trees measured in the same run. Best of
 ``--repeat``.

@@ -1,4 +1,4 @@
-"""Start-up benchmark (issue: architecture): ``segrocket paper --no-figures`` against bare imports.
+"""Start-up benchmark: ``segrocket paper --no-figures`` against bare imports.
 
 Each command runs in a fresh process, ``--repeat`` times; the table gives the median wall
 clock and the ratio to the baseline measured in the same run, the bare

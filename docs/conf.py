@@ -195,7 +195,8 @@ def _generate_margins() -> None:
     for u, y, label in (("delta", "alpha1", "(δ, α₁)"), ("-f2", "alpha2", "(−f₂, α₂)"),
                         ("-f3", "alpha3", "(−f₃, α₃)")):
         chain = segrocket.rocket_chain(vega, u, y)
-        m = segrocket.close_loop(segrocket.rocket_plant(vega, chain), segrocket.wbc(chain)).margins()
+        loop = segrocket.close_loop(segrocket.rocket_plant(vega, chain), segrocket.wbc(chain))
+        m = loop.margins()
         rows.append([label, f"{m['gain_margin']:.3f} ({m['gain_margin_db']:.2f} dB)",
                      f"{m['phase_crossover']:.2f}", f"{m['phase_margin']:.2f}°",
                      f"{m['gain_crossover']:.2f}", f"{1e3 * m['delay_margin']:.2f} ms"])
