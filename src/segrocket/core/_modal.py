@@ -330,7 +330,7 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
                inputs: tuple[str, ...] | list[str] | None = None,
                outputs: tuple[str, ...] | list[str] | None = None,
                rtol: float | None = None) -> ModalSystem:
-    """Diagonalise ``M q'' + K q = B u``, ``y = C q`` to the modal form of Eqs. 1-3.
+    r"""Diagonalise ``M q'' + K q = B u``, ``y = C q`` to the modal form of Eqs. 1-3.
 
     Parameters
     ----------
@@ -376,6 +376,24 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
     See Also
     --------
     screen, equivalent_chain, rocket_chain
+    scipy.linalg.eig : The generalised eigensolver (QZ) behind it.
+
+    Notes
+    -----
+    With the eigenvectors :math:`V` of :math:`K v = \lambda M v` (unit 2-norm,
+    the last non-zero component positive), the modal coordinates
+    :math:`\xi = V^{-1} q` decouple:
+
+    .. math::
+
+        \ddot\xi_i + \lambda_i \xi_i = b_i^{\mathsf T} u, \qquad
+        y = \sum_i c_i \xi_i,
+
+    with :math:`b = (M V)^{-1} B` (row :math:`i` is mode :math:`i`) and
+    :math:`c = C V` (column :math:`i` is mode :math:`i`). Each eigenvalue
+    :math:`\lambda_i = \omega_i^2` carries the error bound
+    :math:`\eta_i \kappa_i` of the module notes, and every entry of ``b`` and
+    ``c`` its first-order perturbation bound.
 
     References
     ----------

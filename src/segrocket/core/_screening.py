@@ -208,7 +208,7 @@ _SHOWN = 30
 
 def screen(modal: ModalSystem, *, zero_rtol: float | None = None,
            pairs: Sequence[tuple[BlendSpec, BlendSpec]] | None = None) -> Screening:
-    """Check every (input, output) pair of a modal system against Eq. 30/31.
+    r"""Check every (input, output) pair of a modal system against Eq. 30/31.
 
     Parameters
     ----------
@@ -248,6 +248,21 @@ def screen(modal: ModalSystem, *, zero_rtol: float | None = None,
     See Also
     --------
     modal_form, rocket_chain, feasible_blend
+
+    Notes
+    -----
+    A pair with modal products :math:`p_i = b_i c_i` (input :math:`u`, output
+    :math:`y`, mode :math:`i`) has an equivalent chain with the actuator and the
+    sensor on its first mass only if every mode is controllable and observable
+    from it and all products have one sign:
+
+    .. math::
+
+        b_i c_i > 0 \;\; \forall i \quad \text{(Eq. 30)} \qquad \text{or}
+        \qquad b_i c_i < 0 \;\; \forall i \quad \text{(Eq. 31, input negated)},
+
+    where "zero" means within the accuracy bound of the product
+    (:meth:`ModalSystem.product_bound`) unless ``zero_rtol`` is given.
 
     References
     ----------

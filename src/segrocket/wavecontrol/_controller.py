@@ -173,7 +173,7 @@ class WBCController:
 
 def wbc(chain: EquivalentChain, *, omega: float | None = None,
         k0: float | None = None) -> WBCController:
-    """Design the WBC controller for an equivalent chain.
+    r"""Design the WBC controller for an equivalent chain.
 
     Parameters
     ----------
@@ -199,6 +199,21 @@ def wbc(chain: EquivalentChain, *, omega: float | None = None,
     See Also
     --------
     close_loop, simulate
+
+    Notes
+    -----
+    The actuator is modelled as the virtual position :math:`x_0 = x_1 + f_0/k_0`
+    of a spring :math:`k_0` on mass 1 of the chain. The controller launches the
+    wave :math:`a_1 = G(x_0 - b_0)`, measures the returning wave
+    :math:`b_0 = G(x_1 - a_1)` and requests the force
+
+    .. math::
+
+        f_r = k_0 \left(\frac{r}{2} + b_0 - x_1\right), \qquad
+        G(s) = \frac{\omega^2}{s^2 + \omega s + \omega^2},
+
+    with the paper's tuning :math:`\omega = \sqrt{k_1/m_1}`, :math:`k_0 = k_1`
+    unless ``omega`` or ``k0`` are given.
 
     References
     ----------
