@@ -1,14 +1,12 @@
 """Benchmark of ``critical_thrust``: this tree against a baseline revision, in the same run.
 
 The baseline is a git revision (default ``66e0470``: the QZ route on the
-scaled pencil) checked out with ``git worktree add --detach`` into a
-temporary directory (kept for the next run) and imported from there. Each
-implementation runs in its own subprocess (both are the package
-``segrocket``); the best of ``--repeat`` calls is reported per N, with the
-ratio of the times and both results side by side: the kind, the modes, the
-thrust, the certified accuracies, and the relative difference of the
-thrusts against the sum of the two accuracies (the two results must agree
-within it).
+scaled pencil), imported next to this checkout by ``bench/_baseline.py``.
+Both run in this process, alternating N by N; the best of ``--repeat``
+calls is reported per N, with the ratio of the times and both results side
+by side: the kind, the modes, the thrust, the certified accuracies, and the
+relative difference of the thrusts against the sum of the two accuracies
+(the two results must agree within it).
 
 The case is the 30 m, 1.5e5 kg Vega split into N segments
 (``beam_parameters(N, length=30, mass=1.5e5, EI=6e8)``), or with ``--case
@@ -20,52 +18,32 @@ vega`` Table 1's values per segment. BLAS runs single-threaded unless
         [--baseline 66e0470]
 """
 
-import argparse
-import json
 import os
-import subprocess
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", os.environ.get("OMP_NUM_THREADS", "1"))
+
+import argparse
 import sys
-import tempfile
+import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-PROBE = r"""
-import json, sys, time
-from segrocket import beam_parameters, critical_thrust
-sizes, case, repeat = json.loads(sys.argv[1]), sys.argv[2], int(sys.argv[3])
-critical_thrust(4)   # imports (scipy.optimize) outside the timings
-out = []
-for n in sizes:
+import segrocket
+from _baseline import import_revision
+
+
+def measure(package, n: int, case: str, repeat: int) -> dict[str, object]:
+    """Best time of ``critical_thrust`` of ``package`` at N = ``n`` and its result."""
     params = (None if case == "vega" else
-              dict(beam_parameters(n, length=30.0, mass=1.5e5, EI=6e8, thrust=0.0)))
+              dict(package.beam_parameters(n, length=30.0, mass=1.5e5, EI=6e8, thrust=0.0)))
     best = float("inf")
     for _ in range(repeat):
         t = time.perf_counter()
-        crit = critical_thrust(n, params)
+        crit = package.critical_thrust(n, params)
         best = min(best, time.perf_counter() - t)
-    out.append({"n": n, "time": best, "kind": crit.kind, "modes": list(crit.modes),
-                "thrust": crit.thrust, "accuracy": crit.accuracy,
-                "evaluations": int(crit.path_thrusts.size)})
-print(json.dumps(out))
-"""
-
-
-def baseline_tree(revision: str) -> Path:
-    """A detached worktree of ``revision`` under the temporary directory (made once)."""
-    path = Path(tempfile.gettempdir()) / f"segrocket-bench-{revision}"
-    if not (path / "src" / "segrocket").is_dir():
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(path),
-                        revision], check=True, capture_output=True)
-    return path
-
-
-def run(src: Path, sizes: list[int], case: str, repeat: int) -> list[dict[str, object]]:
-    env = dict(os.environ, PYTHONPATH=str(src))
-    env.setdefault("OPENBLAS_NUM_THREADS", env.get("OMP_NUM_THREADS", "1"))
-    done = subprocess.run([sys.executable, "-c", PROBE, json.dumps(sizes), case, str(repeat)],
-                          env=env, check=True, capture_output=True, text=True)
-    return json.loads(done.stdout.strip().splitlines()[-1])  # type: ignore[no-any-return]
+    return {"n": n, "time": best, "kind": crit.kind, "modes": list(crit.modes),
+            "thrust": crit.thrust, "accuracy": crit.accuracy}
 
 
 def main() -> None:
@@ -75,8 +53,13 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=1)
     parser.add_argument("--baseline", default="66e0470")
     args = parser.parse_args()
-    base = run(baseline_tree(args.baseline) / "src", args.sizes, args.case, args.repeat)
-    here = run(ROOT / "src", args.sizes, args.case, args.repeat)
+    old = import_revision(args.baseline)
+    for package in (old, segrocket):
+        package.critical_thrust(4)  # imports (scipy.optimize) outside the timings
+    base, here = [], []
+    for n in args.sizes:
+        base.append(measure(old, n, args.case, args.repeat))
+        here.append(measure(segrocket, n, args.case, args.repeat))
     threads = os.environ.get("OPENBLAS_NUM_THREADS", os.environ.get("OMP_NUM_THREADS", "1"))
     print(f"critical_thrust, case {args.case}, best of {args.repeat}, BLAS threads {threads}; "
           f"baseline {args.baseline} vs this tree")

@@ -1,7 +1,7 @@
 """Modal form of an undamped linear system (paper Eqs. 1-3; Eq. 34, 35 for the rocket).
 
-The modal form knows its own accuracy (the tolerance design of the README,
-"Numerical trust"). The QZ algorithm returns eigenpairs that are exact for
+The modal form knows its own accuracy (the tolerance design of the numerical
+notes of the documentation). The QZ algorithm returns eigenpairs that are exact for
 ``(K + E, M + F)`` with ``||E|| <= c n eps ||K||``, ``||F|| <= c n eps ||M||``;
 to first order this moves
 
@@ -330,7 +330,7 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
                inputs: tuple[str, ...] | list[str] | None = None,
                outputs: tuple[str, ...] | list[str] | None = None,
                rtol: float | None = None) -> ModalSystem:
-    """Diagonalise ``M q'' + K q = B u``, ``y = C q`` to the modal form of Eqs. 1-3.
+    r"""Diagonalise ``M q'' + K q = B u``, ``y = C q`` to the modal form of Eqs. 1-3.
 
     Parameters
     ----------
@@ -353,8 +353,7 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
         (dropped), an eigenvalue within it of zero is set to 0 (a rigid
         mode), and two eigenvalues closer than the sum of their bounds are
         "repeated". A number overrides the bounds with the fixed rule
-        ``rtol * max |eigenvalue|`` (``DEFAULT_RTOL = 1e-8`` was the old
-        default).
+        ``rtol * max |eigenvalue|`` (e.g. ``DEFAULT_RTOL = 1e-8``).
 
     Returns
     -------
@@ -377,6 +376,24 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
     See Also
     --------
     screen, equivalent_chain, rocket_chain
+    scipy.linalg.eig : The generalised eigensolver (QZ) behind it.
+
+    Notes
+    -----
+    With the eigenvectors :math:`V` of :math:`K v = \lambda M v` (unit 2-norm,
+    the last non-zero component positive), the modal coordinates
+    :math:`\xi = V^{-1} q` decouple:
+
+    .. math::
+
+        \ddot\xi_i + \lambda_i \xi_i = b_i^{\mathsf T} u, \qquad
+        y = \sum_i c_i \xi_i,
+
+    with :math:`b = (M V)^{-1} B` (row :math:`i` is mode :math:`i`) and
+    :math:`c = C V` (column :math:`i` is mode :math:`i`). Each eigenvalue
+    :math:`\lambda_i = \omega_i^2` carries the error bound
+    :math:`\eta_i \kappa_i` of the module notes, and every entry of ``b`` and
+    ``c`` its first-order perturbation bound.
 
     References
     ----------

@@ -17,8 +17,8 @@ from ._weights import BlendSpec, blend_spec
 
 __all__ = ["PairScreen", "Screening", "screen", "sign_condition", "ZERO_RTOL"]
 
-#: The old fixed relative threshold for "zero" products, kept as the documented value of
-#: the ``zero_rtol`` override (``screen(modal, zero_rtol=ZERO_RTOL)`` restores it).
+#: A fixed relative threshold for "zero" products, for the ``zero_rtol`` override:
+#: ``screen(modal, zero_rtol=ZERO_RTOL)`` judges products by it instead of their bounds.
 ZERO_RTOL = 1e-12
 
 
@@ -208,7 +208,7 @@ _SHOWN = 30
 
 def screen(modal: ModalSystem, *, zero_rtol: float | None = None,
            pairs: Sequence[tuple[BlendSpec, BlendSpec]] | None = None) -> Screening:
-    """Check every (input, output) pair of a modal system against Eq. 30/31.
+    r"""Check every (input, output) pair of a modal system against Eq. 30/31.
 
     Parameters
     ----------
@@ -219,7 +219,7 @@ def screen(modal: ModalSystem, *, zero_rtol: float | None = None,
         computation that produced ``b`` and ``c`` can resolve; 0, i.e.
         "exactly zero", for a ModalSystem built from exact data). A number
         overrides that with the fixed relative rule ``|b_i c_i| <= zero_rtol
-        * max_j |b_j c_j|`` (``ZERO_RTOL = 1e-12`` was the old default).
+        * max_j |b_j c_j|`` (e.g. ``ZERO_RTOL = 1e-12``).
     pairs : sequence of (input, output), optional
         Screen these pairs only; each input and output may be a name or a
         blend (``({"delta": 1.0, "f3": -0.2}, "alpha1")``, see
@@ -248,6 +248,21 @@ def screen(modal: ModalSystem, *, zero_rtol: float | None = None,
     See Also
     --------
     modal_form, rocket_chain, feasible_blend
+
+    Notes
+    -----
+    A pair with modal products :math:`p_i = b_i c_i` (input :math:`u`, output
+    :math:`y`, mode :math:`i`) has an equivalent chain with the actuator and the
+    sensor on its first mass only if every mode is controllable and observable
+    from it and all products have one sign:
+
+    .. math::
+
+        b_i c_i > 0 \;\; \forall i \quad \text{(Eq. 30)} \qquad \text{or}
+        \qquad b_i c_i < 0 \;\; \forall i \quad \text{(Eq. 31, input negated)},
+
+    where "zero" means within the accuracy bound of the product
+    (:meth:`ModalSystem.product_bound`) unless ``zero_rtol`` is given.
 
     References
     ----------
