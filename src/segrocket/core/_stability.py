@@ -393,7 +393,7 @@ class CriticalThrust:
     --------
     >>> from segrocket import critical_thrust
     >>> crit = critical_thrust(3)  # Table 1 values per segment
-    >>> crit.kind, round(crit.thrust)  # 6 k / h (NOTES.md)
+    >>> crit.kind, round(crit.thrust)  # divergence at 6 k / h
     ('divergence', 36000000)
     """
 
@@ -531,7 +531,7 @@ def critical_thrust(n_segments: int, params: Mapping[str, Any] | None = None) ->
     Examples
     --------
     >>> from segrocket import critical_thrust
-    >>> crit = critical_thrust(4)  # Table 1 values per segment (NOTES.md: ~2.45e7 N)
+    >>> crit = critical_thrust(4)  # Table 1 values per segment: flutter near 2.45e7 N
     >>> crit.kind, crit.modes, f"{crit.thrust:.4e}"
     ('flutter', (2, 3), '2.4520e+07')
     """
