@@ -62,7 +62,8 @@ def test_docs_page_links_exist(page):
 #: Bibliographic data (cite.md) and the paper's equation, table and figure numbers are
 #: citations, not results.
 STATED = {
-    "guide/chains.md": {"309.0", "35"},       # the paper's printed eigenvalue; "Eqs. 34 and 35"
+    # the paper's printed eigenvalue; "Eqs. 34 and 35"; the default check's weight sample
+    "guide/chains.md": {"309.0", "35", "32"},
     "guide/numeric.md": {"1.5", "10", "30", "6"},   # the vehicle given to beam_parameters
     "guide/stability.md": {"2.3", "10", "16", "30", "109.69", "1965", "1979"},
     "guide/blends.md": {"30"},                # the 30 m vehicle of numeric.md
@@ -95,6 +96,9 @@ def test_docs_stated_numbers_are_checked(page):
         import segrocket.paper
 
         assert segrocket.paper.EIGENVALUES[2] == "309.0"
+        from segrocket.core._certify import SAMPLE
+
+        assert SAMPLE == 32
     if rel == "guide/stability.md":  # Beal (1965): P L^2 / EI of the free-free beam
         from segrocket.core._continuum import BEAL_FLUTTER
 
