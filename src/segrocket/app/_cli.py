@@ -265,7 +265,7 @@ def _cmd_chain(args: argparse.Namespace) -> int:
     from ..core._rocket_chain import rocket_chain
     report = _progress(args)
     _, numeric = _model(args, report)
-    chain = rocket_chain(numeric, *_pair_args(args))
+    chain = rocket_chain(numeric, *_pair_args(args), certify=args.certify)
     if args.json:
         _print_json({"input": chain.input, "output": chain.output, "sign": chain.sign,
                      "signed_input": chain.signed_input,
@@ -476,6 +476,10 @@ def build_parser() -> argparse.ArgumentParser:
                        + (" (with --output: screen this pair only)" if name == "screen" else ""))
         p.add_argument("--output", help="sensor: alpha1, ..., or a blend such as "
                        "alpha1=0.5,alpha3=0.5 (weights normalised to sum 1)")
+        if name == "chain":
+            p.add_argument("--certify", action="store_true",
+                           help="the full a-posteriori certificate (every weight of the chain's "
+                           "Jacobi matrix and of its dual), not only the default check")
         if name == "simulate":
             p.add_argument("--omega", type=float, help="WBC bandwidth (default sqrt(k1/m1))")
             p.add_argument("--k0", type=float, help="WBC virtual spring (default k1)")

@@ -106,7 +106,7 @@ def reproduce_paper(out_dir: str | Path = "segrocket-paper", *, figures: bool = 
     for pair in paper.PAIRS:
         label = f"({pair[0]}, {pair[1]})"
         say(f"chain and WBC simulation for {label}")
-        chain = rocket_chain(numeric, *pair, modal=modal)
+        chain = rocket_chain(numeric, *pair, modal=modal, certify=True)
         chain_objs[label] = chain
         for value, text, what in zip([*chain.masses, *chain.springs], paper.TABLE2[pair],
                                      ("m1", "m2", "m3", "k1", "k2"), strict=True):
