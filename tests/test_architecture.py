@@ -20,8 +20,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 import segrocket
 
 PACKAGE = Path(segrocket.__file__).resolve().parent
@@ -72,35 +70,37 @@ def test_every_module_belongs_to_a_layer():
     assert keys <= set(LAYERS), keys - set(LAYERS)
 
 
-def _params(modules):
-    return [pytest.param(path, parts, id="/".join(parts)) for path, parts in modules]
-
-
-@pytest.mark.parametrize("path, parts", _params(_modules()))
-def test_imports_go_only_downwards(path, parts):
-    """A lower layer never imports a higher one, and siblings never import each other."""
-    own = parts[0]
+def test_imports_go_only_downwards():
+    """A lower layer never imports a higher one, and siblings never import each other: every
+    module, all offenders in one message."""
+    modules = list(_modules())
+    assert len(modules) > 10, "module discovery found almost nothing"
     bad = []
-    for name, line in _imports(path, parts):
-        top = _top(name)
-        if top is None or top == own or top not in LAYERS:
-            continue
-        if LAYERS[top] >= LAYERS[own]:
-            bad.append(f"line {line}: imports {name} (layer {LAYERS[top]}, own layer "
-                       f"{LAYERS[own]})")
-    assert not bad, f"{path.relative_to(PACKAGE)}: " + "; ".join(bad)
+    for path, parts in modules:
+        own = parts[0]
+        for name, line in _imports(path, parts):
+            top = _top(name)
+            if top is None or top == own or top not in LAYERS:
+                continue
+            if LAYERS[top] >= LAYERS[own]:
+                bad.append(f"{path.relative_to(PACKAGE)} line {line}: imports {name} "
+                           f"(layer {LAYERS[top]}, own layer {LAYERS[own]})")
+    assert not bad, "\n".join(bad)
 
 
-@pytest.mark.parametrize("path, parts", _params(m for m in _modules() if m[1][0] in NUMERIC))
-def test_numeric_layers_never_import_sympy(path, parts):
-    names = [(n, line) for n, line in _imports(path, parts) if n.split(".")[0] == "sympy"]
-    assert not names, f"{path.relative_to(PACKAGE)} imports SymPy: {names}"
+def test_numeric_layers_never_import_sympy():
+    modules = [m for m in _modules() if m[1][0] in NUMERIC]
+    assert {parts[0] for _, parts in modules} == set(NUMERIC)
+    bad = [f"{path.relative_to(PACKAGE)} line {line}: imports {name}"
+           for path, parts in modules for name, line in _imports(path, parts)
+           if name.split(".")[0] == "sympy"]
+    assert not bad, "\n".join(bad)
 
 
-def test_numeric_pipeline_runs_without_sympy():
+def test_numeric_pipeline_runs_without_sympy(vega):
     """Run modal form, screening, chains, WBC and a step response in a process where SymPy
     has not been imported (the model comes in as plain numbers), and check it never is."""
-    vega = segrocket.derive(3).numeric().to_dict()
+    vega = vega.to_dict()
     modules = sorted({".".join(("segrocket", *p)) for _, p in _modules() if p[0] in NUMERIC})
     code = (
         "import json, sys\n"

@@ -1,4 +1,7 @@
-"""Every public result class has a rich display (Jupyter) and a short repr (issue 16)."""
+"""Every public result class has a rich display (Jupyter) and a short repr.
+
+Each check is one test over every public result class that lists all offenders at once.
+"""
 
 import html
 import inspect
@@ -9,8 +12,8 @@ import pytest
 
 import segrocket
 
-#: The longest repr allowed for any result, also at N = 40 (ClosedLoop's used to be 4,432
-#: characters of raw arrays; a 40-segment screening 183,716).
+#: The longest repr allowed for any result, also at N = 40 (a repr of raw arrays would be
+#: thousands of characters; of a 40-segment screening, hundreds of thousands).
 REPR_LIMIT = 2000
 HTML_LIMIT = 20000
 
@@ -27,10 +30,9 @@ def _public_classes():
 
 
 @pytest.fixture(scope="module")
-def examples():
+def examples(vega):
     """One instance of every public result class, large (N = 40) where size matters."""
     s = segrocket
-    vega = s.derive(3).numeric()
     big = s.rocket_matrices(40, s.beam_parameters(40, **BEAM))
     chain = s.rocket_chain(vega, "-f2", "alpha2")
     big_chain = s.rocket_chain(big, "delta", "alpha1")
@@ -71,47 +73,62 @@ def test_every_public_result_class_is_covered(examples):
     assert set(examples) == set(_public_classes())
 
 
-@pytest.mark.parametrize("name", _public_classes())
-def test_rich_display_and_short_repr(examples, name):
-    obj = examples[name]
-    assert type(obj).__name__ == name
+def _display_problems(name, obj):
+    """What is wrong with the repr and rich display of ``obj`` (a list, empty if nothing)."""
+    problems = []
+    if type(obj).__name__ != name:
+        problems.append(f"{name}: the example is a {type(obj).__name__}")
     text = repr(obj)
-    assert len(text) <= REPR_LIMIT, f"repr of {name} has {len(text)} characters"
-    assert text.startswith(name)
+    if len(text) > REPR_LIMIT:
+        problems.append(f"repr of {name} has {len(text)} characters")
+    if not text.startswith(name):
+        problems.append(f"repr of {name} starts {text[:40]!r}")
     rich = getattr(obj, "_repr_html_", None) or getattr(obj, "_repr_latex_", None)
-    assert rich is not None, f"{name} has no _repr_html_ or _repr_latex_"
+    if rich is None:
+        return [*problems, f"{name} has no _repr_html_ or _repr_latex_"]
     out = rich()
-    assert isinstance(out, str) and out
+    if not (isinstance(out, str) and out):
+        return [*problems, f"the rich display of {name} is {out!r}"]
     if hasattr(obj, "_repr_html_"):
-        assert len(out) <= HTML_LIMIT, f"HTML of {name} has {len(out)} characters"
-        assert out.count("<table>") == out.count("</table>") >= 1
-        assert re.search(r"<(script|style)", out) is None
+        if len(out) > HTML_LIMIT:
+            problems.append(f"HTML of {name} has {len(out)} characters")
+        if not out.count("<table>") == out.count("</table>") >= 1:
+            problems.append(f"HTML of {name} has unbalanced or no tables")
+        if re.search(r"<(script|style)", out) is not None:
+            problems.append(f"HTML of {name} has a script or style element")
+    return problems
 
 
-@pytest.mark.parametrize("name, expected", [
-    ("NumericRocket", ["kg", "kg m^2", "N m/rad", "N"]),
-    ("NumericRocketBatch", ["N m/rad"]),
-    ("NonlinearNumericRocket", ["kg", "[rad/s]"]),
-    ("ModalSystem", ["λ [1/s²]", "ω [rad/s]", "c[alpha1]", "b[delta]"]),
-    ("EquivalentChain", ["[s^2]", "[rad/rad]"]),  # the (delta, alpha1) chain: u and y in rad
-    ("WBCController", ["[rad/s]", "f_r"]),
-    ("ClosedLoop", ["ω =", "rad/s", "delay 0.0001 s"]),
-    ("StepResponse", ["settling 2% [s]", "overshoot [%]", "(sensor)"]),
-    ("RobustnessStudy", ["[s]", "ms", "does not settle"]),
-    ("CriticalThrust", ["[N]", "flutter", "[1/s²]"]),
-    ("StabilityMap", ["[N]", "flutter"]),
-    ("ContinuumBeam", ["[1/s²]", "flutter"]),
-])
-def test_displays_carry_units(examples, name, expected):
-    page = html.unescape(examples[name]._repr_html_())
-    for piece in expected:
-        assert piece in page, (name, piece)
+def test_rich_display_and_short_repr(examples):
+    problems = [p for name in _public_classes() for p in _display_problems(name, examples[name])]
+    assert not problems, "\n".join(problems)
 
 
-def test_modal_html_holds_c_and_units_of_a_force_chain():
-    """Issue 16: ModalSystem's HTML omitted c; EquivalentChain's had no units."""
-    vega = segrocket.derive(3).numeric()
-    modal = segrocket.modal_form(vega)
+UNITS = {
+    "NumericRocket": ["kg", "kg m^2", "N m/rad", "N"],
+    "NumericRocketBatch": ["N m/rad"],
+    "NonlinearNumericRocket": ["kg", "[rad/s]"],
+    "ModalSystem": ["λ [1/s²]", "ω [rad/s]", "c[alpha1]", "b[delta]"],
+    "EquivalentChain": ["[s^2]", "[rad/rad]"],  # the (delta, alpha1) chain: u and y in rad
+    "WBCController": ["[rad/s]", "f_r"],
+    "ClosedLoop": ["ω =", "rad/s", "delay 0.0001 s"],
+    "StepResponse": ["settling 2% [s]", "overshoot [%]", "(sensor)"],
+    "RobustnessStudy": ["[s]", "ms", "does not settle"],
+    "CriticalThrust": ["[N]", "flutter", "[1/s²]"],
+    "StabilityMap": ["[N]", "flutter"],
+    "ContinuumBeam": ["[1/s²]", "flutter"],
+}
+
+
+def test_displays_carry_units(examples):
+    missing = [(name, piece) for name, expected in UNITS.items()
+               for piece in expected if piece not in html.unescape(examples[name]._repr_html_())]
+    assert not missing, missing
+
+
+def test_modal_html_holds_c_and_units_of_a_force_chain(vega, vega_modal):
+    """ModalSystem's HTML holds c; EquivalentChain's carries the units of a force chain."""
+    modal = vega_modal
     page = html.unescape(modal._repr_html_())
     assert all(f"c[{y}]" in page for y in vega.outputs)
     assert f"{modal.c[2, 1]:.4g}" in page

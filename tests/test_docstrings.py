@@ -3,7 +3,8 @@
 Every public function documents each of its parameters (and nothing else) in the order of
 its signature, and has Returns, Raises, See Also and an Examples section (the examples run
 under ``--doctest-modules``). Every public class has Attributes and Examples, and its
-documented attributes exist.
+documented attributes exist. Each check is one test over every discovered name that lists all
+offenders at once.
 """
 
 import dataclasses
@@ -46,36 +47,6 @@ def _split(names):
     return [part.strip() for name in names for part in name.split(",")]
 
 
-@pytest.mark.parametrize("name, func", FUNCTIONS, ids=[n for n, _ in FUNCTIONS])
-def test_function_documents_its_parameters_in_order(name, func):
-    doc = numpydoc.FunctionDoc(func)
-    assert _split(_documented(doc, "Parameters")) == _signature_names(func), name
-
-
-@pytest.mark.parametrize("name, func", FUNCTIONS, ids=[n for n, _ in FUNCTIONS])
-def test_function_has_returns_raises_see_also_examples(name, func):
-    doc = numpydoc.FunctionDoc(func)
-    missing = [s for s in ("Returns", "Raises", "See Also", "Examples") if not doc[s]]
-    assert not missing, f"{name} lacks {missing}"
-
-
-@pytest.mark.parametrize("name, cls", CLASSES, ids=[n for n, _ in CLASSES])
-def test_class_has_attributes_and_examples(name, cls):
-    doc = numpydoc.ClassDoc(cls)
-    assert doc["Examples"], f"{name} has no Examples"
-    documented = _split(_documented(doc, "Attributes"))
-    if issubclass(cls, tuple) and not dataclasses.is_dataclass(cls):
-        return  # Screening: a tuple of PairScreen
-    assert documented, f"{name} documents no attributes"
-    fields = ({f.name for f in dataclasses.fields(cls) if not f.name.startswith("_")}
-              if dataclasses.is_dataclass(cls) else set())
-    for attr in documented:
-        assert attr in fields or hasattr(cls, attr), f"{name} documents a missing {attr!r}"
-    if dataclasses.is_dataclass(cls):
-        undocumented = fields - set(documented)
-        assert not undocumented, f"{name}: fields {sorted(undocumented)} are not documented"
-
-
 def _public_methods():
     for name, cls in CLASSES:
         for attr, member in vars(cls).items():
@@ -86,11 +57,69 @@ def _public_methods():
 METHODS = list(_public_methods())
 
 
-@pytest.mark.parametrize("name, method", METHODS, ids=[n for n, _ in METHODS])
-def test_method_documents_its_parameters(name, method):
-    assert inspect.getdoc(method), f"{name} has no docstring"
-    doc = numpydoc.FunctionDoc(method)
+def _function_parameters(name, func):
+    documented = _split(_documented(numpydoc.FunctionDoc(func), "Parameters"))
+    expected = _signature_names(func)
+    if documented != expected:
+        return f"{name}: documents {documented}, signature {expected}"
+    return None
+
+
+def _function_sections(name, func):
+    doc = numpydoc.FunctionDoc(func)
+    missing = [s for s in ("Returns", "Raises", "See Also", "Examples") if not doc[s]]
+    return f"{name} lacks {missing}" if missing else None
+
+
+def _class_attributes(name, cls):
+    doc = numpydoc.ClassDoc(cls)
+    if not doc["Examples"]:
+        return f"{name} has no Examples"
+    documented = _split(_documented(doc, "Attributes"))
+    if issubclass(cls, tuple) and not dataclasses.is_dataclass(cls):
+        return None  # Screening: a tuple of PairScreen
+    if not documented:
+        return f"{name} documents no attributes"
+    fields = ({f.name for f in dataclasses.fields(cls) if not f.name.startswith("_")}
+              if dataclasses.is_dataclass(cls) else set())
+    missing = [attr for attr in documented if attr not in fields and not hasattr(cls, attr)]
+    if missing:
+        return f"{name} documents missing attributes {missing}"
+    undocumented = fields - set(documented)
+    if undocumented:
+        return f"{name}: fields {sorted(undocumented)} are not documented"
+    return None
+
+
+def _method_parameters(name, method):
+    if not inspect.getdoc(method):
+        return f"{name} has no docstring"
     expected = _signature_names(method, skip_self=True)
-    documented = _split(_documented(doc, "Parameters"))
-    if documented or len(expected) > 1:
-        assert documented == expected, name
+    documented = _split(_documented(numpydoc.FunctionDoc(method), "Parameters"))
+    if (documented or len(expected) > 1) and documented != expected:
+        return f"{name}: documents {documented}, signature {expected}"
+    return None
+
+
+@pytest.mark.parametrize("check, names", [
+    pytest.param(_function_parameters, FUNCTIONS, id="function-parameters-in-order"),
+    pytest.param(_function_sections, FUNCTIONS, id="function-returns-raises-see-also-examples"),
+    pytest.param(_class_attributes, CLASSES, id="class-attributes-and-examples"),
+    pytest.param(_method_parameters, METHODS, id="method-parameters"),
+])
+def test_every_public_name(check, names):
+    """One check over every discovered name; the message lists all offenders."""
+    assert names, "no names discovered"
+    offenders = [problem for name, obj in names if (problem := check(name, obj)) is not None]
+    assert not offenders, f"{len(offenders)} of {len(names)}:\n" + "\n".join(offenders)
+
+
+def test_discovery_finds_the_pipeline():
+    """The discovered names include the entry points of every stage (so that a discovery bug
+    cannot make the checks above vacuous)."""
+    found = {name for name, _ in PUBLIC} | {name for name, _ in METHODS}
+    for name in ("segrocket.derive", "segrocket.modal_form", "segrocket.rocket_chain",
+                 "segrocket.wbc", "segrocket.simulate", "segrocket.critical_thrust",
+                 "segrocket.EquivalentChain", "segrocket.SymbolicRocket.numeric",
+                 "segrocket.paper.reproduce_paper"):
+        assert name in found, name
