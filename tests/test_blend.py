@@ -20,7 +20,6 @@ from segrocket import (
     SignConditionError,
     blend_map,
     close_loop,
-    derive,
     equivalent_chain,
     feasible_blend,
     modal_form,
@@ -36,13 +35,8 @@ from segrocket.wavecontrol._step import analyse
 
 
 @pytest.fixture(scope="module")
-def vega():
-    return derive(3).numeric()
-
-
-@pytest.fixture(scope="module")
-def modal(vega):
-    return modal_form(vega)
+def modal(vega_modal):
+    return vega_modal
 
 
 # --- spelling and normalisation -------------------------------------------------------------

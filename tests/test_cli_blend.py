@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from segrocket import derive, simulate
+from segrocket import simulate
 from segrocket.app._cli import main
 
 
@@ -58,13 +58,12 @@ def test_unknown_objective_is_an_argparse_error(capsys):
     assert exit_.value.code == 2 and "invalid choice" in err and err.count("\n") == 1
 
 
-def test_optimise_json_resimulates_through_the_api(capsys):
+def test_optimise_json_resimulates_through_the_api(capsys, vega):
     code, out, _ = _run(capsys, ["optimise", "--inputs", "delta,f3", "--outputs",
                                  "alpha1,alpha3", "--maxiter", "2", "--popsize", "3", "--json"])
     data = json.loads(out)
     assert code == 0 and data["objective"] == "settling"
     assert data["settling_time"] <= data["single"]["value"]
-    vega = derive(3).numeric()
     again = simulate(vega, data["input"], data["output"])
     assert max(again.settling_time[y] for y in vega.outputs) == data["settling_time"]
 

@@ -11,11 +11,11 @@ from segrocket import derive
 from segrocket.app._cli import main
 
 
-def test_derive_json_matches_python_api(capsys):
+def test_derive_json_matches_python_api(capsys, vega):
     assert main(["derive", "--segments", "3", "--format", "json"]) == 0
     out, err = capsys.readouterr()
     data = json.loads(out)
-    num = derive(3).numeric()
+    num = vega
     for name in "MKBC":
         np.testing.assert_allclose(data[name], getattr(num, name), rtol=1e-15)
     assert data["coordinates"] == ["theta", "phi1", "phi2"]

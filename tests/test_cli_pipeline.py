@@ -29,9 +29,9 @@ def test_paper_json_passes_every_check(paper_json):
     assert len(misprint) == 1 and misprint[0]["paper"] == "309.0"
 
 
-def test_paper_json_matches_python_api(paper_json):
+def test_paper_json_matches_python_api(paper_json, vega):
     _, data = paper_json
-    rocket = derive(3).numeric()
+    rocket = vega
     for entry in data["chains"]:
         name = ("-" if entry["sign"] < 0 else "") + entry["input"]
         chain = rocket_chain(rocket, name, entry["output"])

@@ -18,11 +18,6 @@ control = pytest.importorskip("control")
 PAIRS = [("delta", "alpha1"), ("-f2", "alpha2"), ("-f3", "alpha3")]  # the paper's loops
 
 
-@pytest.fixture(scope="module")
-def vega():
-    return segrocket.derive(3).numeric()
-
-
 def _outputs(result, sys_):
     """``{name: samples}`` of a python-control step response of a single-input system."""
     y = np.asarray(result.outputs).reshape(len(sys_.output_labels), -1)

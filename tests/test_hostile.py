@@ -7,7 +7,6 @@ import contextlib
 import math
 import os
 import pickle
-import time
 
 import mpmath
 import numpy as np
@@ -33,13 +32,8 @@ from segrocket import (
 
 
 @pytest.fixture(scope="module")
-def vega():
-    return sr.derive(3).numeric()
-
-
-@pytest.fixture(scope="module")
-def modal(vega):
-    return sr.modal_form(vega)
+def modal(vega_modal):
+    return vega_modal
 
 
 @pytest.fixture(scope="module")
@@ -55,13 +49,17 @@ def plant(chain):
 # --- the size limit of symbolic derivation -----------------------------------------------
 
 @pytest.mark.parametrize("n", [10**6, 10**20, 2**62, 201])
-def test_huge_n_fails_at_once_naming_the_numeric_route(n):
-    """Issue 12: derive(10**6) ran for minutes, 10**20 raised OverflowError, 2**62 MemoryError."""
-    sr.derive(1)  # imports done: time only the check
-    start = time.perf_counter()
+def test_huge_n_fails_at_once_naming_the_numeric_route(n, monkeypatch):
+    """A huge N is refused by the size check before any derivation starts (neither the cache
+    nor the derivation is reached), as a SegmentCountError (not OverflowError or MemoryError)."""
+    from segrocket.symbolic import _derive
+
+    def never(*args, **kwargs):
+        raise AssertionError("the derivation was started")
+    monkeypatch.setattr(_derive, "_derive_uncached", never)
+    monkeypatch.setattr(_derive, "_derive_cached", never)
     with pytest.raises(SegmentCountError, match=r"limited to N <= 200 segments") as info:
         sr.derive(n)
-    assert time.perf_counter() - start < 0.1
     assert "segrocket.rocket_matrices" in str(info.value)
 
 

@@ -8,7 +8,6 @@ import json
 import os
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -102,11 +101,16 @@ def test_failure_is_one_line_exit_2(files, argv, message):
         assert _run([*argv, "-q"])[2] == err.splitlines()[-1] + "\n"  # -q: the one line
 
 
-def test_huge_n_fails_fast_on_the_command_line():
-    _run(["derive", "-N", "1"])
-    start = time.perf_counter()
+def test_huge_n_fails_fast_on_the_command_line(monkeypatch):
+    """The size check refuses N = 1e20 before any derivation starts."""
+    from segrocket.symbolic import _derive
+
+    def never(*args, **kwargs):
+        raise AssertionError("the derivation was started")
+    monkeypatch.setattr(_derive, "_derive_uncached", never)
+    monkeypatch.setattr(_derive, "_derive_cached", never)
     code, _, err = _run(["derive", "-N", "100000000000000000000"])
-    assert code == 2 and time.perf_counter() - start < 0.5
+    assert code == 2
     assert "segrocket.rocket_matrices" in err
 
 

@@ -10,11 +10,6 @@ from segrocket import derive, modal_form
 from segrocket.app._paper_data import EIGENVALUES, EQ34_B, EQ35_C, within_printed
 
 
-@pytest.fixture(scope="module")
-def vega_modal():
-    return modal_form(derive(3).numeric())
-
-
 def test_eq34_eigenvalues_exact_fractions(vega_modal):
     """Eq. 34 eigenvalues are 0, 674/11 and 5244/17 with Table 1 values."""
     exact = [0.0, float(Fraction(674, 11)), float(Fraction(5244, 17))]

@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 
 import segrocket
-from segrocket import derive, derive_nonlinear, simulate, step_response
+from segrocket import derive_nonlinear, simulate, step_response
 
 T_END = 10.0
 
 
 @pytest.fixture(scope="module")
-def models():
-    return derive(3).numeric(), derive_nonlinear(3).numeric()
+def models(vega):
+    return vega, derive_nonlinear(3).numeric()
 
 
 def _exact_linear(vega, pair, r, like):

@@ -14,11 +14,6 @@ SMALL = {"maxiter": 2, "popsize": 3}
 PART = {"inputs": ["delta", "f3"], "outputs": ["alpha1", "alpha3"]}
 
 
-@pytest.fixture(scope="module")
-def vega():
-    return derive(3).numeric()
-
-
 def _slowest(resp, rocket):
     return max(resp.settling_time[y] for y in rocket.outputs)
 

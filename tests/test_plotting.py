@@ -28,13 +28,12 @@ print(matplotlib.get_backend(), matplotlib.rcParams["backend"])
     assert out.stdout.split() == ["svg", "svg"]
 
 
-def test_every_plot_function_draws_into_given_axes():
+def test_every_plot_function_draws_into_given_axes(vega):
     import matplotlib.figure
 
     import segrocket
     from segrocket.plotting import plot_chains, plot_robustness, plot_step_responses
 
-    vega = segrocket.derive(3).numeric()
     chains = {p: segrocket.rocket_chain(vega, *p) for p in (("delta", "alpha1"), ("-f3", "alpha3"))}
     fig = matplotlib.figure.Figure()
     axes = fig.subplots(1, 2)
@@ -92,7 +91,7 @@ def test_continuum_figures_reject_wrong_inputs():
                            ax=matplotlib.figure.Figure().subplots())
 
 
-def test_fig4_has_math_labels_the_band_and_the_slow_settling():
+def test_fig4_has_math_labels_the_band_and_the_slow_settling(vega):
     """Issue 16: alpha_1 as mathtext, the 2 % band, and a time axis that shows the slowest
     output settle ((-f2, alpha2): alpha1 settles after about 73 s, README), with an inset of
     the first seconds; the other panels stay short."""
@@ -101,7 +100,6 @@ def test_fig4_has_math_labels_the_band_and_the_slow_settling():
     import segrocket
     from segrocket.plotting import plot_step_responses
 
-    vega = segrocket.derive(3).numeric()
     fig = matplotlib.figure.Figure()
     axes = fig.subplots(1, 2)
     slow = segrocket.simulate(vega, "-f2", "alpha2")
@@ -118,7 +116,7 @@ def test_fig4_has_math_labels_the_band_and_the_slow_settling():
     assert "[rad]" in axes[0].get_ylabel() and "[s]" in axes[0].get_xlabel()
 
 
-def test_fig3_boxes_have_area_proportional_to_mass_and_springs_touch_them():
+def test_fig3_boxes_have_area_proportional_to_mass_and_springs_touch_them(vega):
     """Issue 16: Fig. 3 as its docstring says: box area proportional to mass (equal aspect),
     springs from face to face, one scientific number format with units."""
     import matplotlib.figure
@@ -127,7 +125,7 @@ def test_fig3_boxes_have_area_proportional_to_mass_and_springs_touch_them():
     import segrocket
     from segrocket.plotting import plot_chains
 
-    chain = segrocket.rocket_chain(segrocket.derive(3).numeric(), "-f2", "alpha2")
+    chain = segrocket.rocket_chain(vega, "-f2", "alpha2")
     fig = matplotlib.figure.Figure()
     ax = fig.subplots()
     plot_chains({"(-f2, alpha2)": chain}, ax=ax)

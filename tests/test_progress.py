@@ -66,9 +66,9 @@ def test_convergence_reports_each_model():
                                                    "finite-element beam"]
 
 
-def test_nonlinear_study_reports_each_run():
+def test_nonlinear_study_reports_each_run(vega):
     messages = []
-    model, plant = segrocket.derive(3).numeric(), segrocket.derive_nonlinear(3).numeric()
+    model, plant = vega, segrocket.derive_nonlinear(3).numeric()
     segrocket.nonlinear_study(model, plant,
                               pairs=[("delta", "alpha1")], steps=[0.1], t_end=5.0,
                               progress=messages.append)

@@ -4,13 +4,13 @@ import numpy as np
 import pytest
 
 import segrocket
-from segrocket import derive, modal_form, screen
+from segrocket import derive, screen
 from segrocket.core._screening import sign_condition
 
 
 @pytest.fixture(scope="module")
-def pairs():
-    return screen(modal_form(derive(3).numeric()))
+def pairs(vega_modal):
+    return screen(vega_modal)
 
 
 def test_exactly_three_of_twelve_pairs_are_feasible(pairs):

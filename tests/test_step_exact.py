@@ -7,14 +7,9 @@ import scipy.linalg
 import scipy.optimize
 
 import segrocket
-from segrocket import close_loop, derive, rocket_chain, rocket_plant, simulate, step_response, wbc
+from segrocket import close_loop, rocket_chain, rocket_plant, simulate, step_response, wbc
 from segrocket.app._paper_data import PAIRS
 from segrocket.wavecontrol._step import SETTLING_BAND
-
-
-@pytest.fixture(scope="module")
-def vega():
-    return derive(3).numeric()
 
 
 def _loop(vega, pair, **kw):

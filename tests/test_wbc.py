@@ -18,11 +18,6 @@ from segrocket.app._paper_data import PAIRS
 
 
 @pytest.fixture(scope="module")
-def vega():
-    return derive(3).numeric()
-
-
-@pytest.fixture(scope="module")
 def responses(vega):
     return {pair: simulate(vega, *pair) for pair in PAIRS}
 
