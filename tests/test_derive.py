@@ -60,9 +60,11 @@ def test_kane_identical_to_closed_form_nonuniform(n):
                       derive(n, uniform=False, method="closed-form", cache=False))
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 4, 5])
+@pytest.mark.parametrize("n", [1, 2, 3, pytest.param(4, marks=pytest.mark.slow),
+                               pytest.param(5, marks=pytest.mark.slow)])
 def test_fast_kane_identical_to_straightforward_kane(n):
-    """The fast path (linearised kinematics) equals KanesMethod.linearize exactly, N <= 5."""
+    """The fast path (linearised kinematics) equals KanesMethod.linearize exactly, N <= 5
+    (N = 4, 5 take most of a minute: slow)."""
     _assert_identical(derive(n, cache=False), derive(n, method="straightforward", cache=False))
 
 

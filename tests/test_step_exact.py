@@ -33,12 +33,20 @@ class ModalReference:
             phi = np.where(np.abs(lam) < 1e-12, t, np.expm1(lam * t) / lam)
         return float(np.real(self.left[i] @ (phi * self.right)))
 
+    def values(self, t, i):
+        """The same formula on an array of times at once."""
+        lam = self.lam
+        with np.errstate(invalid="ignore", divide="ignore"):
+            tl = np.multiply.outer(t, lam)
+            phi = np.where(np.abs(lam) < 1e-12, t[:, None], np.expm1(tl) / lam)
+        return np.real(phi @ (self.left[i] * self.right))
+
 
 def _reference_settling(ref, i, final, t_end):
     """Last crossing of the 2 % band: a 1e-4 s scan, then brentq to 1e-13 s."""
     band = SETTLING_BAND * abs(final)
     grid = np.arange(0.0, t_end, 1e-4)
-    dev = np.array([abs(ref(t, i) - final) for t in grid]) - band
+    dev = np.abs(ref.values(grid, i) - final) - band
     k = int(np.flatnonzero(dev > 0)[-1])
     return scipy.optimize.brentq(lambda t: abs(ref(t, i) - final) - band, grid[k], grid[k + 1],
                                  xtol=1e-13)
@@ -46,9 +54,9 @@ def _reference_settling(ref, i, final, t_end):
 
 @pytest.mark.parametrize("pair", PAIRS, ids=lambda p: f"{p[0]},{p[1]}")
 def test_settling_times_equal_a_1e_6_s_reference(vega, pair):
-    """Every segment's 2 % settling time (within 12 s) equals the reference to 1e-6 s; the
-    old grid reading was up to 6 ms late (alpha1 of (delta, alpha1): 3.1369 s read off the
-    grid, 3.1306 s exact)."""
+    """Every segment's 2 % settling time (within 12 s) equals the reference to 1e-6 s (a
+    reading off the output grid would be up to 6 ms late: alpha1 of (delta, alpha1) 3.1369 s
+    on the grid, 3.1306 s exact)."""
     loop = _loop(vega, pair)
     resp = step_response(loop)
     ref = ModalReference(loop)
@@ -74,7 +82,7 @@ def test_overshoot_equals_the_reference_peak(vega, pair):
     i = loop.names.index(pair[1])
     final = resp.final[pair[1]]
     grid = np.arange(0.0, 10.0, 1e-3)
-    k = int(np.argmax([ref(t, i) for t in grid]))
+    k = int(np.argmax(ref.values(grid, i)))
     peak = -scipy.optimize.minimize_scalar(lambda t: -ref(t, i), bounds=(grid[k - 1],
                                            grid[k + 1]), method="bounded",
                                            options={"xatol": 1e-12}).fun
