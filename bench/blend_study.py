@@ -9,10 +9,16 @@ in the first 10 s, from the integrated loop). Then the wave trapping of (-f2, al
 blends that keep f2 or alpha2 and add the other actuators or sensors. Prints Markdown
 tables, writes the figures ``docs/images/blend_*.png``.
 
+``--write FILE`` instead runs the searches of ``notebooks/05_blending.ipynb`` (its small
+budgets) and stores each result (``BlendOptimum.to_dict()`` with the call's arguments) as
+JSON for the notebook to read.
+
     python bench/blend_study.py [--segments 3,8] [--figures docs/images]
+    python bench/blend_study.py --write notebooks/data/blend_study.json
 """
 
 import argparse
+import json
 import time
 from pathlib import Path
 
@@ -22,6 +28,29 @@ import segrocket
 from segrocket.app._objectives import OBJECTIVES
 
 BEAM = {"length": 30.0, "mass": 1.5e5, "EI": 6e8, "thrust": 2.3e6}
+
+
+#: The searches of notebook 05 on the 3-segment Vega: name -> optimise_blend arguments.
+NOTEBOOK_SEARCHES = {
+    "trap": {"outputs": ["alpha2"], "maxiter": 8, "popsize": 4, "seed": 0},
+    "settling": {"objective": "settling", "maxiter": 6, "popsize": 4},
+    "uniformity": {"objective": "uniformity", "maxiter": 6, "popsize": 4},
+    "robustness": {"objective": "robustness", "maxiter": 6, "popsize": 4},
+    "positions": {"inputs": ["f1", "f2", "f3"], "outputs": ["alpha3"], "positions": True,
+                  "maxiter": 4, "popsize": 4},
+}
+
+
+def write_notebook_data(path):
+    """Run the notebook's searches and write ``{name: {"arguments", "result"}}`` to ``path``."""
+    vega = segrocket.derive(3).numeric()
+    data = {"command": "python bench/blend_study.py --write " + Path(path).as_posix(),
+            "searches": {name: {"arguments": kwargs,
+                                "result": segrocket.optimise_blend(vega, **kwargs).to_dict()}
+                         for name, kwargs in NOTEBOOK_SEARCHES.items()}}
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    Path(path).write_text(json.dumps(data, indent=1, allow_nan=False) + "\n", encoding="utf-8")
+    return data
 
 
 def _rocket(n):
@@ -68,7 +97,14 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--segments", default="3,8")
     parser.add_argument("--figures", default="docs/images")
+    parser.add_argument("--write", metavar="FILE", help="write the notebook's searches and stop")
     args = parser.parse_args()
+    if args.write:
+        start = time.perf_counter()
+        data = write_notebook_data(args.write)
+        print(f"{len(data['searches'])} searches written to {args.write} "
+              f"in {time.perf_counter() - start:.1f} s")
+        return
     figures = {}
     print("| rocket | objective | design | input (signed weights) | output (weights) "
           "| slowest α settles [s] | uniformity | sensor-delay margin [ms] "

@@ -1,5 +1,11 @@
-"""The notebooks in notebooks/ execute, every figure cell shows a figure, key numbers appear."""
+"""The notebooks in notebooks/ execute, every figure cell shows a figure, key numbers appear.
 
+Executing them (a kernel each, up to 20 s) is slow-marked; the default run checks the same
+on the outputs stored in the files (which the documentation site renders), and that the
+precomputed results the notebooks read exist with the command that writes them.
+"""
+
+import json
 import re
 from pathlib import Path
 
@@ -21,10 +27,11 @@ EXPECTED = {
                            "extrapolated (order 2.00): P L^2/EI = 109.69",
                            "finite elements: P L^2/EI = 109.689"],
     # the exact linearisation is the linear model; the limited run respects the 0.1 rad limit
+    # (the study's rows come from notebooks/data/nonlinear_study.json)
     "04_nonlinear_validation": ["{'M': True, 'K': True, 'B': True, 'C': True}",
                                 "peak |delta| = 0.1", "deviation / r"],
     # Section 5: 3 of the 12 single pairs are feasible; optimise_blend's result re-simulates
-    # exactly through simulate (issue 15)
+    # exactly through simulate (the searches come from notebooks/data/blend_study.json)
     "05_blending": ["feasible single pairs: ['delta,alpha1', '-f2,alpha2', '-f3,alpha3']",
                     "re-simulated exactly: True", "positions: {'f1'"],
     # python-control reproduces the exact step response; the margins (ours, certified on
@@ -52,18 +59,53 @@ def _text(outputs):
     return "".join(parts)
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_executes_and_shows_its_figures(path, tmp_path):
-    nb = nbformat.read(path, as_version=4)
-    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
-                                     resources={"metadata": {"path": str(tmp_path)}})
-    client.execute()  # raises CellExecutionError on the first failing cell
+def _check_outputs(nb, stem):
     code = [c for c in nb.cells if c.cell_type == "code"]
     figure_cells = [c for c in code if FIGURE_CALL.search(c.source)]
     assert figure_cells, "a notebook without figures"
     for cell in figure_cells:
         images = [o for o in cell.outputs if "image/png" in o.get("data", {})]
         assert images, f"no figure displayed by the cell:\n{cell.source}"
+    errors = [o for c in code for o in c.outputs if o.get("output_type") == "error"]
+    assert not errors, errors
     text = "".join(_text(c.outputs) for c in code)
-    for expected in EXPECTED[path.stem]:
+    for expected in EXPECTED[stem]:
         assert expected in text, expected
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_stored_outputs_show_the_figures_and_numbers(path):
+    """The stored notebook was executed in order (every code cell ran, counts 1, 2, ...)
+    and its outputs hold every figure and expected number."""
+    nb = nbformat.read(path, as_version=4)
+    counts = [c.execution_count for c in nb.cells if c.cell_type == "code"]
+    assert counts == list(range(1, len(counts) + 1)), counts
+    _check_outputs(nb, path.stem)
+
+
+DATA = {"04_nonlinear_validation": ("nonlinear_study.json", "bench/nonlinear_study.py"),
+        "05_blending": ("blend_study.json", "bench/blend_study.py")}
+
+
+@pytest.mark.parametrize("stem", sorted(DATA))
+def test_precomputed_results_name_their_command(stem):
+    """A notebook that reads precomputed results says, in a cell, the command that writes
+    them, and the file records the same command."""
+    name, script = DATA[stem]
+    folder = NOTEBOOKS[0].parent
+    command = f"python {script} --write notebooks/data/{name}"
+    data = json.loads((folder / "data" / name).read_text(encoding="utf-8"))
+    assert data["command"] == command
+    nb = nbformat.read(folder / f"{stem}.ipynb", as_version=4)
+    assert any(command in c.source for c in nb.cells if c.cell_type == "markdown")
+    assert any(f"data/{name}" in c.source for c in nb.cells if c.cell_type == "code")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_notebook_executes_and_shows_its_figures(path):
+    nb = nbformat.read(path, as_version=4)
+    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+                                     resources={"metadata": {"path": str(path.parent)}})
+    client.execute()  # raises CellExecutionError on the first failing cell
+    _check_outputs(nb, path.stem)
