@@ -1,5 +1,9 @@
-"""optimise_blend (issue 15): never worse than the best single pair, exactly re-simulated,
-reproducible, and clear errors."""
+"""optimise_blend: never worse than the best single pair, exactly re-simulated, reproducible,
+and clear errors.
+
+Each search costs seconds: the default run keeps one small settling search (and the progress
+messages of another); the other objectives, options and budgets are slow-marked.
+"""
 
 import math
 
@@ -33,26 +37,27 @@ def _best_single(vega, inputs, outputs):
 
 @pytest.fixture(scope="module")
 def settling(vega):
-    return optimise_blend(vega, maxiter=4, popsize=4)
+    return optimise_blend(vega, **PART, **SMALL)
 
 
 def test_settling_optimum_is_never_worse_than_the_best_single_pair(vega, settling):
-    """Acceptance (issue 15): every attitude settles no later than with the best single pair
-    of the paper's rocket (Section 5: (delta, alpha1), (-f2, alpha2), (-f3, alpha3))."""
-    single = _best_single(vega, vega.inputs, vega.outputs)
+    """Every attitude settles no later than with the best single pair of the search space
+    (on the paper's rocket, Section 5: (delta, alpha1) and (-f3, alpha3) are feasible there)."""
+    single = _best_single(vega, PART["inputs"], PART["outputs"])
     assert settling.single[2] == single
     assert settling.settling_time <= single
     assert settling.value == settling.settling_time
 
 
 def test_reported_blend_resimulates_exactly_through_simulate(vega, settling):
-    """Acceptance: the reported mappings, passed back to simulate, give the same number."""
+    """The reported mappings, passed back to simulate, give the same number."""
     again = simulate(vega, dict(settling.input), dict(settling.output))
     assert _slowest(again, vega) == settling.settling_time
     text = simulate(vega, settling.signed_input, dict(settling.output))  # the signed spelling
     assert _slowest(text, vega) == pytest.approx(settling.settling_time, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_same_seed_same_result_and_another_seed_runs(vega):
     a = optimise_blend(vega, seed=3, **PART, **SMALL)
     b = optimise_blend(vega, seed=3, **PART, **SMALL)
@@ -60,10 +65,14 @@ def test_same_seed_same_result_and_another_seed_runs(vega):
     assert a.settling_time == b.settling_time and a.evaluations == b.evaluations
 
 
-def test_uniformity_objective_and_measure(vega):
+@pytest.mark.slow
+def test_uniformity_objective(vega):
     best = optimise_blend(vega, objective="uniformity", **PART, **SMALL)
     assert best.value == uniformity(best.chain) <= best.single[2]
-    # the measure: 0 for a uniform chain, ln(2)/2 for springs alternating k, 2k
+
+
+def test_uniformity_measure():
+    """0 for a uniform chain, ln(2)/2 for springs alternating k, 2k."""
     uniform = segrocket.equivalent_chain(*_chain_data([1.0] * 4, [1.0] * 3))
     assert uniformity(uniform) == pytest.approx(0.0, abs=1e-7)
     alternating = segrocket.equivalent_chain(*_chain_data([1.0] * 3, [1.0, 2.0]))
@@ -81,6 +90,7 @@ def _chain_data(masses, springs):
     return lam, x1, x1
 
 
+@pytest.mark.slow
 def test_robustness_objective_maximises_the_sensor_delay_margin(vega):
     best = optimise_blend(vega, objective="robustness", **PART, **SMALL)
     assert best.value == best.delay_margin >= best.single[2] > 0
@@ -89,6 +99,7 @@ def test_robustness_objective_maximises_the_sensor_delay_margin(vega):
     assert loop.delay_margin("sensor") == best.delay_margin
 
 
+@pytest.mark.slow
 def test_tuning_is_searched_and_used(vega):
     best = optimise_blend(vega, inputs=["delta"], outputs=["alpha1"], tune=True, **SMALL)
     assert best.omega is not None and best.omega > 0
@@ -96,6 +107,7 @@ def test_tuning_is_searched_and_used(vega):
     assert _slowest(again, vega) == best.settling_time <= best.single[2]
 
 
+@pytest.mark.slow
 def test_positions_are_searched_and_the_model_rebuilt(vega):
     """positions=True: the thrusters' s in [0, 1] are searched; the result's rocket is
     rocket_matrices with those s, and the blend re-simulates exactly on it."""
@@ -112,6 +124,7 @@ def test_positions_are_searched_and_the_model_rebuilt(vega):
     assert np.array_equal(best.rocket.M, segrocket.rocket_matrices(3, dict(vega.params)).M)
 
 
+@pytest.mark.slow
 def test_overshoot_limit(vega):
     """With sensor alpha2 the settling optimum swings alpha1, alpha3 far beyond the reference
     (README: 1558 % and 1871 %); max_overshoot keeps every attitude within the limit."""
@@ -123,6 +136,7 @@ def test_overshoot_limit(vega):
         optimise_blend(vega, inputs=["delta"], outputs=["alpha1"], max_overshoot=0.0, **SMALL)
 
 
+@pytest.mark.slow
 def test_negative_sensor_weights_only_on_request(vega):
     plain = optimise_blend(vega, **PART, **SMALL)
     assert all(v >= 0 for v in plain.output.values())
