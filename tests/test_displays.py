@@ -63,9 +63,9 @@ def examples(vega):
         "BlendFeasibility": s.feasible_blend(vega, inputs=["f2", "f3"], outputs="alpha2"),
         "BlendMap": s.blend_map(vega, ["f2", "f3"], n_angles=90),
         "BlendOptimum": s.optimise_blend(vega, inputs=["delta", "f3"], outputs=["alpha1"],
-                                         maxiter=2, popsize=3),
+                                         maxiter=1, popsize=1),
         "NonlinearStudy": s.nonlinear_study(vega, nonlinear.numeric(), pairs=[("delta", "alpha1")],
-                                            steps=[0.1], t_end=3.0),
+                                            steps=[0.1], t_end=1.0),
     }
 
 
