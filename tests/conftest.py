@@ -14,6 +14,31 @@ def pytest_configure(config):
     os.environ["SEGROCKET_CACHE_DIR"] = folder
 
 
+#: Docstring examples (run by ``--doctest-modules``) that integrate the nonlinear rocket or
+#: run an optimiser search: seconds each, so they run with the slow tests.
+SLOW_DOCTESTS = frozenset({
+    "segrocket.app._nonlinear_study.nonlinear_study",
+    "segrocket.app._nonlinear_study.NonlinearStudy",
+    "segrocket.app._optimise.optimise_blend",
+    "segrocket.app._optimise.BlendOptimum",
+    "segrocket.app._plotting.plot_nonlinear",
+    "segrocket.wavecontrol._simulation.simulate",
+})
+
+
+@pytest.hookimpl(tryfirst=True)  # before -m deselects
+def pytest_collection_modifyitems(config, items):
+    """Mark the docstring examples of :data:`SLOW_DOCTESTS` slow (a doctest cannot carry a
+    marker itself; this conftest applies whenever tests/ is collected, as in the default
+    run); a listed name that its collected module no longer has is an error."""
+    doctests = {item.name: item for item in items if isinstance(item, pytest.DoctestItem)}
+    for name in SLOW_DOCTESTS:
+        if name in doctests:
+            doctests[name].add_marker(pytest.mark.slow)
+        elif any(other.startswith(name.rsplit(".", 1)[0] + ".") for other in doctests):
+            raise pytest.UsageError(f"SLOW_DOCTESTS: {name} has no docstring example")
+
+
 def pytest_unconfigure(config):
     folder, previous = config._segrocket_cache
     shutil.rmtree(folder, ignore_errors=True)

@@ -20,6 +20,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import segrocket
 
 PACKAGE = Path(segrocket.__file__).resolve().parent
@@ -97,6 +99,7 @@ def test_numeric_layers_never_import_sympy():
     assert not bad, "\n".join(bad)
 
 
+@pytest.mark.subprocess
 def test_numeric_pipeline_runs_without_sympy(vega):
     """Run modal form, screening, chains, WBC and a step response in a process where SymPy
     has not been imported (the model comes in as plain numbers), and check it never is."""

@@ -205,6 +205,7 @@ def test_clear_removes_the_cached_models(cache_folder):
     assert not list(cache_folder.glob("*.json"))
 
 
+@pytest.mark.subprocess
 def test_cli_second_run_loads_from_the_cache(tmp_path):
     """`segrocket derive --segments 10` twice in new processes: the second reads the cache
     (its timing is measured by bench/derive.py, not asserted here)."""
@@ -223,6 +224,7 @@ def test_cli_second_run_loads_from_the_cache(tmp_path):
     assert "removed 1 cached model" in cleared.stdout
 
 
+@pytest.mark.subprocess
 def test_cache_hit_needs_no_sympy(tmp_path):
     """A new process that finds the model in the cache evaluates and prints it without
     importing SymPy (and SymPy, once asked for, gives the identical matrices)."""

@@ -68,6 +68,7 @@ def test_optimise_json_resimulates_through_the_api(capsys, vega):
     assert max(again.settling_time[y] for y in vega.outputs) == data["settling_time"]
 
 
+@pytest.mark.slow
 def test_optimise_text_prints_the_command_that_resimulates(capsys):
     code, out, _ = _run(capsys, ["optimise", "--inputs", "delta,f3", "--outputs", "alpha1",
                                  "--maxiter", "2", "--popsize", "3", "-q"])

@@ -26,6 +26,7 @@ def test_bad_segment_lists(text):
         _segment_list(text)
 
 
+@pytest.mark.subprocess
 def test_json_output():
     out = subprocess.run([sys.executable, "-m", "segrocket", "converge", "--segments", "4,8,16",
                           "--no-settling", "--json"], capture_output=True, text=True, check=True)

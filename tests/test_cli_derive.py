@@ -77,6 +77,7 @@ def test_records_command_writes_files(tmp_path, monkeypatch, capsys):
     assert (tmp_path / "uniform_N2.md").read_text() == records.render_record(derive(2))
 
 
+@pytest.mark.subprocess
 def test_console_script_runs_as_module():
     cmd = [sys.executable, "-m", "segrocket", "derive", "-N", "1", "--format", "json"]
     proc = subprocess.run(cmd,

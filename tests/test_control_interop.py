@@ -190,6 +190,7 @@ def test_missing_python_control_is_a_clear_import_error(vega, monkeypatch):
     assert loop.margins()["gain_margin"] > 1  # margins need no python-control
 
 
+@pytest.mark.subprocess
 def test_python_control_is_imported_only_by_the_exports():
     code = ("import sys, segrocket\n"
             "v = segrocket.derive(3).numeric()\n"

@@ -68,10 +68,11 @@ def test_fast_kane_identical_to_straightforward_kane(n):
     _assert_identical(derive(n, cache=False), derive(n, method="straightforward", cache=False))
 
 
-def test_fast_kane_identical_to_straightforward_nonuniform():
-    """Per-segment parameters, N = 3: both Kane paths give identical matrices."""
-    _assert_identical(derive(3, uniform=False, cache=False),
-                      derive(3, uniform=False, method="straightforward", cache=False))
+@pytest.mark.parametrize("n", [2, pytest.param(3, marks=pytest.mark.slow)])
+def test_fast_kane_identical_to_straightforward_nonuniform(n):
+    """Per-segment parameters, N = 2, 3: both Kane paths give identical matrices."""
+    _assert_identical(derive(n, uniform=False, cache=False),
+                      derive(n, uniform=False, method="straightforward", cache=False))
 
 
 @pytest.mark.slow

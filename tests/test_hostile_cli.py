@@ -195,6 +195,7 @@ def test_interrupt_exits_130(monkeypatch):
     assert code == 130 and err == "segrocket: interrupted\n"
 
 
+@pytest.mark.subprocess
 def test_no_traceback_in_a_real_process(files):
     """The installed entry point, in new processes: one line, exit 2."""
     for argv in (["derive", "--params", files["bad-utf8"]], ["derive", "-N", "10**6"],

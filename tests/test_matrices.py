@@ -146,6 +146,7 @@ def test_bad_parameters(params, match):
         rocket_matrices(3, params)
 
 
+@pytest.mark.subprocess
 def test_needs_no_sympy():
     code = ("import sys, segrocket; segrocket.rocket_matrices(50); "
             "print('sympy' in sys.modules)")

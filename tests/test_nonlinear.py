@@ -57,7 +57,9 @@ def _params(n, uniform, rng):
             **({"k": list(6e7 * rng.uniform(0.5, 1.5, n - 1))} if n > 1 else {})}
 
 
-CASES = [(1, True), (2, True), (3, True), (4, True), (5, True), (2, False), (3, False)]
+#: N = 4, 5 derive larger nonlinear models (seconds each): slow.
+CASES = [(1, True), (2, True), (3, True), pytest.param(4, True, marks=pytest.mark.slow),
+         pytest.param(5, True, marks=pytest.mark.slow), (2, False), (3, False)]
 
 
 @pytest.mark.parametrize("n, uniform", CASES)
@@ -115,7 +117,8 @@ def _coasting(n):
     return derive_nonlinear(n).numeric({"T": 0.0})
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 4, 5])
+@pytest.mark.parametrize("n", [1, 2, 3, pytest.param(4, marks=pytest.mark.slow),
+                               pytest.param(5, marks=pytest.mark.slow)])
 def test_coasting_conserves_angular_momentum_and_energy(n):
     """With T = 0 and no inputs, the angular momentum about the mass centre and the energy
     (kinetic + springs) are constants of the motion: drift <= 1e-8 relative over 5 s of a
@@ -234,6 +237,7 @@ def test_a_corrupt_nonlinear_cache_file_warns_once_and_heals(fresh_cache):
     assert derive_nonlinear(2).loaded_from == path
 
 
+@pytest.mark.subprocess
 def test_a_nonlinear_cache_hit_needs_no_sympy(fresh_cache):
     import os
     import subprocess

@@ -27,7 +27,7 @@ def _deviation(resp, linear, r):
 
 @pytest.mark.parametrize("pair", [("delta", "alpha1"), ("-f3", "alpha3")])
 def test_tiny_step_equals_the_exact_linear_response(models, pair):
-    """Issue acceptance: a 1e-4 rad step on the nonlinear plant, normalised, equals the exact
+    """A 1e-4 rad step on the nonlinear plant, normalised, equals the exact
     linear response to 1e-6 (the nonlinear terms are O(r^2) relative, the integrator's
     rtol 1e-9)."""
     vega, plant = models
@@ -37,10 +37,11 @@ def test_tiny_step_equals_the_exact_linear_response(models, pair):
     assert _deviation(resp, linear, 1e-4) <= 1e-6
 
 
+@pytest.mark.slow
 def test_deviation_grows_as_step_squared(models):
     """The normalised nonlinear - linear deviation grows ~100x per decade of step (cubic
-    absolute deviation: the mirror-symmetric plant has no quadratic terms). The issue text
-    expected ~10x per decade; the symmetry (tests/test_nonlinear.py) rules that out."""
+    absolute deviation: the mirror-symmetric plant has no quadratic terms). A ~10x per decade
+    growth would need quadratic terms; the symmetry (tests/test_nonlinear.py) rules that out."""
     vega, plant = models
     devs = []
     for r in (1e-3, 1e-2, 1e-1):
@@ -50,6 +51,7 @@ def test_deviation_grows_as_step_squared(models):
     assert np.all((ratios > 80) & (ratios < 120)), (devs, ratios)
 
 
+@pytest.mark.slow
 def test_small_step_reaches_the_target_and_settles_like_the_linear_design(models):
     vega, plant = models
     resp = simulate(vega, "delta", "alpha1", r=1e-3, plant=plant, t_end=40.0)
@@ -60,8 +62,9 @@ def test_small_step_reaches_the_target_and_settles_like_the_linear_design(models
         assert resp.settling_time[a] == pytest.approx(linear.settling_time[a], abs=1e-2)
 
 
-@pytest.mark.parametrize("pair, limit", [(("delta", "alpha1"), {"delta": 0.1}),
-                                         (("-f3", "alpha3"), {"f3": 2.3e5})])
+@pytest.mark.parametrize("pair, limit", [
+    (("delta", "alpha1"), {"delta": 0.1}),
+    pytest.param(("-f3", "alpha3"), {"f3": 2.3e5}, marks=pytest.mark.slow)])
 def test_saturated_manoeuvre_respects_the_limits(models, pair, limit):
     """0.5 rad step with the actuator limited: no NaN, the physical input never exceeds its
     limit, the rocket still reaches the target and comes to rest."""
@@ -75,6 +78,7 @@ def test_saturated_manoeuvre_respects_the_limits(models, pair, limit):
     assert resp.at_rest and abs(resp.final["alpha3"] / 0.5 - 1) < 1e-3
 
 
+@pytest.mark.slow
 def test_rate_limited_gimbal(models):
     """Gimbal with a 5 ms lag, +-0.1 rad and a 1 rad/s slew limit: the applied gimbal angle
     never moves faster than the limit (sampled history) and the loop still comes to rest.
@@ -122,7 +126,7 @@ def test_plant_of_another_size_is_refused(models):
 def test_nonlinear_cli(capsys):
     from segrocket.app._cli import main
     argv = ["simulate", "--input", "delta", "--output", "alpha1", "--nonlinear", "--step", "0.5",
-            "--saturate", "delta=0.1", "--t-end", "20", "--json"]
+            "--saturate", "delta=0.1", "--t-end", "10", "--json"]
     assert main(argv) == 0
     import json
     data = json.loads(capsys.readouterr().out)

@@ -6,9 +6,12 @@ import subprocess
 import sys
 import types
 
+import pytest
+
 import segrocket
 
 
+@pytest.mark.subprocess
 def test_import_segrocket_is_light():
     """``import segrocket`` and the CLI module load neither SymPy nor SciPy."""
     code = ("import sys, segrocket, segrocket.app._cli; "
@@ -28,6 +31,7 @@ def test_every_public_name_resolves_even_after_all_submodules_are_imported():
     assert set(segrocket.__all__) <= set(dir(segrocket))
 
 
+@pytest.mark.subprocess
 def test_heavy_modules_are_loaded_only_where_used():
     """Importing the numeric stages (and running the paper's linear pipeline) loads neither
     scipy.signal, scipy.integrate, scipy.optimize, matplotlib nor python-control: each is

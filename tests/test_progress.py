@@ -70,7 +70,7 @@ def test_nonlinear_study_reports_each_run(vega):
     messages = []
     model, plant = vega, segrocket.derive_nonlinear(3).numeric()
     segrocket.nonlinear_study(model, plant,
-                              pairs=[("delta", "alpha1")], steps=[0.1], t_end=5.0,
+                              pairs=[("delta", "alpha1")], steps=[0.1], t_end=1.0,
                               progress=messages.append)
     assert messages == ["(delta, alpha1) step 0.1 rad",
                         "(delta, alpha1) step 0.1 rad with limits"]
