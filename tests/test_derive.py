@@ -47,13 +47,13 @@ def _assert_identical(a, b):
         assert A == B, (name, _is_zero(A - B))
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 8, 12])
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 8, pytest.param(12, marks=pytest.mark.slow)])
 def test_kane_identical_to_closed_form_uniform(n):
     """Second route (Lagrange + virtual work, closed form): identical matrices, uniform N <= 12."""
     _assert_identical(derive(n, cache=False), derive(n, method="closed-form", cache=False))
 
 
-@pytest.mark.parametrize("n", [2, 3, 4, 5])
+@pytest.mark.parametrize("n", [2, 3, 4, pytest.param(5, marks=pytest.mark.slow)])
 def test_kane_identical_to_closed_form_nonuniform(n):
     """Second route, per-segment parameters, N = 2..5: identical matrices."""
     _assert_identical(derive(n, uniform=False, cache=False),

@@ -34,7 +34,7 @@ def test_equals_kane_uniform(n):
     _assert_same(rocket_matrices(n), derive(n).numeric())
 
 
-@pytest.mark.parametrize("n", range(7, 13))
+@pytest.mark.parametrize("n", [*range(7, 12), pytest.param(12, marks=pytest.mark.slow)])
 def test_equals_closed_form_uniform(n):
     """N = 7..12 against the closed-form symbolic route (fast; Kane's in -m slow)."""
     params = {"m": 4e4, "I": 3e5, "h": 7.0, "k": 5e7, "T": 3e6}
@@ -47,7 +47,7 @@ def test_equals_kane_uniform_large(n):
     _assert_same(rocket_matrices(n), derive(n).numeric())
 
 
-@pytest.mark.parametrize("n", range(2, 6))
+@pytest.mark.parametrize("n", [2, 3, 4, pytest.param(5, marks=pytest.mark.slow)])
 def test_equals_kane_nonuniform(n):
     """Per-segment random values: identical to derive(N, uniform=False) to 1e-12."""
     params = _random_params(n, seed=n)

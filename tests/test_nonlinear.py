@@ -57,9 +57,10 @@ def _params(n, uniform, rng):
             **({"k": list(6e7 * rng.uniform(0.5, 1.5, n - 1))} if n > 1 else {})}
 
 
-#: N = 4, 5 derive larger nonlinear models (seconds each): slow.
+#: N = 4, 5 and the nonuniform N = 3 derive larger nonlinear models (seconds each): slow.
 CASES = [(1, True), (2, True), (3, True), pytest.param(4, True, marks=pytest.mark.slow),
-         pytest.param(5, True, marks=pytest.mark.slow), (2, False), (3, False)]
+         pytest.param(5, True, marks=pytest.mark.slow), (2, False),
+         pytest.param(3, False, marks=pytest.mark.slow)]
 
 
 @pytest.mark.parametrize("n, uniform", CASES)
@@ -140,7 +141,7 @@ def test_energy_and_momentum_by_hand_for_a_single_body():
     assert plant.angular_momentum([0.3, 2.0]) == pytest.approx(5e5 * 2.0, rel=1e-15)
 
 
-@pytest.mark.parametrize("n", [2, 3])
+@pytest.mark.parametrize("n", [2, pytest.param(3, marks=pytest.mark.slow)])
 def test_small_amplitude_response_converges_to_linear_as_amplitude_squared(n):
     """Open-loop response to initial attitudes of amplitude a: the nonlinear - linear
     difference divided by a scales as a^2 (ratio ~100 per decade). The model is mirror

@@ -25,7 +25,8 @@ def _deviation(resp, linear, r):
     return max(np.abs(resp.y[a] - linear.y[a]).max() for a in ("alpha1", "alpha2", "alpha3")) / r
 
 
-@pytest.mark.parametrize("pair", [("delta", "alpha1"), ("-f3", "alpha3")])
+@pytest.mark.parametrize("pair", [("delta", "alpha1"),
+                                  pytest.param(("-f3", "alpha3"), marks=pytest.mark.slow)])
 def test_tiny_step_equals_the_exact_linear_response(models, pair):
     """A 1e-4 rad step on the nonlinear plant, normalised, equals the exact
     linear response to 1e-6 (the nonlinear terms are O(r^2) relative, the integrator's
@@ -63,7 +64,7 @@ def test_small_step_reaches_the_target_and_settles_like_the_linear_design(models
 
 
 @pytest.mark.parametrize("pair, limit", [
-    (("delta", "alpha1"), {"delta": 0.1}),
+    pytest.param(("delta", "alpha1"), {"delta": 0.1}, marks=pytest.mark.slow),
     pytest.param(("-f3", "alpha3"), {"f3": 2.3e5}, marks=pytest.mark.slow)])
 def test_saturated_manoeuvre_respects_the_limits(models, pair, limit):
     """0.5 rad step with the actuator limited: no NaN, the physical input never exceeds its
@@ -123,6 +124,7 @@ def test_plant_of_another_size_is_refused(models):
         simulate(vega, "delta", "alpha1", plant=vega)
 
 
+@pytest.mark.slow
 def test_nonlinear_cli(capsys):
     from segrocket.app._cli import main
     argv = ["simulate", "--input", "delta", "--output", "alpha1", "--nonlinear", "--step", "0.5",

@@ -36,8 +36,14 @@ def _best_single(vega, inputs, outputs):
 
 
 @pytest.fixture(scope="module")
-def settling(vega):
-    return optimise_blend(vega, **PART, **SMALL)
+def messages():
+    """The progress messages of the :func:`settling` search."""
+    return []
+
+
+@pytest.fixture(scope="module")
+def settling(vega, messages):
+    return optimise_blend(vega, **PART, **SMALL, progress=messages.append)
 
 
 def test_settling_optimum_is_never_worse_than_the_best_single_pair(vega, settling):
@@ -144,10 +150,7 @@ def test_negative_sensor_weights_only_on_request(vega):
     assert signed.settling_time <= signed.single[2]
 
 
-def test_progress_messages(vega):
-    messages = []
-    optimise_blend(vega, inputs=["delta", "f3"], outputs=["alpha1"], progress=messages.append,
-                   maxiter=2, popsize=3)
+def test_progress_messages(settling, messages):
     assert messages and all(m.startswith("best settling") for m in messages)
 
 
