@@ -109,3 +109,27 @@ def test_notebook_executes_and_shows_its_figures(path):
                                      resources={"metadata": {"path": str(path.parent)}})
     client.execute()  # raises CellExecutionError on the first failing cell
     _check_outputs(nb, path.stem)
+
+
+@pytest.mark.slow
+def test_stored_nonlinear_rows_are_what_the_code_computes(vega):
+    """The first pair and step of notebooks/data/nonlinear_study.json, recomputed now, give
+    the stored rows (to 1e-6 relative: the integrator's tolerances are far tighter)."""
+    import segrocket
+
+    folder = NOTEBOOKS[0].parent
+    data = json.loads((folder / "data" / "nonlinear_study.json").read_text(encoding="utf-8"))
+    study = data["study"]
+    pair, step = tuple(study["pairs"][0]), study["steps"][0]
+    again = segrocket.nonlinear_study(vega, segrocket.derive_nonlinear(3).numeric(), pairs=[pair],
+                                      steps=[step], t_end=study["t_end"])
+    stored = [row for row in data["rows"] if row["pair"] == again.rows[0]["pair"]
+              and row["step"] == step]
+    assert len(stored) == len(again.rows) == 2
+    for kept, computed in zip(stored, again.rows, strict=True):
+        assert kept.keys() == computed.keys()
+        for key, value in computed.items():
+            if isinstance(value, float):
+                assert value == pytest.approx(kept[key], rel=1e-6), key
+            else:
+                assert value == kept[key], key
