@@ -202,6 +202,7 @@ def test_feasible_blend_example_is_certified_and_its_margin_is_its_products(vega
     assert "margin" in repr(found)
 
 
+@pytest.mark.slow
 def test_feasible_blend_margin_is_the_best_on_a_dense_grid(vega):
     """For two actuators and one sensor the best margin over all blends is found by a dense
     scan of the angle (independent of the linear programs)."""

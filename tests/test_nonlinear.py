@@ -238,6 +238,7 @@ def test_a_corrupt_nonlinear_cache_file_warns_once_and_heals(fresh_cache):
     assert derive_nonlinear(2).loaded_from == path
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_a_nonlinear_cache_hit_needs_no_sympy(fresh_cache):
     import os

@@ -53,6 +53,7 @@ def test_every_plot_function_draws_into_given_axes(vega):
         plot_chains(chains, ax=fig.subplots())
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_continuum_figures_leave_the_backend_unchanged_and_use_given_axes():
     """plot_stability_map and plot_convergence (issue 13): same contract as the others."""
