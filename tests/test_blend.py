@@ -20,7 +20,6 @@ from segrocket import (
     SignConditionError,
     blend_map,
     close_loop,
-    derive,
     equivalent_chain,
     feasible_blend,
     modal_form,
@@ -36,13 +35,8 @@ from segrocket.wavecontrol._step import analyse
 
 
 @pytest.fixture(scope="module")
-def vega():
-    return derive(3).numeric()
-
-
-@pytest.fixture(scope="module")
-def modal(vega):
-    return modal_form(vega)
+def modal(vega_modal):
+    return vega_modal
 
 
 # --- spelling and normalisation -------------------------------------------------------------
@@ -208,6 +202,7 @@ def test_feasible_blend_example_is_certified_and_its_margin_is_its_products(vega
     assert "margin" in repr(found)
 
 
+@pytest.mark.slow
 def test_feasible_blend_margin_is_the_best_on_a_dense_grid(vega):
     """For two actuators and one sensor the best margin over all blends is found by a dense
     scan of the angle (independent of the linear programs)."""

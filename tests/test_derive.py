@@ -47,29 +47,32 @@ def _assert_identical(a, b):
         assert A == B, (name, _is_zero(A - B))
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 8, 12])
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 8, pytest.param(12, marks=pytest.mark.slow)])
 def test_kane_identical_to_closed_form_uniform(n):
     """Second route (Lagrange + virtual work, closed form): identical matrices, uniform N <= 12."""
     _assert_identical(derive(n, cache=False), derive(n, method="closed-form", cache=False))
 
 
-@pytest.mark.parametrize("n", [2, 3, 4, 5])
+@pytest.mark.parametrize("n", [2, 3, 4, pytest.param(5, marks=pytest.mark.slow)])
 def test_kane_identical_to_closed_form_nonuniform(n):
     """Second route, per-segment parameters, N = 2..5: identical matrices."""
     _assert_identical(derive(n, uniform=False, cache=False),
                       derive(n, uniform=False, method="closed-form", cache=False))
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 4, 5])
+@pytest.mark.parametrize("n", [1, 2, 3, pytest.param(4, marks=pytest.mark.slow),
+                               pytest.param(5, marks=pytest.mark.slow)])
 def test_fast_kane_identical_to_straightforward_kane(n):
-    """The fast path (linearised kinematics) equals KanesMethod.linearize exactly, N <= 5."""
+    """The fast path (linearised kinematics) equals KanesMethod.linearize exactly, N <= 5
+    (N = 4, 5 take most of a minute: slow)."""
     _assert_identical(derive(n, cache=False), derive(n, method="straightforward", cache=False))
 
 
-def test_fast_kane_identical_to_straightforward_nonuniform():
-    """Per-segment parameters, N = 3: both Kane paths give identical matrices."""
-    _assert_identical(derive(3, uniform=False, cache=False),
-                      derive(3, uniform=False, method="straightforward", cache=False))
+@pytest.mark.parametrize("n", [2, pytest.param(3, marks=pytest.mark.slow)])
+def test_fast_kane_identical_to_straightforward_nonuniform(n):
+    """Per-segment parameters, N = 2, 3: both Kane paths give identical matrices."""
+    _assert_identical(derive(n, uniform=False, cache=False),
+                      derive(n, uniform=False, method="straightforward", cache=False))
 
 
 @pytest.mark.slow

@@ -57,7 +57,10 @@ def _params(n, uniform, rng):
             **({"k": list(6e7 * rng.uniform(0.5, 1.5, n - 1))} if n > 1 else {})}
 
 
-CASES = [(1, True), (2, True), (3, True), (4, True), (5, True), (2, False), (3, False)]
+#: N = 4, 5 and the nonuniform N = 3 derive larger nonlinear models (seconds each): slow.
+CASES = [(1, True), (2, True), (3, True), pytest.param(4, True, marks=pytest.mark.slow),
+         pytest.param(5, True, marks=pytest.mark.slow), (2, False),
+         pytest.param(3, False, marks=pytest.mark.slow)]
 
 
 @pytest.mark.parametrize("n, uniform", CASES)
@@ -115,7 +118,8 @@ def _coasting(n):
     return derive_nonlinear(n).numeric({"T": 0.0})
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 4, 5])
+@pytest.mark.parametrize("n", [1, 2, 3, pytest.param(4, marks=pytest.mark.slow),
+                               pytest.param(5, marks=pytest.mark.slow)])
 def test_coasting_conserves_angular_momentum_and_energy(n):
     """With T = 0 and no inputs, the angular momentum about the mass centre and the energy
     (kinetic + springs) are constants of the motion: drift <= 1e-8 relative over 5 s of a
@@ -137,7 +141,7 @@ def test_energy_and_momentum_by_hand_for_a_single_body():
     assert plant.angular_momentum([0.3, 2.0]) == pytest.approx(5e5 * 2.0, rel=1e-15)
 
 
-@pytest.mark.parametrize("n", [2, 3])
+@pytest.mark.parametrize("n", [2, pytest.param(3, marks=pytest.mark.slow)])
 def test_small_amplitude_response_converges_to_linear_as_amplitude_squared(n):
     """Open-loop response to initial attitudes of amplitude a: the nonlinear - linear
     difference divided by a scales as a^2 (ratio ~100 per decade). The model is mirror
@@ -234,6 +238,8 @@ def test_a_corrupt_nonlinear_cache_file_warns_once_and_heals(fresh_cache):
     assert derive_nonlinear(2).loaded_from == path
 
 
+@pytest.mark.slow
+@pytest.mark.subprocess
 def test_a_nonlinear_cache_hit_needs_no_sympy(fresh_cache):
     import os
     import subprocess
