@@ -7,11 +7,17 @@ import sympy as sp
 
 
 def pytest_configure(config):
-    """Keep the test run away from the user's model cache: one fresh folder per session
-    (inherited by the CLI and notebook subprocesses)."""
+    """Keep the test run away from the user's model cache: one fresh folder per run, inherited
+    by the CLI and notebook subprocesses and shared by pytest-xdist workers (the cache is safe
+    for concurrent use), removed by the process that made it."""
+    shared = os.environ.get("SEGROCKET_TEST_CACHE_DIR")
+    if shared and os.environ.get("PYTEST_XDIST_WORKER"):
+        config._segrocket_cache = None
+        os.environ["SEGROCKET_CACHE_DIR"] = shared
+        return
     folder = tempfile.mkdtemp(prefix="segrocket-test-cache-")
     config._segrocket_cache = (folder, os.environ.get("SEGROCKET_CACHE_DIR"))
-    os.environ["SEGROCKET_CACHE_DIR"] = folder
+    os.environ["SEGROCKET_CACHE_DIR"] = os.environ["SEGROCKET_TEST_CACHE_DIR"] = folder
 
 
 #: Docstring examples (run by ``--doctest-modules``) that integrate the nonlinear rocket or
@@ -40,7 +46,10 @@ def pytest_collection_modifyitems(config, items):
 
 
 def pytest_unconfigure(config):
+    if config._segrocket_cache is None:  # an xdist worker: the controller owns the folder
+        return
     folder, previous = config._segrocket_cache
+    os.environ.pop("SEGROCKET_TEST_CACHE_DIR", None)
     shutil.rmtree(folder, ignore_errors=True)
     if previous is None:
         os.environ.pop("SEGROCKET_CACHE_DIR", None)

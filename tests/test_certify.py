@@ -137,7 +137,10 @@ def test_certificate_is_the_check_point_by_point():
     assert jacobi_check(x, p, d, e, certify=True)["eigenvalues"][0] == np.abs(eig - x).max()
 
 
-@pytest.mark.parametrize("family, n", [("legendre", 100), ("hermite", 100), ("laguerre", 50)])
+@pytest.mark.parametrize("family, n", [
+    ("legendre", 60), ("laguerre", 50),
+    pytest.param("legendre", 100, marks=pytest.mark.slow),
+    pytest.param("hermite", 100, marks=pytest.mark.slow)])
 def test_default_check_passes_results_within_the_bound_of_mpmath(family, n):
     """Gauss rules with 60-digit references (bench/roundtrip.py families): the result of
     the default check has every eigenvalue within 8 n eps ||J|| of the data, and is within

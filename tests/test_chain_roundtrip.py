@@ -37,10 +37,10 @@ def _round_trip(family, n, seed):
     return m, k, lam, phi, _rel(mr, m), _rel(kr, k)
 
 
-ACCEPT = [("uniform", n, s) for n in (5, 20, 40) for s in range(2)] + \
-         [("log3", n, s) for n in (5, 15, 25) for s in range(2)]
-ACCEPT_SLOW = [("uniform", n, s) for n in (10, 30, 50, 60) for s in range(3)] + \
-              [("log3", n, s) for n in (10, 20, 25) for s in range(3, 6)]
+ACCEPT = [("uniform", n, s) for n in (5, 20) for s in range(2)] + \
+         [("log3", n, s) for n in (5, 15) for s in range(2)]
+ACCEPT_SLOW = [("uniform", n, s) for n in (10, 30, 40, 50, 60) for s in range(3)] + \
+              [("log3", n, s) for n in (10, 20, 25) for s in range(6)]
 
 
 def _check_accepted(family, n, seed, certify=False):
@@ -60,8 +60,10 @@ def test_well_conditioned_chains_within_their_stated_bound(family, n, seed):
     _check_accepted(family, n, seed)
 
 
-@pytest.mark.parametrize("family, n, seed", [("uniform", 20, 1), ("uniform", 40, 0),
-                                             ("log3", 25, 1)])
+@pytest.mark.parametrize("family, n, seed", [
+    ("uniform", 20, 1),
+    pytest.param("uniform", 40, 0, marks=pytest.mark.slow),
+    pytest.param("log3", 25, 1, marks=pytest.mark.slow)])
 def test_certified_chains_within_their_stated_bound(family, n, seed):
     """The full certificate returns the same chain, within the same bound."""
     _check_accepted(family, n, seed, certify=True)
@@ -77,8 +79,10 @@ def test_well_conditioned_chains_within_their_stated_bound_more(family, n, seed)
     _check_accepted(family, n, seed)
 
 
-@pytest.mark.parametrize("family, n, seed", [("log5", 20, 0), ("log8", 10, 0), ("log8", 20, 1),
-                                             ("log3", 40, 1), ("log3", 40, 3)])
+@pytest.mark.parametrize("family, n, seed", [
+    ("log5", 20, 0), ("log8", 10, 0), ("log8", 20, 1),
+    pytest.param("log3", 40, 1, marks=pytest.mark.slow),
+    pytest.param("log3", 40, 3, marks=pytest.mark.slow)])
 def test_wide_spans_accurate_or_refused(family, n, seed):
     """Wider spans: within the stated bound, or IllConditionedError -- never a chain
     off by more than its own error bound."""

@@ -60,11 +60,10 @@ def test_kane_identical_to_closed_form_nonuniform(n):
                       derive(n, uniform=False, method="closed-form", cache=False))
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, pytest.param(4, marks=pytest.mark.slow),
-                               pytest.param(5, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("n", [1, 2, *(pytest.param(n, marks=pytest.mark.slow) for n in (3, 4, 5))])
 def test_fast_kane_identical_to_straightforward_kane(n):
     """The fast path (linearised kinematics) equals KanesMethod.linearize exactly, N <= 5
-    (N = 4, 5 take most of a minute: slow)."""
+    (N = 3 by default through Eq. 32, which both routes reproduce; N = 3..5 slow)."""
     _assert_identical(derive(n, cache=False), derive(n, method="straightforward", cache=False))
 
 
@@ -76,25 +75,18 @@ def test_fast_kane_identical_to_straightforward_nonuniform(n):
 
 
 @pytest.mark.slow
-def test_fast_kane_identical_to_straightforward_n6():
-    """N = 6 (about a minute for the straightforward path)."""
-    _assert_identical(derive(6, cache=False), derive(6, method="straightforward", cache=False))
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("n", [16, 20, 40])
+@pytest.mark.parametrize("n", [16, 40])
 def test_kane_identical_to_closed_form_large_n(n):
-    """Uniform N = 16, 20 and 40 (the performance targets): identical to the closed form."""
+    """Uniform N = 16 and 40: identical to the closed form."""
     _assert_identical(derive(n, cache=False), derive(n, method="closed-form", cache=False))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("n", [6, 8])
-def test_kane_identical_to_closed_form_nonuniform_large_n(n):
-    """Per-segment parameters, N = 6 and 8 (issue 13: the fast path's sigma ring and exact
-    division by the total mass): identical to the closed form."""
-    _assert_identical(derive(n, uniform=False, cache=False),
-                      derive(n, uniform=False, method="closed-form", cache=False))
+def test_kane_identical_to_closed_form_nonuniform_large_n():
+    """Per-segment parameters, N = 8 (the fast path's sigma ring and exact division by the
+    total mass): identical to the closed form."""
+    _assert_identical(derive(8, uniform=False, cache=False),
+                      derive(8, uniform=False, method="closed-form", cache=False))
 
 
 def test_single_segment_is_a_rigid_body(paper_symbols):

@@ -42,6 +42,7 @@ def test_rkpw_gauss_laguerre_weights_down_to_1e_300(laguerre180):
     assert _err(d, e, d0, e0) <= 1e-12
 
 
+@pytest.mark.slow
 def test_rkpw_gauss_hermite(hermite200):
     lam, w, d0, e0 = hermite200
     d, e = jacobi_from_spectrum(lam, w)
@@ -57,6 +58,7 @@ def test_rkpw_gauss_rules_large(family, n):
     assert _err(d, e, d0, e0) <= 1e-12
 
 
+@pytest.mark.slow
 def test_dense_oracle_refused_on_hermite_tiny_weights(hermite200):
     """The Householder oracle is normwise accurate only: on Hermite data it loses the tiny
     weights (its J is off by O(1e-1) ||J||); the weight check refuses it."""

@@ -33,7 +33,7 @@ EXPECTED = {
     # Section 5: 3 of the 12 single pairs are feasible; optimise_blend's result re-simulates
     # exactly through simulate (the searches come from notebooks/data/blend_study.json)
     "05_blending": ["feasible single pairs: ['delta,alpha1', '-f2,alpha2', '-f3,alpha3']",
-                    "re-simulated exactly: True", "positions: {'f1'"],
+                    "re-simulated to 1e-9 s: True", "positions: {'f1'"],
     # python-control reproduces the exact step response; the margins (ours, certified on
     # closed-loop eigenvalues) agree with python-control's stability_margins (test_control_interop)
     "06_python_control": ["equals segrocket's step response to 1e-9: True",

@@ -168,7 +168,8 @@ def _matched(values, reference):
     return reference[nearest]
 
 
-@pytest.mark.parametrize("n, params", [(3, None), (10, None), (50, "beam"), (200, "beam")])
+@pytest.mark.parametrize("n, params", [(3, None), (10, None), (50, "beam"),
+                                       pytest.param(200, "beam", marks=pytest.mark.slow)])
 def test_spectrum_agrees_with_a_dense_qz_solve(n, params):
     """The eigenvalues from B(T) = L^T K(T)^-1 L against QZ on the pencil (K(T), S)
     (scipy.linalg.eigvals(A, B), an independent route), below and above the critical
@@ -224,7 +225,8 @@ def test_flutter_function_bound_covers_the_50_digit_value(n, params):
         assert err < 0.01 * abs(float(exact))     # decides the sign 1e-7 from the root
 
 
-@pytest.mark.parametrize("n, params", [(10, None), (50, "beam"), (200, "beam")])
+@pytest.mark.parametrize("n, params", [(10, None), (50, "beam"),
+                                       pytest.param(200, "beam", marks=pytest.mark.slow)])
 def test_certificate_holds_in_a_dense_qz_solve(n, params):
     """The certified bracket T (1 -+ accuracy), checked by QZ on the pencil (independent of
     the B(T) route): every eigenvalue real and positive below, a complex pair above."""
