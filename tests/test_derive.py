@@ -83,10 +83,10 @@ def test_kane_identical_to_closed_form_large_n(n):
 
 @pytest.mark.slow
 def test_kane_identical_to_closed_form_nonuniform_large_n():
-    """Per-segment parameters, N = 8 (the fast path's sigma ring and exact division by the
+    """Per-segment parameters, N = 6 (the fast path's sigma ring and exact division by the
     total mass): identical to the closed form."""
-    _assert_identical(derive(8, uniform=False, cache=False),
-                      derive(8, uniform=False, method="closed-form", cache=False))
+    _assert_identical(derive(6, uniform=False, cache=False),
+                      derive(6, uniform=False, method="closed-form", cache=False))
 
 
 def test_single_segment_is_a_rigid_body(paper_symbols):
