@@ -1,4 +1,4 @@
-"""The blending study of issue 15 (README section "Blended actuators and sensors").
+"""The blending study (the guide page on blends, notebook 05).
 
 For the paper's 3-segment Vega (Table 1) and the 30 m Vega split into 8 segments
 (``beam_parameters``: M = 1.5e5 kg, EI = 6e8 N m^2, T = 2.3e6 N), for each objective of

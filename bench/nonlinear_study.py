@@ -1,4 +1,4 @@
-"""The validation study of the linear WBC design on the nonlinear rocket (README table, figure).
+"""The validation study of the linear WBC design on the nonlinear rocket (notebook 04's data).
 
 Runs :func:`segrocket.nonlinear_study` for the paper's three pairs, steps 0.001 ... 1 rad,
 with and without the equal-authority actuator limits (gimbal +-0.1 rad, thrusters of the

@@ -1,4 +1,4 @@
-"""Blended actuators and sensors (issue 15): blends in the pipeline, their feasibility, maps.
+"""Blended actuators and sensors : blends in the pipeline, their feasibility, maps.
 
 Independent checks: a blend's chain is the chain of the modal data ``b = B w``, ``c = C v``
 computed here by hand; the blended closed loop is assembled here from the rocket's matrices;

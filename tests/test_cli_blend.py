@@ -1,4 +1,4 @@
-"""Blends on the command line (issue 15): --input/--output blends, screen of a blend,
+"""Blends on the command line : --input/--output blends, screen of a blend,
 segrocket optimise, and one-line errors."""
 
 import json

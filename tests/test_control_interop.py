@@ -1,4 +1,4 @@
-"""python-control interop (issue 16): named state-space exports, open loops and margins.
+"""python-control interop: named state-space exports, open loops and margins.
 
 python-control is an independent implementation of everything checked here: its step
 response (``forced_response``), its ``interconnect`` of named signals, its ``feedback`` and
@@ -28,7 +28,7 @@ def _outputs(result, sys_):
 @pytest.mark.parametrize("options", [{}, {"sensor_delay": 0.002}, {"actuator_lag": 0.005}],
                          ids=["ideal", "delay", "lag"])
 def test_step_response_of_the_exported_loop_equals_ours(vega, pair, options):
-    """Acceptance (issue 16): ``control.step_response(resp.loop.to_control(), T=resp.t)``
+    """``control.step_response(resp.loop.to_control(), T=resp.t)``
     equals ``resp.y`` to 1e-9 for every output, by name."""
     resp = segrocket.simulate(vega, *pair, **options)
     sys_ = resp.loop.to_control()

@@ -62,8 +62,8 @@ def test_orders_and_limits(study):
 
 
 def test_settling_times_converge(study):
-    """Issue 13 reports 2.56 s at N = 3 and 1.82 s at N = 24 for (delta, alpha1); ours
-    converge monotonically to about 1.82 s."""
+    """The (delta, alpha1) settling times of the 30 m vehicle converge monotonically with N,
+    to about 1.82 s (2.56 s at N = 3)."""
     times = [r.settling_time for r in study.rows]
     assert np.all(np.diff(times) < 0)
     assert study.extrapolated["settling_time"].value == pytest.approx(1.82, abs=0.01)

@@ -1,4 +1,4 @@
-"""Hostile input (issue 12): every bad input is one clear SegrocketError, extreme magnitudes are
+"""Hostile input: every bad input is one clear SegrocketError, extreme magnitudes are
 diagnosed as what they are, every public object pickles, and fuzzing the numeric entry points
 raises nothing but SegrocketErrors and returns no NaN. Cache files: tests/test_hostile_cache.py.
 """
@@ -147,7 +147,7 @@ def _bad_inputs():
          r"parameter 'h\[1\]' must be a real number, got '2'"),
         ("T-sequence", lambda f: r3n().numeric({"T": [1.0, 2.0]}), ParameterError,
          "'T' .*must be a scalar"),
-        # overflow of the evaluated matrices (issue 12: was "M must be finite" downstream)
+        # overflow of the evaluated matrices, named as a parameter error
         ("overflow-M", lambda f: r3().numeric({"m": 1e300, "h": 1e10}), ParameterError,
          r"overflow the double range: M\[0, 0\] is inf .*m = 1e\+300, .*h = 1e\+10"),
         ("overflow-K", lambda f: r3().numeric({"k": 1e308, "T": 1e308}), ParameterError,
@@ -204,7 +204,7 @@ def _bad_inputs():
          SpectrumError, "negative"),
         ("chain-mixed-signs", lambda f: sr.equivalent_chain([0, 1], [1, -1], [1, 1]),
          SignConditionError, "sign of b_i c_i differs"),
-        # products and scales outside the double range (issue 12: "b_i c_i = 0")
+        # products and scales outside the double range (not "b_i c_i = 0")
         ("bc-overflow", lambda f: sr.equivalent_chain([0, 1, 2], [1e200] * 3, [1e200] * 3),
          DataError, r"b_i c_i overflows the double range for mode 1: b_i = 1e\+200"),
         ("bc-underflow", lambda f: sr.equivalent_chain([0, 1, 2], [1e-200] * 3, [1e-200] * 3),
@@ -215,7 +215,7 @@ def _bad_inputs():
          r"b_i / c_i = 1e317 for mode 1 .*a_i = sqrt\(b_i / c_i\)"),
         ("ground-spring", lambda f: sr.equivalent_chain([1e-300], [1e10], [1.0]), DataError,
          "static compliance of the grounded chain"),
-        # close_loop (issue 12: raw errors for str / None / arrays)
+        # close_loop: str / None / arrays
         ("delay-str", lambda f: sr.close_loop(f["plant"], sr.wbc(f["chain"]),
                                               sensor_delay="0.1"),
          TuningError, "sensor_delay must be a real number, got '0.1' of type str"),
@@ -266,7 +266,7 @@ def _bad_inputs():
         ("modal-singular", lambda f: sr.modal_form(np.zeros((2, 2)), np.eye(2), np.ones(2),
                                                    np.ones(2)),
          SpectrumError, "mass matrix is singular to working precision"),
-        # extreme magnitudes (issue 12: K ~ 1e308 was reported as "mass matrix singular")
+        # extreme magnitudes (K ~ 1e308 is not a "singular mass matrix")
         ("K-overflow", lambda f: sr.modal_form(np.eye(2), [[1e308, -1e308], [-1e308, 1e308]],
                                                np.ones(2), np.ones(2)),
          DataError, (r"eigenvalues of K v = λ M v overflow the double range: max \|K\| = 1e\+308 "
@@ -546,8 +546,8 @@ def _vector(n, elements):
     return hnp.arrays(np.float64, (n,), elements=elements)
 
 
-#: Eigenvalues up to 1e150 and weights up to 1e300 (the whole double range is issue 11's
-#: work on the inverse solvers); b and c anywhere, with NaN, inf, 0 and subnormals.
+#: Eigenvalues up to 1e150 and weights up to 1e300 (the inverse solvers scale the whole
+#: double range); b and c anywhere, with NaN, inf, 0 and subnormals.
 _EIGENVALUE = st.one_of(st.floats(-1e150, 1e150), st.sampled_from([0.0, 5e-324, float("nan")]))
 _FACTOR = st.one_of(_ANY_FLOAT, st.sampled_from([0.0, 1e-300, -1e-300, 5e-324, 1e300]))
 
@@ -561,7 +561,7 @@ def test_fuzz_equivalent_chain_and_jacobi(data, method):
     with contextlib.suppress(SegrocketError):
         _finite(sr.equivalent_chain(lam, b, c, method=method, allow_sign_flip=True))
     weights = np.where(np.abs(b) > 1e300, 1.0, b)  # a sum of weights above the double range:
-    try:                                             # issue 11 (the solvers' internal scaling)
+    try:                                             # the solvers' internal scaling
         d, e = sr.jacobi_from_spectrum(lam, weights, method=method)
         assert np.all(np.isfinite(d)) and np.all(np.isfinite(e))
     except SegrocketError:

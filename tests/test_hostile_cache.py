@@ -1,4 +1,4 @@
-"""Hostile cache files (issue 12): any file at a cache path gives one one-line CacheWarning and a
+"""Hostile cache files: any file at a cache path gives one one-line CacheWarning and a
 re-derivation, never an exception or a hang, and the next process finds a valid file again.
 Also the CLI's handling of cache failures (one line, silent with -q, exit 2)."""
 

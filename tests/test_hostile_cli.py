@@ -1,4 +1,4 @@
-"""Hostile command lines (issue 12): every failure is one line on stderr with exit 2, never a
+"""Hostile command lines: every failure is one line on stderr with exit 2, never a
 traceback; JSON output is strict; documented exit codes for an unstable simulation and a failed
 paper check."""
 
@@ -126,7 +126,8 @@ def test_unwritable_out_folder(tmp_path, monkeypatch):
 
 
 def test_paper_without_matplotlib_is_one_line(tmp_path, monkeypatch):
-    """The README promises one line and exit 2 (sys.modules[name] = None makes import fail)."""
+    """Figures without matplotlib: one line and exit 2 (sys.modules[name] = None makes import
+    fail)."""
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     code, out, err = _run(["paper", "--out", str(tmp_path / "figs")])
     assert code == 2 and out == ""

@@ -239,7 +239,7 @@ def test_expression_trees_round_trip_exactly():
 
 
 def test_uniform_batches_use_the_monomial_form():
-    """Issue 13: a uniform model's entries are a few parameter monomials (1, k, h, T h, I,
+    """A uniform model's entries are a few parameter monomials (1, k, h, T h, I,
     m h^2) times constant matrices; batches evaluate that way, equal to the expression
     trees to 1e-14, and the constant C is one read-only array, not a copy per set."""
     from segrocket.model._compiled import CompiledMatrices

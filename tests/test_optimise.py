@@ -133,7 +133,7 @@ def test_positions_are_searched_and_the_model_rebuilt(vega):
 @pytest.mark.slow
 def test_overshoot_limit(vega):
     """With sensor alpha2 the settling optimum swings alpha1, alpha3 far beyond the reference
-    (README: 1558 % and 1871 %); max_overshoot keeps every attitude within the limit."""
+    (beyond 40 %); max_overshoot = 40 keeps every attitude within that limit."""
     free = optimise_blend(vega, outputs=["alpha2"], **SMALL)
     limited = optimise_blend(vega, outputs=["alpha2"], max_overshoot=40.0, **SMALL)
     assert max(free.response.overshoot[y] for y in vega.outputs) > 40.0

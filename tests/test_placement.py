@@ -1,4 +1,4 @@
-"""Thrusters placed along their segments: the parameter ``s`` (issue 15, part 4).
+"""Thrusters placed along their segments: the parameter ``s``.
 
 Thruster f_i acts at ``s_i h_i`` above the base of segment i (``s = 1``: the top, the
 paper's model). The checks: the symbolic model with positions is the paper's at ``s = 1``

@@ -56,7 +56,7 @@ def test_every_plot_function_draws_into_given_axes(vega):
 @pytest.mark.slow
 @pytest.mark.subprocess
 def test_continuum_figures_leave_the_backend_unchanged_and_use_given_axes():
-    """plot_stability_map and plot_convergence (issue 13): same contract as the others."""
+    """plot_stability_map and plot_convergence: same contract as the others."""
     code = """
 import matplotlib
 matplotlib.use("svg")
@@ -95,8 +95,8 @@ def test_continuum_figures_reject_wrong_inputs():
 
 
 def test_fig4_has_math_labels_the_band_and_the_slow_settling(vega):
-    """Issue 16: alpha_1 as mathtext, the 2 % band, and a time axis that shows the slowest
-    output settle ((-f2, alpha2): alpha1 settles after about 73 s, README), with an inset of
+    """alpha_1 as mathtext, the 2 % band, and a time axis that shows the slowest
+    output settle ((-f2, alpha2): alpha1 settles after about 73 s), with an inset of
     the first seconds; the other panels stay short."""
     import matplotlib.figure
 
@@ -120,7 +120,7 @@ def test_fig4_has_math_labels_the_band_and_the_slow_settling(vega):
 
 
 def test_fig3_boxes_have_area_proportional_to_mass_and_springs_touch_them(vega):
-    """Issue 16: Fig. 3 as its docstring says: box area proportional to mass (equal aspect),
+    """Fig. 3 as its docstring says: box area proportional to mass (equal aspect),
     springs from face to face, one scientific number format with units."""
     import matplotlib.figure
     import numpy as np

@@ -1,4 +1,4 @@
-"""Progress (issue 16): ``progress=`` accepts True/False/None/a callable; tqdm bars only on a
+"""Progress: ``progress=`` accepts True/False/None/a callable; tqdm bars only on a
 terminal (silent without tqdm or a terminal); step messages on the ``segrocket`` logger,
 which the library never configures; the CLI's own handler lives for one command."""
 

@@ -1,5 +1,5 @@
-"""The source distribution holds everything its test suite needs (issue 12: the sdist shipped
-tests/ without conftest.py, derivation/ or notebooks/, so 8 of 9 tests failed from it)."""
+"""The source distribution holds everything its test suite needs (tests/ with conftest.py,
+derivation/, notebooks/ and their data)."""
 
 import subprocess
 import sys

@@ -58,8 +58,8 @@ def test_divergence_is_the_exact_root_of_the_symbolic_stiffness(n):
 
 
 def test_table1_n4_flutters_near_2_45e7():
-    """NOTES (Table 1 values, N = 4): the first loss of stability is a complex pair (flutter)
-    near 2.45e7 N, between 2.4e7 and 2.5e7 (README); modes 2 and 3 meet."""
+    """Table 1 values per segment, N = 4: the first loss of stability is a complex pair (flutter)
+    near 2.45e7 N, between 2.4e7 and 2.5e7; modes 2 and 3 meet."""
     crit = critical_thrust(4)
     assert crit.kind == "flutter" and crit.modes == (2, 3)
     assert 2.4e7 < crit.thrust < 2.5e7

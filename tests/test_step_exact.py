@@ -1,4 +1,4 @@
-"""Exact step responses (issue: numerical trust): metrics between samples against an
+"""Exact step responses: metrics between samples against an
 independent reference, final values over the whole delay and lag range, validation."""
 
 import numpy as np
@@ -69,7 +69,8 @@ def test_settling_times_equal_a_1e_6_s_reference(vega, pair):
 
 
 def test_paper_settling_times_at_the_printed_precision(vega):
-    """README: (delta, alpha1) settles in 3.13 / 2.11 / 2.06 s (alpha1..3), exactly located."""
+    """(delta, alpha1) settles in 3.13 / 2.11 / 2.06 s (alpha1..3, as `segrocket paper` prints
+    them), exactly located."""
     resp = simulate(vega, "delta", "alpha1")
     assert [round(resp.settling_time[f"alpha{i}"], 2) for i in (1, 2, 3)] == [3.13, 2.11, 2.06]
 
