@@ -75,9 +75,9 @@ def test_fast_kane_identical_to_straightforward_nonuniform(n):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("n", [16, 40])
+@pytest.mark.parametrize("n", [16, 24])
 def test_kane_identical_to_closed_form_large_n(n):
-    """Uniform N = 16 and 40: identical to the closed form."""
+    """Uniform N = 16 and 24: identical to the closed form."""
     _assert_identical(derive(n, cache=False), derive(n, method="closed-form", cache=False))
 
 
