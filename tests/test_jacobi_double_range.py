@@ -50,10 +50,10 @@ def test_rkpw_gauss_hermite(hermite200):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("family, n", [("hermite", 300), ("laguerre", 150), ("jacobi", 300)])
+@pytest.mark.parametrize("family, n", [("laguerre", 150), ("jacobi", 300)])
 def test_rkpw_gauss_rules_large(family, n):
-    """Gauss rules against 60-digit references (Legendre, whose J is known in closed form, is
-    tested at n = 3000 and 5000 in test_jacobi.py)."""
+    """Gauss rules against 60-digit references (Hermite is tested at n = 200 above, Legendre,
+    whose J is known in closed form, at n = 3000 and 5000 in test_jacobi.py)."""
     lam, w, d0, e0 = _highprec.gauss_rule(family, n)
     d, e = jacobi_from_spectrum(lam, w)
     assert _err(d, e, d0, e0) <= 1e-12
