@@ -23,7 +23,9 @@ chain; the plant is integrated with :func:`scipy.integrate.solve_ivp`:
 
 The reported outputs are the design model's sensors ``y = C q`` and the chain positions
 ``x = P q``. Integration: DOP853 (explicit Runge-Kutta of order 8), ``rtol = 1e-9`` and
-``atol = 1e-12 * |r|`` on every state by default, dense output; metrics are located on the
+``atol = rtol |r| / 10`` on every state by default (the outputs are of the order of ``|r|``: a
+tenth of the relative tolerance at that scale, so states that stay near zero, the barely
+excited high modes, do not set the step), dense output; metrics are located on the
 dense output between steps (so to the integrator's accuracy).
 """
 
@@ -149,28 +151,33 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     wave = np.zeros((4, nz))
     wave[:, :n] = np.outer(B_w[:, 0], c_row)
     wave[:, nx:nx + 4] = A_w
-    rows = np.vstack((request, wave + np.outer(wave_force, request)))
-    wave_offset = B_w[:, 2] * r + wave_force * request_offset
+    # one product gives [f_r, q', 0, x_w'(, 0)] over z (the accelerations and the lag's rate
+    # are written over their rows)
+    linear = np.zeros((1 + nz, nz))
+    linear[0] = request
+    linear[1:1 + n, n:nx] = np.eye(n)
+    linear[1 + nx:1 + nx + 4] = wave + np.outer(wave_force, request)
+    offset = np.zeros(1 + nz)
+    offset[0] = request_offset
+    offset[1 + nx:1 + nx + 4] = B_w[:, 2] * r + wave_force * request_offset
     drive = sign * w
     # the multibody plant's accelerations without its argument checks
     accelerations = plant._rates if isinstance(plant, NonlinearMultibody) else None
 
     def rhs(t: float, z: FloatArray) -> FloatArray:
-        top = rows @ z
-        f_r = float(top[0]) + request_offset
+        v = linear @ z
+        v += offset
+        f_r = float(v[0])
+        out = v[1:]
         # the applied force never exceeds the limit (the lag state can, by the integrator's
         # tolerance, so it is clipped as well)
         f0 = min(max(float(z[nx + 4]) if lag else f_r, -limit), limit)
-        wave_rate = top[1:] + wave_offset
         if f0 != f_r:
-            wave_rate += wave_force * (f0 - f_r)
-        out = np.empty(nz)
+            out[nx:nx + 4] += wave_force * (f0 - f_r)
         if accelerations is None:
             out[:nx] = dynamics.rhs(t, z[:nx], drive * f0)
         else:
-            out[:n] = z[n:nx]
             out[n:nx] = accelerations(z[:nx], drive * f0)
-        out[nx:nx + 4] = wave_rate
         if lag:
             out[nx + 4] = min(max((min(max(f_r, -limit), limit) - f0) / actuator_lag, -rate),
                               rate)
@@ -180,7 +187,7 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
 
     z0 = np.zeros(nz)
     scale = abs(r)
-    sol = solve_ivp(rhs, (0.0, t_end), z0, method=_METHOD, rtol=rtol, atol=1e-12 * scale,
+    sol = solve_ivp(rhs, (0.0, t_end), z0, method=_METHOD, rtol=rtol, atol=0.1 * rtol * scale,
                     dense_output=True)
     if not sol.success:
         raise TuningError(f"the closed-loop simulation failed at t = {sol.t[-1]:.4g} s: "
