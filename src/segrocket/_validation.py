@@ -33,6 +33,8 @@ __all__ = [
     "as_finite_vector",
     "check_bool",
     "check_choice",
+    "check_work",
+    "integer",
     "check_pencil",
     "check_products",
     "check_scales",
@@ -137,6 +139,56 @@ def check_choice(name: str, value: object, choices: Sequence[str]) -> str:
     if isinstance(value, str) and value in choices:
         return value
     raise OptionError(f"{name} must be one of {', '.join(map(repr, choices))}, got {value!r}")
+
+
+def integer(name: str, value: object, *, low: int | None = None, high: int | None = None,
+            error: type[SegrocketError] = OptionError, rule: str = "") -> int:
+    """``value`` as an ``int``: a Python or numpy integer (not a bool, a float or a string)
+    in ``low..high`` (either bound optional); otherwise ``error`` naming ``name``, the value
+    and the range (``rule`` adds why the range is what it is)."""
+    if low is None:
+        bounds = "" if high is None else f" <= {high}"
+    else:
+        bounds = f" >= {low}" if high is None else f" in {low}..{high}"
+    why = f" ({rule})" if rule else ""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        hint = (f"; pass int({value!r}) if that is what you mean"
+                if isinstance(value, (float, np.floating)) and float(value).is_integer() else "")
+        raise error(f"{name} must be an integer{bounds}{why}, got {_short(value)} of type "
+                    f"{type(value).__name__}{hint}")
+    number = int(value)
+    if (low is not None and number < low) or (high is not None and number > high):
+        raise error(f"{name} must be an integer{bounds}{why}, got {_short(number)}")
+    return number
+
+
+#: The memory a call may plan to use [bytes]: a call whose estimate is larger refuses before
+#: it starts (:func:`check_work`), instead of running out of memory or for hours.
+MAX_WORK_BYTES = 4 * 2**30
+
+
+def check_work(what: str, n_bytes: float, *, hint: str = "",
+               error: type[SegrocketError] = OptionError) -> None:
+    """Refuse, before any work, a call whose arrays would take more than
+    :data:`MAX_WORK_BYTES`.
+
+    ``what`` names the call and the size that drives it (``"rocket_matrices(N = 100000)"``),
+    ``n_bytes`` its estimate (the largest arrays it allocates at once), ``hint`` what to do
+    instead.
+    """
+    if not n_bytes <= MAX_WORK_BYTES:
+        more = f"; {hint}" if hint else ""
+        raise error(f"{what} would need about {_bytes(n_bytes)} of memory, more than the "
+                    f"{_bytes(MAX_WORK_BYTES)} a call may plan for{more}")
+
+
+def _bytes(n: float) -> str:
+    if not math.isfinite(n) or n >= 2**80:
+        return f"{n:.3g} bytes"
+    for unit, size in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n:.3g} bytes"
 
 
 def real_number(name: str, value: object, *, error: type[SegrocketError] = DataError,

@@ -58,6 +58,7 @@ from .._validation import (
     check_choice,
     check_type,
     freeze,
+    integer,
     positive_number,
 )
 from ..core._blend import _names, feasible_blend
@@ -436,10 +437,9 @@ def optimise_blend(rocket: NumericRocket, *, inputs: Sequence[str] | None = None
     """
     check_type("rocket", rocket, NumericRocket, " (see SymbolicRocket.numeric)")
     objective = check_choice("objective", objective, OBJECTIVES)
-    for name, number, low in (("maxiter", maxiter, 1), ("popsize", popsize, 1),
-                              ("seed", seed, 0)):
-        if isinstance(number, bool) or not isinstance(number, int) or number < low:
-            raise OptionError(f"{name} must be an integer >= {low}, got {number!r}")
+    maxiter, popsize, seed = (integer(name, number, low=low) for name, number, low in
+                              (("maxiter", maxiter, 1), ("popsize", popsize, 1),
+                               ("seed", seed, 0)))
     for name, flag in (("tune", tune), ("negative_outputs", negative_outputs)):
         if not isinstance(flag, bool):
             raise ArgumentTypeError(f"{name} must be True or False, got {flag!r}")
@@ -461,7 +461,14 @@ def optimise_blend(rocket: NumericRocket, *, inputs: Sequence[str] | None = None
         problem.max_settling = 2 * by_settling[0][0] if by_settling else math.inf
     singles = _single_pairs(problem)
     starts = [x for _, x, _, _ in singles]
-    if not singles:
+    if not singles and (math.isfinite(problem.max_overshoot)
+                        or math.isfinite(problem.max_settling)):
+        # pairs that satisfy Eq. 30/31 but miss the limits still start the search (and
+        # the limits, not the sign condition, are what a failure reports)
+        starts = [x for _, x, _, _ in _single_pairs(_Problem(
+            rocket, modal, ins, outs, "settling", tune, placed,
+            negative_outputs=negative_outputs))]
+    if not starts:
         example = feasible_blend(modal, inputs=ins, outputs=outs)
         if not example.feasible:
             raise SignConditionError(f"no blend of inputs {list(ins)} and outputs {list(outs)} "

@@ -157,8 +157,9 @@ def jacobi_from_spectrum(eigenvalues: npt.ArrayLike, weights: npt.ArrayLike, *,
 
 
 def power_of_two(value: float) -> float:
-    """The power of two ``2**k`` with ``value / 2**k`` in [0.5, 1) (1.0 for 0)."""
-    return 1.0 if value == 0 else math.ldexp(1.0, math.frexp(value)[1])
+    """The power of two ``2**k`` with ``value / 2**k`` in [0.5, 1) (1.0 for 0); at most
+    ``2**1023``, the largest double power of two (``value / 2**1023`` in [1, 2) above it)."""
+    return 1.0 if value == 0 else math.ldexp(1.0, min(math.frexp(value)[1], 1023))
 
 
 class Scaled(NamedTuple):

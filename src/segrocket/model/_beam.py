@@ -14,11 +14,12 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .._errors import ArgumentTypeError, ParameterError
+from .._errors import ArgumentTypeError, ParameterError, SegmentCountError
 from .._validation import (
     FloatArray,
     FrozenDict,
     check_choice,
+    check_work,
     positive_number,
     real_number,
 )
@@ -572,8 +573,47 @@ def beam_parameters(n_segments: int, *, length: float, mass: Distribution,
     [80000000, 53333333]
     """
     n = check_segments(n_segments)
+    check_work(f"beam_parameters(N = {n})", _SEGMENT_BYTES * float(n), error=SegmentCountError)
     L = positive_number("length", length, error=ParameterError, unit="m")
     T = positive_number("thrust", thrust, error=ParameterError, allow_zero=True, unit="N")
+    with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
+        result = _beam(n, L, T, mass, EI, rotary_inertia, thruster_position, point_masses,
+                       breakpoints)
+    _check_range(result, L, mass, EI)
+    return result
+
+
+#: The memory beam_parameters works in per segment [bytes] (measured: a peak of 141 doubles
+#: per segment integrating a callable profile at N = 200000).
+_SEGMENT_BYTES = 160 * 8
+
+
+def _check_range(result: Mapping[str, Any], length: float, mass: Any, EI: Any) -> None:
+    """A :class:`ParameterError` if a segment's value left the double range (``I`` or ``h``
+    0, ``k`` inf...): the profile's scale does not fit the number of segments."""
+    for key in ("m", "I", "h", "k"):
+        values = np.atleast_1d(np.asarray(result.get(key, ()), dtype=float))
+        bad = np.flatnonzero(~(np.isfinite(values) & (values > 0)))
+        if bad.size:
+            i = int(bad[0])
+            where = f"{key}[{i}]" if values.size > 1 else key
+            shown = ", ".join(f"{name} = {_short_value(v)}"
+                              for name, v in (("length", length), ("mass", mass), ("EI", EI)))
+            raise ParameterError(
+                f"beam_parameters: the segment value {where} = {float(values[i])!r} is outside "
+                f"the double range (it must be positive and finite) for {shown}; rescale the "
+                f"units (e.g. t, km, MN)")
+
+
+def _short_value(value: Any) -> str:
+    return repr(value) if isinstance(value, (int, float)) else type(value).__name__
+
+
+def _beam(n: int, L: float, T: float, mass: Distribution, EI: Distribution,
+          rotary_inertia: str | float | Sequence[float], thruster_position: Any,
+          point_masses: PointMasses | None, breakpoints: Sequence[float] | None
+          ) -> FrozenDict[Any]:
+    """The values of :func:`beam_parameters` (arguments checked but the range)."""
     h = L / n
     bases = np.arange(n) * h
     tops = bases + h

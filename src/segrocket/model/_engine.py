@@ -48,12 +48,14 @@ import numpy as np
 import numpy.typing as npt
 
 from .._display import html_table, name_list
-from .._errors import DescriptionError, ShapeError
-from .._validation import FloatArray
+from .._errors import DescriptionError, SegrocketError, ShapeError
+from .._validation import FloatArray, check_work
 from ._multibody import Multibody
+from ._parameters import check_matrices
 
 __all__ = ["Structure", "structure", "LinearMultibody", "linear_parts_of", "linear_model",
-           "NonlinearMultibody"]
+           "NonlinearMultibody", "linear_model_bytes", "nonlinear_model_bytes",
+           "check_model_work"]
 
 
 def _rot(angle: Any) -> Any:
@@ -257,6 +259,25 @@ def _moments(st: Structure, g: _Geometry) -> tuple[FloatArray, FloatArray, Float
     return m1, S1, S2, rot
 
 
+def linear_model_bytes(n_coordinates: int) -> float:
+    """The memory the linear model of ``n_coordinates`` coordinates is assembled in [bytes]
+    (measured: a peak of 12.4 ``n^2`` doubles at n = 1500; 16 ``n^2`` planned)."""
+    return 16.0 * 8.0 * float(n_coordinates) ** 2
+
+
+def nonlinear_model_bytes(n_coordinates: int) -> float:
+    """The memory the nonlinear model's constants take to build [bytes] (measured: a peak of
+    26 ``n^2`` doubles at n = 1500; 32 ``n^2`` planned)."""
+    return 32.0 * 8.0 * float(n_coordinates) ** 2
+
+
+def check_model_work(what: str, n_bytes: float,
+                     error: type[SegrocketError] = DescriptionError) -> None:
+    """:func:`~segrocket._validation.check_work` for a model of the engine."""
+    check_work(what, n_bytes, error=error,
+               hint="a model this size is beyond what the dense engine can assemble here")
+
+
 def linear_parts_of(model: Multibody) -> LinearMultibody:
     """The linear model of ``model`` about its rest configuration, split by the thrust.
 
@@ -264,8 +285,65 @@ def linear_parts_of(model: Multibody) -> LinearMultibody:
     ------
     DescriptionError
         If the thrust has a generalised force at rest (the rest configuration is
-        not an equilibrium), or the mass matrix is not positive definite.
+        not an equilibrium), the mass matrix is not positive definite, or the model
+        is too large to assemble (:func:`linear_model_bytes`).
+    ParameterError
+        If the description's values overflow or underflow the double range in the
+        matrices (an entry inf, or a diagonal mass entry 0).
     """
+    n = len(model.bodies) + len(model.slosh)
+    check_model_work(f"the linear model of {n} coordinates", linear_model_bytes(n))
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        parts = _assemble(model)
+    _check_range(parts, model)
+    try:
+        np.linalg.cholesky(parts.M)
+    except np.linalg.LinAlgError:
+        raise DescriptionError("the mass matrix of the description is not positive definite "
+                               "(a body or pendulum without mass or inertia about its "
+                               "hinge?)") from None
+    return parts
+
+
+def _check_range(parts: LinearMultibody, model: Multibody) -> None:
+    """A :class:`ParameterError` if the matrices left the double range (the one check of
+    :func:`~segrocket.model._parameters.check_matrices`, named by the description's most
+    extreme values)."""
+    B = parts.B_rest if parts.b_thrust is None else np.column_stack(
+        [parts.b_thrust, parts.B_rest])
+    with np.errstate(over="ignore", invalid="ignore"):
+        matrices = {"M": parts.M, "K": parts.springs + parts.thrust * parts.K_thrust,
+                    "K_thrust": parts.K_thrust, "D": parts.D, "B": B, "C": parts.C}
+        fine = all(np.isfinite(np.sum(a)) for a in matrices.values())
+    if not fine or not np.min(np.diag(parts.M), initial=np.inf) > 0:
+        check_matrices(matrices, _extreme_fields(model))
+
+
+def _extreme_fields(model: Multibody) -> dict[str, float]:
+    """The description's largest and smallest non-zero values, by their place in
+    :meth:`Multibody.to_dict` (``{"bodies[0].mass": 1e308, ...}``), for messages."""
+    fields: dict[str, float] = {}
+
+    def walk(place: str, node: Any) -> None:
+        if isinstance(node, dict):
+            for key, value in node.items():
+                walk(f"{place}.{key}" if place else str(key), value)
+        elif isinstance(node, list):
+            for i, value in enumerate(node):
+                walk(f"{place}[{i}]", value)
+        elif isinstance(node, (int, float)) and not isinstance(node, bool) and node != 0:
+            fields[place] = float(node)
+
+    walk("", model.to_dict())
+    if not fields:
+        return {}
+    big = max(fields, key=lambda k: abs(fields[k]))
+    small = min(fields, key=lambda k: abs(fields[k]))
+    return {big: fields[big], small: fields[small]}
+
+
+def _assemble(model: Multibody) -> LinearMultibody:
+    """The arrays of :func:`linear_parts_of` (no range or definiteness checks)."""
     st = structure(model)
     n = st.size
     g = _geometry(st, np.zeros(n))
@@ -281,7 +359,7 @@ def linear_parts_of(model: Multibody) -> LinearMultibody:
         co_k = c[oo, x] - c[:, None, x]           # c_o - c_k
         co_l = c[oo, x] - c[None, :, x]           # c_o - c_l
         M += S1[oo, x] * (co_k + co_l) + m1[oo] * co_k * co_l
-    M = np.where(o >= 0, M, 0.0) - (S1 @ S1.T) / total
+    M = np.where(o >= 0, M, 0.0) - S1 @ (S1.T / total)
     # prismatic rows: element e on coordinate s with direction d_s
     pris = np.flatnonzero(~rev)
     for s in pris:
@@ -292,7 +370,7 @@ def linear_parts_of(model: Multibody) -> LinearMultibody:
         M[:, s] = row
     if pris.size:
         mp, dp = st.mass[pris], g.d[pris]
-        M[np.ix_(pris, pris)] = -np.outer(mp, mp) * (dp @ dp.T) / total + np.diag(mp)
+        M[np.ix_(pris, pris)] = -np.outer(mp, mp / total) * (dp @ dp.T) + np.diag(mp)
     M = (M + M.T) / 2
     # forces
     K_thrust = np.zeros((n, n))
@@ -345,12 +423,6 @@ def linear_parts_of(model: Multibody) -> LinearMultibody:
             C[row] = st.turns[:, index[sensor.body]]
         else:
             C[row, slosh_index[str(sensor.slosh)]] = 1.0
-    try:
-        np.linalg.cholesky(M)
-    except np.linalg.LinAlgError:
-        raise DescriptionError("the mass matrix of the description is not positive definite "
-                               "(a body or pendulum without mass or inertia about its "
-                               "hinge?)") from None
     thrust = 0.0 if model.thrust is None else model.thrust.force
     return LinearMultibody(M, D, springs, K_thrust, b_thrust, B_rest, C, st.coordinates,
                            tuple(inputs), tuple(s.name for s in model.sensors), thrust)
@@ -584,6 +656,8 @@ class NonlinearMultibody:
         from scipy.linalg import lapack  # (loaded only here: scipy.linalg is slow to import)
 
         self._model = model
+        n = len(model.bodies) + len(model.slosh)
+        check_model_work(f"the nonlinear model of {n} coordinates", nonlinear_model_bytes(n))
         self._structure = structure(model)
         linear = linear_parts_of(model)   # checks the description (equilibrium, M > 0)
         self._linear = linear

@@ -16,8 +16,9 @@ from typing import Any
 
 import numpy as np
 
+from .._errors import SegmentCountError
 from .._validation import FloatArray
-from ._engine import linear_parts_of
+from ._engine import check_model_work, linear_model_bytes, linear_parts_of
 from ._multibody import Multibody
 from ._numeric import NumericRocket, rocket_names
 from ._parameters import Resolved, check_segments, resolve_any
@@ -58,6 +59,7 @@ def linear_parts(n_segments: int, params: Mapping[str, Any] | None = None) -> Li
 
 def _split(n_segments: int, params: Mapping[str, Any] | None) -> tuple[LinearParts, Multibody]:
     n = check_segments(n_segments)
+    check_model_work(f"rocket_matrices(N = {n})", linear_model_bytes(n), SegmentCountError)
     resolved = resolve_any(params, n)
     description = segmented_rocket(n, resolved)
     parts = linear_parts_of(description)

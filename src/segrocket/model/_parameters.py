@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from .._errors import ParameterError, SegmentCountError
-from .._validation import FrozenDict, positive_number, real_number
+from .._validation import FrozenDict, check_work, positive_number, real_number
 
 __all__ = ["VEGA", "PARAMETER_NAMES", "UNITS", "POSITION", "check_segments", "parameter_names",
            "resolve_parameters", "resolve_parameter_batch", "resolve_position",
@@ -317,6 +317,10 @@ def resolve_parameter_batch(params: Mapping[str, Any], n_segments: int, *, unifo
         shapes = ", ".join(f"{k}: {a.shape}" for k, a in arrays.items())
         raise ParameterError(f"parameter arrays do not broadcast to one batch shape ({shapes})") \
             from None
+    sets = float(np.prod(batch, dtype=float))
+    # the evaluated M, K, B, C of every set, twice (the terms and their sum)
+    check_work(f"a batch of {sets:.6g} parameter sets {batch} (N = {n})",
+               2 * 8 * sets * (4 * n * n + n), error=ParameterError)
     out = {}
     for name, arr in arrays.items():
         tail = arr.shape[-1:] if (not uniform and name != "T") else ()

@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import ParameterError
-from .._validation import positive_number
+from .._errors import ParameterError, SegmentCountError
+from .._validation import check_work, positive_number
 from ._multibody import Multibody
 from ._parameters import POSITION, check_segments, resolve_any
 
@@ -84,12 +84,24 @@ def segmented_rocket(n_segments: int, params: Mapping[str, Any] | None = None) -
     >>> bool(np.allclose(rocket.numeric().K, rocket_matrices(3).K, rtol=1e-13, atol=0))
     True
     """
-    n = check_segments(n_segments)
+    n = _segments(n_segments, "segmented_rocket")
     return Multibody.from_dict(_rocket_spec(n, resolve_any(params, n)))
 
 
 _TANK_FIELDS = {"segment", "name", "damping", "mass", "at", "length", "stiffness", "radius",
                 "fill_height", "density", "bottom", "modes", "kind"}
+
+
+#: The memory a description takes per body [bytes] (measured: a peak of 3.0 kB per
+#: segment building ``segmented_rocket(20000)``).
+_BODY_BYTES = 3072
+
+
+def _segments(n_segments: object, what: str) -> int:
+    """``n_segments`` checked, and the description's size bounded before it is built."""
+    n = check_segments(n_segments)
+    check_work(f"{what}(N = {n})", _BODY_BYTES * float(n), error=SegmentCountError)
+    return n
 
 
 def rocket_with_slosh(n_segments: int, params: Mapping[str, Any] | None = None, *,
@@ -151,7 +163,7 @@ def rocket_with_slosh(n_segments: int, params: Mapping[str, Any] | None = None, 
     (5498, 44502)
     """
     from ._slosh import slosh_parameters
-    n = check_segments(n_segments)
+    n = _segments(n_segments, "rocket_with_slosh")
     resolved = resolve_any(params, n)
     spec = _rocket_spec(n, resolved)
     acceleration = float(resolved["T"]) / sum(b["mass"] for b in spec["bodies"])

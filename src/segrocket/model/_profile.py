@@ -314,10 +314,16 @@ def piecewise(stations: npt.ArrayLike, values: npt.ArrayLike, kind: str = "linea
 def _real_vector(name: str, value: npt.ArrayLike) -> FloatArray:
     """``value`` as a 1-D finite float array, or a :class:`ParameterError` naming it."""
     try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a sequence of real numbers, got "
-                             f"{type(value).__name__}") from None
+        raw = np.asarray(value)
+    except (TypeError, ValueError):    # ragged nested sequences
+        raw = np.asarray(None)
+    if raw.dtype.kind not in "iuf":
+        flat = raw.ravel()
+        imaginary: Any = np.flatnonzero(flat.imag != 0) if raw.dtype.kind == "c" else []
+        what = (f"the complex {name}[{int(imaginary[0])}] = {complex(flat[imaginary[0]])!r}"
+                if len(imaginary) else f"{type(value).__name__} of dtype {raw.dtype}")
+        raise ParameterError(f"{name} must be a sequence of real numbers, got {what}")
+    arr = raw.astype(float)
     if arr.ndim != 1:
         raise ParameterError(f"{name} must be one-dimensional, got shape {arr.shape}")
     finite = np.isfinite(arr)
