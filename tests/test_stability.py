@@ -273,3 +273,11 @@ def test_finite_element_pencil_is_certified_at_64_elements():
                     for t in (crit.thrust * (1 - crit.accuracy), crit.thrust * (1 + crit.accuracy)))
     assert np.all(below.imag == 0) and np.all(below.real > 0)
     assert np.count_nonzero(np.abs(above.imag) > 1e-7 * np.abs(above)) == 2
+
+
+def test_subnormal_spring_is_a_parameter_error():
+    """k = 5e-324 puts the thrust scale k / h below the double range: one clear error naming
+    the parameter, not a numpy error from an infinite pencil."""
+    with pytest.raises(segrocket.ParameterError, match=r"parameter 'k'.*5e-324"):
+        critical_thrust(2, {"k": 5e-324})
+

@@ -48,9 +48,18 @@ the route, each componentwise: the Cholesky factorisation (``L L^T = S +
 F``), the solve ``X = K~^-1 L`` (through its residual ``K~ X - L``, computed,
 with the error of that computation), the product ``L^T X`` and, normwise, the
 real Schur form of ``B``; they reach the decisive eigenvalues through the
-left and right invariant subspaces of their block. It covers the solve of
-the pencil as formed: the formation (the elimination of the rigid modes,
-the scaling) is exact in exact arithmetic and its rounding is not in it.
+left and right invariant subspaces of their block. It covers the formation
+of the pencil from the model's matrices too: the Schur complements that
+eliminate the rigid rotation (which cancel, for strongly graded masses, all
+but a few digits), bounded componentwise from the magnitudes of their
+operands, the scaling, and ``K0 + T K1`` at each thrust.
+
+Where these bounds do not certify the requested accuracy in double
+precision, the pencil is formed again from the model's matrices in 50-digit
+arithmetic (up to 10 elastic modes) and the loss of stability located and
+decided there; otherwise an :class:`~segrocket.IllConditionedError`. The
+certificate is one of the model as assembled (:func:`linear_parts`): the
+rounding of that assembly is not in it.
 """
 
 from __future__ import annotations
@@ -69,6 +78,7 @@ from .._errors import (
     ArgumentTypeError,
     DataError,
     DescriptionError,
+    IllConditionedError,
     ParameterError,
     SegmentCountError,
     SpectrumError,
@@ -89,6 +99,11 @@ _CERTIFY = (1e-10, 1e-9, 3e-9, 1e-8, 3e-8, 1e-7, 1e-6)
 #: The accuracy :func:`critical_thrust` guarantees.
 ACCURACY = 1e-8
 _EPS = float(np.finfo(float).eps)
+#: Largest elastic pencil whose certificate is refined in :data:`_DPS`-digit arithmetic
+#: when the double-precision one cannot be established.
+_REFINE_SIZE = 10
+#: Digits of that refinement.
+_DPS = 50
 
 
 def _norm2(A: FloatArray) -> float:
@@ -184,12 +199,22 @@ class DeflatedPencil:
     The spectra are computed from ``B(T) = L^T (K0 + T K1)^-1 L``, ``S = L
     L^T`` (factorised once): its eigenvalues are ``1 / lambda`` (see the
     module notes for why the reciprocal).
+
+    ``formation`` bounds, componentwise, the rounding of forming the pencil:
+    ``(E0, E1, ES)`` with ``|K0 - K0_exact| <= E0`` and so on, where the exact
+    pencil is that of the model's matrices as given (``None``: formed
+    exactly). ``source`` holds those matrices ``(M, K_thrust, springs)`` of a
+    rocket whose rigid rotation is coordinate 0, from which the pencil is
+    formed again in higher precision when a certificate needs it (``None``:
+    not available).
     """
 
     K0: FloatArray
     K1: FloatArray
     S: FloatArray
     rigid: int
+    formation: tuple[FloatArray, FloatArray, FloatArray] | None = None
+    source: tuple[FloatArray, FloatArray, FloatArray] | None = None
 
     @property
     def size(self) -> int:
@@ -229,7 +254,8 @@ class DeflatedPencil:
                                                homogeneous_eigvals=True)
             return _sorted(np.asarray(alpha / beta, dtype=complex))
         mu = scipy.linalg.eigvals(reduced.B, overwrite_a=True, check_finite=False)
-        return _sorted(np.asarray(1.0 / mu, dtype=complex))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return _sorted(np.asarray(1.0 / mu, dtype=complex))
 
     def cluster(self, thrust: float, window: tuple[float, float], *,
                 bound: bool = True) -> Cluster:
@@ -265,7 +291,10 @@ class DeflatedPencil:
         norm_B = float(np.linalg.norm(reduced.B))
 
         def inside(wr: float, wi: float) -> bool:
-            re = wr / (wr * wr + wi * wi)    # real part of lambda = 1 / (wr + i wi)
+            size = wr * wr + wi * wi
+            if not size > 0:                 # mu = 0 (or below the double range): lambda
+                return hi == math.inf        # is infinite
+            re = wr / size                   # real part of lambda = 1 / (wr + i wi)
             return bool(lo < re < hi)
 
         gees = scipy.linalg.get_lapack_funcs("gees", (reduced.B,))
@@ -274,7 +303,8 @@ class DeflatedPencil:
         if info != 0:
             raise SpectrumError(f"the real Schur form of B at T = {thrust:.10g} N could not "
                                 f"be reordered (LAPACK gees info = {info})")
-        lam = _sorted(np.asarray(1.0 / (wr + 1j * wi), dtype=complex))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lam = _sorted(np.asarray(1.0 / (wr + 1j * wi), dtype=complex))
         block = np.array(T[:k, :k])
         if not bound or k == 0:
             return Cluster(block, math.nan, lam)
@@ -302,9 +332,19 @@ class DeflatedPencil:
         chol = np.abs(left).T @ (aL @ (aL.T @ np.abs(right)))
         solve = np.abs(left).T @ residual
         product = np.abs(W).T @ (aL.T @ XU)
+        # the pencil as formed: K0 + T K1 within E_K of the model's, S within E_S; in
+        # the basis (X_p, Y_p) the block moves by Y_p^T dS X_p - (Y_p^T dK X_p) block
+        aR, aY = np.abs(right), np.abs(left)
+        E_K = _gamma(2) * (np.abs(self.K0) + abs(thrust) * np.abs(self.K1))
+        formation = 0.0
+        if self.formation is not None:
+            E0, E1, ES = self.formation
+            E_K = E_K + E0 + abs(thrust) * E1
+            formation = float(np.linalg.norm(aY.T @ (ES @ aR), 2))
+        formation += float(np.linalg.norm(aY.T @ (E_K @ aR), 2) * np.linalg.norm(block, 2))
         first = (_gamma(n + 1) * np.linalg.norm(chol, 2) + np.linalg.norm(solve, 2)
                  + _gamma(n) * np.linalg.norm(product, 2)
-                 + _gamma(n) * np.linalg.norm(W, 2) * norm_B)
+                 + _gamma(n) * np.linalg.norm(W, 2) * norm_B + formation)
         return Cluster(block, 2.0 * float(first), lam)
 
     def pair_gap2(self, thrust: float, window: tuple[float, float], *,
@@ -316,8 +356,8 @@ class DeflatedPencil:
         count = part.block.shape[0]
         if count != 2:
             lo, hi = window
-            raise SpectrumError(f"internal: {count} eigenvalues in the flutter window "
-                                f"[{lo:.6g}, {hi:.6g}] at T = {thrust:.10g} N (expected 2)")
+            raise SpectrumError(f"{count} eigenvalues in the flutter window [{lo:.6g}, "
+                                f"{hi:.6g}] at T = {thrust:.10g} N (a pair is expected)")
         return part.gap2()
 
 
@@ -361,9 +401,40 @@ def deflated_pencil(parts: LinearParts) -> DeflatedPencil:
     m00, m0p = M[0, 0], M[0, 1:]
     S = M[1:, 1:] - np.outer(m0p, m0p) / m00
     G = K1[1:, 1:] - np.outer(m0p, K1[0, 1:]) / m00
-    d = 1.0 / np.sqrt(np.diag(parts.springs)[1:])
-    scale = d[:, None] * d[None, :]
-    return DeflatedPencil(np.eye(M.shape[0] - 1), G * scale, (S + S.T) / 2 * scale, 1)
+    springs = np.diag(parts.springs)[1:]
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        d = 1.0 / np.sqrt(springs)
+        scale = d[:, None] * d[None, :]
+        S_scaled, G_scaled = (S + S.T) / 2 * scale, G * scale
+        # componentwise rounding of the Schur complements (a product, a quotient, a
+        # difference: gamma_3 of the operands' magnitudes, whatever the cancellation),
+        # then of the scaling (a square root, a quotient, two products: gamma_5 relative)
+        ES = (_gamma(3) * (np.abs(M[1:, 1:]) + np.abs(np.outer(m0p, m0p) / m00))
+              + _gamma(5) * np.abs(S)) * scale
+        E1 = (_gamma(3) * (np.abs(K1[1:, 1:]) + np.abs(np.outer(m0p, K1[0, 1:]) / m00))
+              + _gamma(5) * np.abs(G)) * scale
+    _check_scaled(springs, (S_scaled, G_scaled, ES, E1))
+    return DeflatedPencil(np.eye(M.shape[0] - 1), G_scaled, S_scaled, 1,
+                          formation=(np.zeros_like(S), E1, ES),
+                          source=(M, K1, np.asarray(parts.springs)))
+
+
+def _check_scaled(springs: FloatArray, arrays: tuple[FloatArray, ...]) -> None:
+    """A :class:`ParameterError` if the pencil scaled by the springs left the double range
+    (a spring so weak, or so stiff, that ``M / k`` or ``K_thrust / k`` overflows, or the
+    thrust scale ``k / h`` is subnormal)."""
+    tiny = float(np.finfo(float).tiny)
+    weakest, stiffest = float(springs.min()), float(springs.max())
+    if all(np.isfinite(a).all() for a in arrays) and weakest >= tiny / _EPS \
+            and stiffest <= 1 / (tiny / _EPS):
+        return
+    which = weakest if weakest < tiny / _EPS or not stiffest <= 1 / (tiny / _EPS) \
+        else stiffest
+    raise ParameterError(
+        f"parameter 'k' (spring stiffness) = {which!r} N m/rad puts the critical thrust's "
+        f"scale outside the double range: the elastic pencil scaled by 1/k overflows or "
+        f"its thrust scale k/h underflows (springs must be in [{tiny / _EPS:.3g}, "
+        f"{_EPS / tiny:.3g}] N m/rad here); rescale the units (e.g. kN m/rad)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -535,7 +606,10 @@ def critical_thrust(n_segments: int | NumericRocket | Multibody,
         A numeric model without a description.
     SpectrumError
         If no instability is found up to 1e4 times the thrust scale of the
-        model, or the result cannot be certified to 1e-8.
+        model.
+    IllConditionedError
+        If the result cannot be certified to 1e-8, in double precision nor in
+        the 50-digit refinement (pencils of up to 10 elastic modes).
 
     See Also
     --------
@@ -605,7 +679,7 @@ def search_critical(pencil: DeflatedPencil, n: int, accuracy: float = ACCURACY
                     ) -> CriticalThrust:
     """The first loss of stability of an elastic pencil (the search of :func:`critical_thrust`;
     ``n`` is the number of modes, rigid ones included, for the result), certified to the
-    relative ``accuracy`` (else a :class:`SpectrumError`). The dense kernels run with
+    relative ``accuracy`` (else an :class:`IllConditionedError`). The dense kernels run with
     one BLAS thread (:func:`segrocket._threads.blas_threads`)."""
     with blas_threads(pencil.size):
         return _search(pencil, n, accuracy)
@@ -653,6 +727,11 @@ def _search(pencil: DeflatedPencil, n: int, accuracy: float) -> CriticalThrust:
         if np.count_nonzero(complex_pair) == 2 and _flutter_window(lam_lo, lam_hi)[2]:
             break
         if t_hi - t_lo <= 1e-3 * t_hi:
+            if not complex_pair.any():   # unstable by a negative eigenvalue, yet before
+                return _refine(         # the divergence root: the double route is lost
+                    pencil, n, t_hi, levels, path_t, path_l,
+                    f"an eigenvalue is negative at T = {t_hi:.10g} N, below the first root "
+                    f"of det K(T) found in double precision")
             break
         mid = (t_lo + t_hi) / 2
         lam = pencil.eigenvalues(mid)
@@ -678,6 +757,8 @@ def _flutter_window(lam_lo: npt.NDArray[np.complex128], lam_hi: npt.NDArray[np.c
     pair = int(np.argmax(np.abs(lam_hi.imag)))
     centre = lam_hi[pair].real
     mids = (lam_lo.real[:-1] + lam_lo.real[1:]) / 2
+    if not mids.size:                # one eigenvalue: no pair to meet
+        return 0, (-math.inf, math.inf), False
     i = int(np.argmin(np.abs(mids - centre)))
     lo = (lam_lo.real[i - 1] + lam_lo.real[i]) / 2 if i > 0 else -np.inf
     hi = (lam_lo.real[i + 1] + lam_lo.real[i + 2]) / 2 if i + 2 < lam_lo.size else np.inf
@@ -705,13 +786,18 @@ def _certify_divergence(pencil: DeflatedPencil, n: int, root: tuple[float, float
     below the others, is positive, respectively negative, by more than its error bound
     (the sign of ``mu = 1 / lambda`` against :meth:`DeflatedPencil.cluster`'s bound)."""
     thrust, error = root
-    near = path_l[int(np.argmin(np.abs(np.asarray(path_t) - thrust)))]
-    window = (-math.inf, float(near.real[1]) / 2 if near.size > 1 else math.inf)
+    # the window's edge halfway to the second eigenvalue, read where the first is still
+    # well away from 0 (at the root B is unbounded and the others are lost in its norm)
+    away = pencil.eigenvalues(thrust * (1 - 1e-3)).real
+    window = (-math.inf, float(away[1]) / 2 if away.size > 1 else math.inf)
     for d in levels:
         if d < 4 * error:
             continue
-        below = pencil.cluster(thrust * (1 - d), window)
-        above = pencil.cluster(thrust * (1 + d), window)
+        try:
+            below = pencil.cluster(thrust * (1 - d), window)
+            above = pencil.cluster(thrust * (1 + d), window)
+        except SpectrumError:
+            continue
         if below.block.shape != (1, 1) or above.block.shape != (1, 1):
             continue
         if _is_stable(below.eigenvalues) and below.block[0, 0] > below.bound \
@@ -720,9 +806,153 @@ def _certify_divergence(pencil: DeflatedPencil, n: int, root: tuple[float, float
             path_l += [below.eigenvalues, above.eigenvalues]
             return _result(n, thrust, "divergence", (pencil.rigid + 1,), 0.0, d, path_t,
                            path_l, pencil.rigid)
-    raise SpectrumError(f"the divergence at T = {thrust:.10g} N could not be certified to a "
-                        f"relative accuracy of {levels[-1]:g} (eigenvalue condition "
-                        f"bound {error:.2g})")
+    return _refine(pencil, n, thrust, levels, path_t, path_l,
+                   f"the divergence at T = {thrust:.10g} N could not be certified in double "
+                   f"precision to a relative accuracy of {levels[-1]:g} (eigenvalue "
+                   f"condition bound {error:.2g})")
+
+
+def _refine(pencil: DeflatedPencil, n: int, estimate: float, levels: tuple[float, ...],
+            path_t: list[float], path_l: list[npt.NDArray[np.complex128]], why: str
+            ) -> CriticalThrust:
+    """Locate and certify the loss of stability near ``estimate`` in :data:`_DPS`-digit
+    arithmetic, on the pencil formed again from the model's matrices (``pencil.source``).
+
+    The rigid rotation is eliminated and the stability decided on the spectrum of
+    ``S^-1 (K_s + T G)`` (mpmath's QR algorithm, rounding about ``10^-50`` of its
+    norm): stable when every eigenvalue is real and positive, unstable when one has
+    a negative real part or an imaginary part, each beyond ``10^-(dps - 10)`` of the
+    largest. A divergence is the exact root ``1 / nu`` of ``det(K_s + T G)`` (``nu``
+    an eigenvalue of ``-K_s^-1 G``); a flutter the root of the discriminant
+    ``prod (lambda_i - lambda_j)^2`` (analytic in T) by the Illinois method, bisection
+    where it does not change sign. Raises :class:`IllConditionedError` (naming
+    ``why``, the double-precision failure) where the pencil has no source or is larger
+    than :data:`_REFINE_SIZE`, or the estimate does not bracket a loss of stability.
+    """
+    if pencil.source is None or pencil.size > _REFINE_SIZE:
+        raise IllConditionedError(
+            f"{why}; a {pencil.size}-mode pencil is not refined in higher precision (at "
+            f"most {_REFINE_SIZE} modes, of a rocket's own matrices)")
+    import mpmath  # here: only this refinement needs it
+
+    with mpmath.workdps(_DPS):
+        return _refine_mp(mpmath, pencil, n, estimate, levels, path_t, path_l, why)
+
+
+def _refine_mp(mp: Any, pencil: DeflatedPencil, n: int, estimate: float,
+               levels: tuple[float, ...], path_t: list[float],
+               path_l: list[npt.NDArray[np.complex128]], why: str) -> CriticalThrust:
+    assert pencil.source is not None
+    M, K1, springs = (mp.matrix(np.asarray(a, dtype=float).tolist()) for a in pencil.source)
+    p = pencil.size
+    S, G, Ks = mp.matrix(p, p), mp.matrix(p, p), mp.matrix(p, p)
+    for i in range(p):
+        Ks[i, i] = springs[1 + i, 1 + i]
+        for j in range(p):
+            S[i, j] = M[1 + i, 1 + j] - M[1 + i, 0] * M[0, 1 + j] / M[0, 0]
+            G[i, j] = K1[1 + i, 1 + j] - M[1 + i, 0] * K1[0, 1 + j] / M[0, 0]
+    S_inv = mp.inverse(S)
+    tol = mp.mpf(10) ** (10 - _DPS)
+
+    def eig(A: Any) -> list[Any]:
+        if A.rows == 1:
+            return [A[0, 0]]
+        return list(mp.eig(A, left=False, right=False))
+
+    def spectrum(t: Any) -> list[Any]:
+        return sorted(eig(S_inv * (Ks + t * G)), key=lambda v: (mp.re(v), mp.im(v)))
+
+    def verdict(values: list[Any]) -> bool | None:
+        """True stable, False unstable, None undecided."""
+        top = max(abs(v) for v in values)
+        if any(mp.re(v) < -tol * top or abs(mp.im(v)) > tol * top for v in values):
+            return False
+        if all(mp.re(v) > tol * top for v in values):
+            return True
+        return None
+
+    nu = eig(-(mp.inverse(Ks) * G))
+    real = [mp.re(v) for v in nu if mp.re(v) > 0 and abs(mp.im(v)) <= tol * abs(v)]
+    t_div = 1 / max(real) if real else None
+    t_est = mp.mpf(estimate)
+    for spread in (1e-6, 1e-4, 1e-2, 0.1, 0.5):
+        lo, hi = t_est * (1 - spread), t_est * (1 + spread)
+        if verdict(spectrum(lo)) is True and verdict(spectrum(hi)) is False:
+            break
+    else:
+        raise IllConditionedError(
+            f"{why}; and in {_DPS}-digit arithmetic the spectrum does not change from "
+            f"stable to unstable within a factor 1.5 of T = {estimate:.10g} N")
+    if t_div is not None and lo < t_div <= hi and verdict(
+            spectrum(t_div * (1 - mp.mpf(10) ** -20))) is True:
+        kind, root = "divergence", t_div
+    else:
+        kind = "flutter"
+
+        def disc(t: Any) -> Any:
+            values = spectrum(t)
+            out = mp.mpf(1)
+            for a in range(len(values)):
+                for b in range(a + 1, len(values)):
+                    out *= (values[a] - values[b]) ** 2
+            return mp.re(out)
+
+        root = _bracket_root(mp, disc, lambda t: verdict(spectrum(t)) is True, lo, hi)
+    for d in levels:
+        below_t, above_t = float(root * (1 - d)), float(root * (1 + d))
+        below, above = spectrum(mp.mpf(below_t)), spectrum(mp.mpf(above_t))
+        if verdict(below) is True and verdict(above) is False:
+            break
+    else:
+        raise IllConditionedError(
+            f"{why}; and in {_DPS}-digit arithmetic the {kind} at T = {float(root):.10g} N "
+            f"could not be certified to {levels[-1]:g} either")
+    as_complex = [np.array([complex(v) for v in values]) for values in (below, above)]
+    path_t += [below_t, above_t]
+    path_l += as_complex
+    if kind == "divergence":
+        return _result(n, float(root), kind, (pencil.rigid + 1,), 0.0, d, path_t, path_l,
+                       pencil.rigid)
+    pair = np.argsort(-np.abs(as_complex[1].imag), kind="stable")[:2]
+    low = int(min(pair))
+    meet = float(np.mean(as_complex[1][pair].real))
+    return _result(n, float(root), kind, (pencil.rigid + low + 1, pencil.rigid + low + 2),
+                   meet, d, path_t, path_l, pencil.rigid)
+
+
+def _bracket_root(mp: Any, f: Any, stable: Any, lo: Any, hi: Any) -> Any:
+    """The root of ``f`` in ``[lo, hi]`` (stable at ``lo``, unstable at ``hi``) to 30
+    digits: Illinois where ``f`` changes sign, else bisection on ``stable``."""
+    rel = mp.mpf(10) ** -30
+    f_lo, f_hi = f(lo), f(hi)
+    if f_lo * f_hi >= 0:
+        for _ in range(120):
+            if hi - lo <= rel * hi:
+                break
+            mid = (lo + hi) / 2
+            lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+        return (lo + hi) / 2
+    side = 0
+    for _ in range(200):
+        if hi - lo <= rel * hi:
+            break
+        mid = (f_hi * lo - f_lo * hi) / (f_hi - f_lo)
+        if not lo < mid < hi:
+            mid = (lo + hi) / 2
+        f_mid = f(mid)
+        if f_mid == 0:
+            return mid
+        if f_mid * f_hi > 0:
+            hi, f_hi = mid, f_mid
+            if side == -1:
+                f_lo /= 2
+            side = -1
+        else:
+            lo, f_lo = mid, f_mid
+            if side == 1:
+                f_hi /= 2
+            side = 1
+    return (lo + hi) / 2
 
 
 def _refine_flutter(pencil: DeflatedPencil, n: int, bracket: tuple[float, float],
@@ -730,8 +960,29 @@ def _refine_flutter(pencil: DeflatedPencil, n: int, bracket: tuple[float, float]
                     path_t: list[float], path_l: list[npt.NDArray[np.complex128]],
                     divergence: tuple[float, float] | None, levels: tuple[float, ...]
                     ) -> CriticalThrust:
+    i, window, isolated = _flutter_window(*spectra)
+    try:
+        return _certify_flutter(pencil, n, bracket, spectra, path_t, path_l, divergence,
+                                levels, i, window, isolated)
+    except _UncertifiedError as failure:
+        return _refine(pencil, n, failure.thrust, levels, path_t, path_l, str(failure))
+
+
+class _UncertifiedError(Exception):
+    """The double-precision certificate of a flutter could not be established (why, and the
+    best estimate of the critical thrust)."""
+
+    def __init__(self, message: str, thrust: float) -> None:
+        super().__init__(message)
+        self.thrust = thrust
+
+
+def _certify_flutter(pencil: DeflatedPencil, n: int, bracket: tuple[float, float],
+                     spectra: tuple[npt.NDArray[np.complex128], npt.NDArray[np.complex128]],
+                     path_t: list[float], path_l: list[npt.NDArray[np.complex128]],
+                     divergence: tuple[float, float] | None, levels: tuple[float, ...],
+                     i: int, window: tuple[float, float], isolated: bool) -> CriticalThrust:
     (t_lo, t_hi), (lam_lo, lam_hi) = bracket, spectra
-    i, window, isolated = _flutter_window(lam_lo, lam_hi)
     evaluated: dict[float, float] = {}
     if isolated:  # far from the root the eigenvalues give f to working accuracy
         for t, lam in ((t_lo, lam_lo), (t_hi, lam_hi)):
@@ -740,13 +991,19 @@ def _refine_flutter(pencil: DeflatedPencil, n: int, bracket: tuple[float, float]
 
     def f(thrust: float) -> float:
         if thrust not in evaluated:
-            evaluated[thrust] = pencil.pair_gap2(thrust, window, bound=False)[0]
+            try:
+                evaluated[thrust] = pencil.pair_gap2(thrust, window, bound=False)[0]
+            except SpectrumError as error:
+                raise _UncertifiedError(f"the flutter between {t_lo:.10g} and {t_hi:.10g} N "
+                                   f"could not be located in double precision ({error})",
+                                   (t_lo + t_hi) / 2) from None
         return evaluated[thrust]
 
     f_lo, f_hi = f(t_lo), f(t_hi)
     if not f_lo > 0 > f_hi:
-        raise SpectrumError(f"internal: no sign change of the flutter function between "
-                            f"{t_lo:.10g} and {t_hi:.10g} N")
+        raise _UncertifiedError(f"the flutter function (the squared gap of the meeting pair) "
+                           f"does not change sign between {t_lo:.10g} and {t_hi:.10g} N in "
+                           f"double precision", (t_lo + t_hi) / 2)
     from scipy.optimize import brentq  # here: importing scipy.optimize costs 0.3 s
     root = float(brentq(f, t_lo, t_hi, xtol=0.1 * levels[0] * t_lo, rtol=4 * _EPS,
                         maxiter=200))
@@ -757,7 +1014,10 @@ def _refine_flutter(pencil: DeflatedPencil, n: int, bracket: tuple[float, float]
         if d < reachable:
             continue
         below_t, above_t = root * (1 - d), root * (1 + d)
-        below, above = pencil.cluster(below_t, window), pencil.cluster(above_t, window)
+        try:
+            below, above = pencil.cluster(below_t, window), pencil.cluster(above_t, window)
+        except SpectrumError:
+            continue
         if below.block.shape != (2, 2) or above.block.shape != (2, 2):
             continue
         (g_below, err_below), (g_above, err_above) = below.gap2(), above.gap2()
@@ -772,8 +1032,8 @@ def _refine_flutter(pencil: DeflatedPencil, n: int, bracket: tuple[float, float]
         # f is nearly linear near the root: the smallest accuracy these bounds can certify
         drop = g_below - g_above
         reachable = 2 * d * max(err_below, err_above) / drop if drop > 0 else 0.0
-    raise SpectrumError(f"the flutter at T = {root:.10g} N could not be certified to a "
-                        f"relative accuracy of {levels[-1]:g}")
+    raise _UncertifiedError(f"the flutter at T = {root:.10g} N could not be certified in double "
+                       f"precision to a relative accuracy of {levels[-1]:g}", root)
 
 
 @dataclass(frozen=True, eq=False)
