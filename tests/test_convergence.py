@@ -89,3 +89,33 @@ def test_distributed_rocket_has_no_published_values():
 def test_bad_segments(segments):
     with pytest.raises(segrocket.SegmentCountError, match="segments"):
         convergence(**VEHICLE, segments=segments, settling=False, reference=False)
+
+
+TAPERED = {"length": 30.0, "mass": lambda s: 6000.0 - 100.0 * s, "EI": 6e8, "thrust": 2.3e6}
+
+
+def test_extrapolation_outside_the_asymptotic_range_is_honest():
+    """N = 2, 4, 8 of a tapered rocket: the critical thrusts' differences grow (N = 2 even
+    diverges where the others flutter), so no order is observed; the reported error must
+    cover the distance to the continuum value (the finite-element beam of
+    segrocket.continuum_beam, an independent discretisation)."""
+    study = convergence(**TAPERED, segments=[2, 4, 8], settling=False)
+    ex = study.extrapolated["critical_thrust"]
+    assert not ex.asymptotic and math.isnan(ex.order)
+    assert abs(ex.value - study.reference.critical_thrust) <= ex.error
+    assert "?" in study.table() or "-" in study.table()
+
+
+def test_extrapolation_in_the_asymptotic_range_covers_the_continuum():
+    """The same rocket at N = 8..64: order near 2 (derivation/MODEL.md), flagged asymptotic,
+    and within its error (with a factor 2 for the estimate) of the element beam."""
+    study = convergence(**TAPERED, segments=[8, 16, 32, 64], settling=False)
+    ex = study.extrapolated["critical_thrust"]
+    assert ex.asymptotic and ex.order == pytest.approx(2.0, abs=0.2)
+    assert abs(ex.value - study.reference.critical_thrust) <= 2 * ex.error + 1e-6 * ex.value
+
+
+def test_richardson_flags_an_order_far_from_the_expected():
+    values = [3.0 + 5.0 * n**-1.0 for n in (4, 8, 16)]
+    assert richardson([4, 8, 16], values, expected_order=1.0).asymptotic
+    assert not richardson([4, 8, 16], values, expected_order=4.0).asymptotic

@@ -43,27 +43,74 @@ class Extrapolation:
     Attributes
     ----------
     value : float
-        The extrapolated continuum value.
+        The extrapolated continuum value (the finest value when the sequence
+        is not in its asymptotic range).
     order : float
-        The observed order p (``nan`` when the last differences change sign).
+        The observed order p (``nan`` when the last differences change sign or
+        do not shrink).
     error : float
         Estimated error of ``value``: its change from the extrapolation of the
-        previous three N (or from the finest value when only three are given).
+        previous three N (with only three N: the correction applied to the
+        finest value); ``inf`` when the sequence is not in its asymptotic
+        range (its differences change sign or do not shrink: nothing bounds
+        the distance to the limit).
+    asymptotic : bool
+        Whether the sequence looks asymptotic: the differences shrink with one
+        sign, the observed order agrees with the expected one (within a
+        factor 1.5) where one is given, and with the order of the previous
+        three N (within 25 %) where there are four or more.
     """
 
     value: float
     order: float
     error: float
+    asymptotic: bool = True
 
 
-def richardson(segments: Sequence[int], values: Sequence[float]) -> Extrapolation:
-    """Extrapolate ``values`` measured at ``segments`` (ascending) to N = infinity."""
+def richardson(segments: Sequence[int], values: Sequence[float], *,
+               expected_order: float | None = None) -> Extrapolation:
+    """Extrapolate ``values`` measured at ``segments`` (ascending) to N = infinity.
+
+    The order p solves ``(a - b) / (b - c) = (N_1^-p - N_2^-p) / (N_2^-p -
+    N_3^-p)`` for the last three values ``a, b, c`` (Richardson's deferred
+    approach to the limit with an observed order). A sequence whose last
+    differences change sign or do not shrink has no order: the finest value
+    is returned with ``error = inf`` and ``asymptotic = False``.
+
+    Parameters
+    ----------
+    segments : sequence of int
+        The N, ascending.
+    values : sequence of float
+        The value at each N (non-finite ones are dropped).
+    expected_order : float, optional
+        The order the theory predicts; an observed order off by more than a
+        factor 1.5 marks the result not asymptotic.
+
+    Returns
+    -------
+    Extrapolation
+
+    References
+    ----------
+    L. F. Richardson, "The deferred approach to the limit", Phil. Trans. R.
+    Soc. A 226 (1927) 299-361.
+
+    Examples
+    --------
+    >>> from segrocket.app._convergence import richardson
+    >>> ex = richardson([4, 8, 16], [3 + 5 / 4**2, 3 + 5 / 8**2, 3 + 5 / 16**2])
+    >>> round(ex.value, 12), round(ex.order, 6), ex.asymptotic
+    (3.0, 2.0, True)
+    >>> richardson([2, 4, 8], [1.0, 2.0, 1.5]).error   # not converging yet
+    inf
+    """
     ns, vs = np.asarray(segments, dtype=float), np.asarray(values, dtype=float)
     ok = np.isfinite(vs)
     ns, vs = ns[ok], vs[ok]
     if ns.size < 3:
         last = float(vs[-1]) if vs.size else math.nan
-        return Extrapolation(last, math.nan, math.nan)
+        return Extrapolation(last, math.nan, math.inf if vs.size else math.nan, False)
 
     def from_three(n: Any, v: Any) -> tuple[float, float]:
         d1, d2 = v[0] - v[1], v[1] - v[2]
@@ -83,12 +130,19 @@ def richardson(segments: Sequence[int], values: Sequence[float]) -> Extrapolatio
         return float(v[2] - c * n[2] ** -p), p
 
     value, order = from_three(ns[-3:], vs[-3:])
+    if not math.isfinite(order):
+        return Extrapolation(value, order, math.inf, False)
+    error = abs(value - float(vs[-1]))
+    asymptotic = expected_order is None or 1 / 1.5 <= order / expected_order <= 1.5
     if ns.size >= 4:
-        previous, _ = from_three(ns[-4:-1], vs[-4:-1])
-        error = abs(value - previous)
-    else:
-        error = abs(value - float(vs[-1]))
-    return Extrapolation(value, order, float(error))
+        previous, previous_order = from_three(ns[-4:-1], vs[-4:-1])
+        if math.isfinite(previous_order):
+            error = abs(value - previous)
+            asymptotic = asymptotic and abs(order - previous_order) <= 0.25 * order
+        else:
+            asymptotic = False
+            error = max(error, float(np.max(np.abs(np.diff(vs[-4:])))))
+    return Extrapolation(value, order, float(error), bool(asymptotic))
 
 
 @dataclass(frozen=True, eq=False)
@@ -250,8 +304,8 @@ class ConvergenceStudy:
 
     def comparison(self) -> list[dict[str, Any]]:
         """Extrapolated chain values against the finite-element beam and the literature:
-        ``[{"quantity", "extrapolated", "error", "finite_elements", "published",
-        "rel_diff_fe", "rel_diff_published"}, ...]``."""
+        ``[{"quantity", "extrapolated", "order", "error", "asymptotic", "finite_elements",
+        "published", "rel_diff_fe", "rel_diff_published"}, ...]``."""
         out = []
         k = self.rows[0].eigenvalues.size
         names = [f"lambda{i + 1}" for i in range(k)] + [f"free_lambda{i + 1}" for i in range(k)]
@@ -268,7 +322,8 @@ class ConvergenceStudy:
                     fe = float(ref.eigenvalues[int(name[6:]) - 1])
             pub = self.published.get(name, math.nan)
             out.append({"quantity": name, "extrapolated": ex.value, "order": ex.order,
-                        "error": ex.error, "finite_elements": fe, "published": pub,
+                        "error": ex.error, "asymptotic": ex.asymptotic,
+                        "finite_elements": fe, "published": pub,
                         "rel_diff_fe": abs(ex.value - fe) / abs(fe),
                         "rel_diff_published": abs(ex.value - pub) / abs(pub)})
         return out
@@ -294,7 +349,8 @@ class ConvergenceStudy:
                 for r in self.rows]
         data = {"length": self.length, "mass": self.total_mass, "EI": self.EI,
                 "thrust": self.thrust, "pair": list(self.pair), "rows": rows,
-                "extrapolated": {k: {"value": e.value, "order": e.order, "error": e.error}
+                "extrapolated": {k: {"value": e.value, "order": e.order, "error": e.error,
+                                     "asymptotic": e.asymptotic}
                                  for k, e in self.extrapolated.items()},
                 "comparison": self.comparison()}
         out: dict[str, Any] = clean(data)
@@ -312,7 +368,11 @@ def _number(x: float) -> str:
 
 
 def _order(e: Extrapolation) -> str:
-    return f"{e.order:.2f}" if np.isfinite(e.order) else "-"
+    """The observed order; ``"-"`` without one, a ``?`` where the sequence does not look
+    asymptotic."""
+    if not np.isfinite(e.order):
+        return "-"
+    return f"{e.order:.2f}" + ("" if e.asymptotic else "?")
 
 
 def _pad(values: Any, k: int) -> FloatArray:
@@ -456,12 +516,15 @@ def convergence(*, length: float, mass: Distribution, EI: Distribution, thrust: 
             bar.step("finite-element beam")
             beam = continuum_beam(length=L, mass=mass, EI=EI, thrust=T, n_modes=k)
     extrapolated = {}
+    # the orders of derivation/MODEL.md: eigenvalues 1/N^4, the critical thrust 1/N^2
     for i in range(k):
-        extrapolated[f"lambda{i + 1}"] = richardson(ns, [r.eigenvalues[i] for r in rows])
+        extrapolated[f"lambda{i + 1}"] = richardson(ns, [r.eigenvalues[i] for r in rows],
+                                                    expected_order=4.0)
     for i in range(k):
         extrapolated[f"free_lambda{i + 1}"] = richardson(
-            ns, [r.free_eigenvalues[i] for r in rows])
-    extrapolated["critical_thrust"] = richardson(ns, [r.critical_thrust for r in rows])
+            ns, [r.free_eigenvalues[i] for r in rows], expected_order=4.0)
+    extrapolated["critical_thrust"] = richardson(ns, [r.critical_thrust for r in rows],
+                                                 expected_order=2.0)
     extrapolated["settling_time"] = richardson(ns, [r.settling_time for r in rows])
     uniform = not callable(mass) and not callable(EI)
     published: dict[str, float] = {}
