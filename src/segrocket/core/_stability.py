@@ -788,7 +788,10 @@ def _certify_divergence(pencil: DeflatedPencil, n: int, root: tuple[float, float
     thrust, error = root
     # the window's edge halfway to the second eigenvalue, read where the first is still
     # well away from 0 (at the root B is unbounded and the others are lost in its norm)
-    away = pencil.eigenvalues(thrust * (1 - 1e-3)).real
+    times = np.asarray(path_t)
+    earlier = np.flatnonzero(times <= thrust * (1 - 1e-3))
+    away = (path_l[int(earlier[np.argmax(times[earlier])])] if earlier.size
+            else pencil.eigenvalues(thrust * (1 - 1e-3))).real
     window = (-math.inf, float(away[1]) / 2 if away.size > 1 else math.inf)
     for d in levels:
         if d < 4 * error:
