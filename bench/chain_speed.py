@@ -2,10 +2,10 @@
 
 ``segrocket.rocket_chain(rocket, "delta", "alpha1", modal=modal)`` (the modal form
 computed once, outside the timing) for N = 3 (Table 1), and for N = 24 and 40 the Table 1
-vehicle split into N segments (``split`` of bench/simulate.py, derived with
-``method="closed-form"``). The baseline is the package at ``--baseline`` (default
-``66e0470``: batched kernels, long-double chain assembly, every chain fully certified),
-imported next to this checkout by ``bench/_baseline.py``. Columns: best of ``--repeat``
+vehicle split into N segments (``split`` of bench/simulate.py, built by each package's
+``rocket_matrices``). The baseline is the package at ``--baseline`` (default ``66e0470``:
+batched kernels, long-double chain assembly, every chain fully certified), imported next
+to this checkout by ``bench/_baseline.py``. Columns: best of ``--repeat``
 calls each, interleaved, of the baseline, of this checkout's default check and of its
 full certificate (``certify=True``), the ratios baseline / now, and how the chains
 compare: the largest relative difference of the masses and springs, whether it is within
@@ -48,8 +48,8 @@ def main() -> None:
         if N == 3:
             rocket, old_rocket = segrocket.derive(3).numeric(), old.derive(3).numeric()
         else:
-            rocket = segrocket.derive(N, method="closed-form", cache=False).numeric(split(N))
-            old_rocket = old.derive(N, method="closed-form", cache=False).numeric(split(N))
+            rocket = segrocket.rocket_matrices(N, split(N))
+            old_rocket = old.rocket_matrices(N, split(N))
         modal, old_modal = modal_form(rocket), old.modal_form(old_rocket)
         calls = {
             "baseline": partial(old.rocket_chain, old_rocket, "delta", "alpha1", modal=old_modal),

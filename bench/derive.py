@@ -5,17 +5,18 @@ Every measurement runs in a fresh Python process with the cache off
 lazy import of ``sympy.physics.mechanics`` included, interpreter start-up and
 ``import segrocket`` excluded). For each N it prints:
 
-* the fast Kane path (``method="kane"``, the default);
-* the straightforward Kane path (``KanesMethod.linearize``), only while it
-  stays under ``--cap`` seconds (a run that hits the cap is killed and
-  reported as ``> cap``; larger N are then skipped);
-* the ratio straightforward / fast, measured in the same run;
-* the closed-form route's time, and whether each route's canonical matrices
-  are *identical* to the fast path's (SHA-256 of ``srepr`` of M, K, B, C).
+* ``derive`` (Kane's method from kinematics linearised to the order needed);
+* the straightforward Kane route (``KanesMethod.linearize``, the test oracle of
+  ``tests/symbolic_oracles.py``), only while it stays under ``--cap`` seconds
+  (a run that hits the cap is killed and reported as ``> cap``; larger N are
+  then skipped);
+* the ratio straightforward / ``derive``, measured in the same run;
+* the closed-form oracle's time, and whether each oracle's canonical matrices
+  are *identical* to ``derive``'s (SHA-256 of ``srepr`` of M, K, B, C).
 
 Then the CLI in new processes: ``segrocket derive --segments N -q`` with an
 empty cache, then again (cache hit), wall-clock, median of ``--repeat``.
-Last, the budgets the fast path is held to, against its measured times: uniform
+Last, the budgets ``derive`` is held to, against its measured times: uniform
 N = 40 <= 15 s and N = 64 <= 60 s, non-uniform N = 10 <= 10 s, each with
 matrices identical to the closed form.
 
@@ -31,22 +32,33 @@ import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
+
+#: The oracles live with the tests (``tests/symbolic_oracles.py``).
+TESTS = str(Path(__file__).resolve().parents[1] / "tests")
 
 CHILD = r"""
 import hashlib, json, sys, time
 import sympy as sp
 from segrocket import derive
-n, uniform, method = int(sys.argv[1]), sys.argv[2] == "uniform", sys.argv[3]
+n, uniform, route = int(sys.argv[1]), sys.argv[2] == "uniform", sys.argv[3]
+if route == "derive":
+    build = lambda: derive(n, uniform=uniform, cache=False)
+else:  # imported before the clock starts, as derive's own modules are not
+    sys.path.insert(0, sys.argv[4])
+    from symbolic_oracles import oracle_rocket
+    build = lambda: oracle_rocket(n, uniform, route=route)
 t = time.perf_counter()
-r = derive(n, uniform=uniform, method=method, cache=False)
+r = build()
 elapsed = time.perf_counter() - t
 digest = hashlib.sha256("|".join(sp.srepr(getattr(r, x)) for x in "MKBC").encode()).hexdigest()
 print(json.dumps({"seconds": elapsed, "sha256": digest}))
 """
 
 
-def run_child(n, uniform, method, cap):
-    cmd = [sys.executable, "-c", CHILD, str(n), "uniform" if uniform else "nonuniform", method]
+def run_child(n, uniform, route, cap):
+    cmd = [sys.executable, "-c", CHILD, str(n), "uniform" if uniform else "nonuniform", route,
+           TESTS]
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=cap, check=True)
     except subprocess.TimeoutExpired:
@@ -70,13 +82,13 @@ def machine() -> str:
 def derive_table(sizes, uniform, cap):
     kind = "uniform" if uniform else "non-uniform"
     print(f"\n### derive(N, uniform={uniform}) in a fresh process, cache off ({kind})\n")
-    print("| N | fast Kane [s] | straightforward [s] | straightforward / fast | closed form [s] "
+    print("| N | derive [s] | straightforward [s] | straightforward / derive | closed form [s] "
           "| identical (straightforward, closed form) |")
     print("|---:|---:|---:|---:|---:|:---|")
     straightforward_alive = True
     rows = []
     for n in sizes:
-        fast = run_child(n, uniform, "kane", None)
+        fast = run_child(n, uniform, "derive", None)
         oracle = run_child(n, uniform, "closed-form", None)
         slow = run_child(n, uniform, "straightforward", cap) if straightforward_alive else None
         if slow is None:
@@ -121,13 +133,13 @@ def cli_table(sizes, repeat):
     return rows
 
 
-#: Budgets: (uniform, N, seconds) for the fast path, fresh process, cache off.
+#: Budgets: (uniform, N, seconds) for derive, fresh process, cache off.
 TARGETS = ((True, 40, 15.0), (True, 64, 60.0), (False, 10, 10.0))
 
 
 def targets(result):
-    print("\n### Budgets (fast Kane path, fresh process, cache off)\n")
-    print("| model | N | fast Kane [s] | budget [s] | identical to closed form | met |")
+    print("\n### Budgets (derive, fresh process, cache off)\n")
+    print("| model | N | derive [s] | budget [s] | identical to closed form | met |")
     print("|:---|---:|---:|---:|:---|:---|")
     for uniform, n, limit in TARGETS:
         rows = [r for r in result.get("uniform" if uniform else "nonuniform", ())
@@ -147,7 +159,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--max-n", type=int, default=12)
     parser.add_argument("--extra", type=int, nargs="*", default=[16, 20, 40, 64],
-                        help="further N for the fast path and the closed form")
+                        help="further N for derive and the closed form")
     parser.add_argument("--cap", type=float, default=120.0,
                         help="time cap [s] of one straightforward derivation")
     parser.add_argument("--nonuniform", type=int, default=10, metavar="N",

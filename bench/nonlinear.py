@@ -57,7 +57,7 @@ def main():
         # values per segment would make a 100 m rocket with no feasible (delta, alpha1))
         params = None if n == 3 else beam_parameters(n, length=30.0, mass=1.5e5, EI=6e8,
                                                      thrust=2.3e6)
-        model = derive(n, method="closed-form").numeric(params)
+        model = derive(n).numeric(params)
         plant = derive_nonlinear(n).numeric(params)
         chain = rocket_chain(model, "delta", "alpha1")
         controller = wbc(chain)

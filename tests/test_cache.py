@@ -56,15 +56,19 @@ def test_memory_cache_returns_the_same_object(cache_folder):
     assert derive(2) is derive(2)
 
 
-def test_key_has_segments_kind_method_and_versions(cache_folder):
+def test_key_has_segments_kind_model_and_versions(cache_folder):
+    """The linear and the nonlinear model of one rocket have their own files."""
     import sympy
 
     import segrocket
-    name = cache.cache_path(4, False, "straightforward").name
-    for part in ("N4", "nonuniform", "straightforward", segrocket.__version__, sympy.__version__,
+    from segrocket.symbolic._nonlinear_rocket import CACHE_METHOD as NONLINEAR
+    linear = rocket_module.CACHE_METHOD
+    name = cache.cache_path(4, False, NONLINEAR).name
+    for part in ("N4", "nonuniform", NONLINEAR, segrocket.__version__, sympy.__version__,
                  cache.source_fingerprint()):
         assert part in name
-    assert cache.cache_path(4, True, "kane") != cache.cache_path(4, False, "kane")
+    assert cache.cache_path(4, True, linear) != cache.cache_path(4, False, linear)
+    assert cache.cache_path(4, False, linear) != cache.cache_path(4, False, NONLINEAR)
 
 
 def test_fingerprint_follows_the_derivation_sources(monkeypatch, tmp_path):

@@ -1,10 +1,12 @@
-"""The symbolic rocket: Kane's method against the paper (Eq. 32, 33) and the closed-form route."""
+"""The symbolic rocket: Kane's method against the paper (Eq. 32, 33) and two independent
+derivations (tests/symbolic_oracles.py: a closed form and KanesMethod.linearize)."""
 
 import pytest
 import sympy as sp
 
 import segrocket
 from segrocket import derive
+from symbolic_oracles import oracle_rocket
 
 
 def _is_zero(matrix):
@@ -33,7 +35,7 @@ def test_eq33_output_matrix_equals_paper_exactly(eq32):
 
 def test_eq32_straightforward_linearizer_equals_paper(eq32):
     """Eq. 32 from KanesMethod.linearize (sign convention and input order normalised)."""
-    rocket = derive(3, method="straightforward")
+    rocket = oracle_rocket(3, route="straightforward")
     for name in "MKBC":
         assert _is_zero(getattr(rocket, name) - eq32[name]), name
 
@@ -49,15 +51,15 @@ def _assert_identical(a, b):
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 8, pytest.param(12, marks=pytest.mark.slow)])
 def test_kane_identical_to_closed_form_uniform(n):
-    """Second route (Lagrange + virtual work, closed form): identical matrices, uniform N <= 12."""
-    _assert_identical(derive(n, cache=False), derive(n, method="closed-form", cache=False))
+    """The closed-form oracle (Lagrange + virtual work): identical matrices, uniform N <= 12."""
+    _assert_identical(derive(n, cache=False), oracle_rocket(n, route="closed-form"))
 
 
 @pytest.mark.parametrize("n", [2, 3, 4, pytest.param(5, marks=pytest.mark.slow)])
 def test_kane_identical_to_closed_form_nonuniform(n):
-    """Second route, per-segment parameters, N = 2..5: identical matrices."""
+    """The closed-form oracle, per-segment parameters, N = 2..5: identical matrices."""
     _assert_identical(derive(n, uniform=False, cache=False),
-                      derive(n, uniform=False, method="closed-form", cache=False))
+                      oracle_rocket(n, uniform=False, route="closed-form"))
 
 
 @pytest.mark.parametrize("n", [1, 2, pytest.param(3, marks=pytest.mark.slow)])
@@ -65,21 +67,21 @@ def test_fast_kane_identical_to_straightforward_kane(n):
     """The fast path (linearised kinematics) equals KanesMethod.linearize exactly, N <= 3
     (N = 3 also by default through Eq. 32, which both routes reproduce; the closed form and
     the multibody engines cover larger N)."""
-    _assert_identical(derive(n, cache=False), derive(n, method="straightforward", cache=False))
+    _assert_identical(derive(n, cache=False), oracle_rocket(n, route="straightforward"))
 
 
 @pytest.mark.parametrize("n", [2, pytest.param(3, marks=pytest.mark.slow)])
 def test_fast_kane_identical_to_straightforward_nonuniform(n):
     """Per-segment parameters, N = 2, 3: both Kane paths give identical matrices."""
     _assert_identical(derive(n, uniform=False, cache=False),
-                      derive(n, uniform=False, method="straightforward", cache=False))
+                      oracle_rocket(n, uniform=False, route="straightforward"))
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("n", [16])
 def test_kane_identical_to_closed_form_large_n(n):
     """Uniform N = 16: identical to the closed form."""
-    _assert_identical(derive(n, cache=False), derive(n, method="closed-form", cache=False))
+    _assert_identical(derive(n, cache=False), oracle_rocket(n, route="closed-form"))
 
 
 @pytest.mark.slow
@@ -87,7 +89,7 @@ def test_kane_identical_to_closed_form_nonuniform_large_n():
     """Per-segment parameters, N = 6 (the fast path's sigma ring and exact division by the
     total mass): identical to the closed form."""
     _assert_identical(derive(6, uniform=False, cache=False),
-                      derive(6, uniform=False, method="closed-form", cache=False))
+                      oracle_rocket(6, uniform=False, route="closed-form"))
 
 
 def test_single_segment_is_a_rigid_body(paper_symbols):
@@ -113,7 +115,7 @@ def test_structure_for_any_n():
 
 def test_inputs_keep_their_order_beyond_nine_segments():
     """f10 must come after f9 (the linearizer sorts inputs by name)."""
-    rocket = derive(10, method="closed-form")
+    rocket = derive(10)
     assert rocket.inputs[-2:] == ("f9", "f10")
     assert rocket.input_symbols[-1].name == "f_10"
 
@@ -147,15 +149,16 @@ def test_bad_segment_count(bad):
         derive(bad)
 
 
-def test_unknown_method():
-    with pytest.raises(segrocket.OptionError, match="method must be one of"):
-        derive(3, method="lagrange")
+def test_derive_takes_no_method():
+    """One derivation route: a ``method`` keyword is Python's TypeError."""
+    with pytest.raises(TypeError, match="unexpected keyword argument 'method'"):
+        derive(3, method="kane")
 
 
 def test_symbolic_rocket_is_immutable():
     """The model kept in the memory cache cannot be changed by a caller."""
     rocket = derive(3)
-    for name in ("inputs", "M", "method", "_n"):
+    for name in ("inputs", "M", "_n"):
         with pytest.raises(AttributeError, match="immutable"):
             setattr(rocket, name, None)
     assert derive(3).inputs == ("delta", "f1", "f2", "f3")
@@ -166,11 +169,8 @@ def test_model_symbols_are_mechanics_dynamicsymbols():
     they must be exactly the dynamicsymbols of sympy.physics.mechanics."""
     from sympy.physics.mechanics import dynamicsymbols
 
-    from segrocket.symbolic._derive import DERIVATION_METHODS
-    from segrocket.symbolic._kane import KANE_METHODS
     from segrocket.symbolic._symbols import model_symbols
     sym = model_symbols(3)
     assert sym.q == tuple(dynamicsymbols("theta phi_1 phi_2"))
     assert sym.inputs == tuple(dynamicsymbols("delta f_1 f_2 f_3"))
     assert sym.q[0].diff(dynamicsymbols._t) == dynamicsymbols("theta", 1)
-    assert DERIVATION_METHODS[:2] == KANE_METHODS

@@ -63,12 +63,10 @@ def test_huge_n_fails_at_once_naming_the_numeric_route(n, monkeypatch):
     assert "segrocket.rocket_matrices" in str(info.value)
 
 
-def test_size_limit_by_estimated_memory_and_by_method():
+def test_size_limit_by_estimated_memory():
     with pytest.raises(SegmentCountError, match=r"estimated 12 GiB of memory, more than the "
                                                 r"limit of 4 GiB"):
         sr.derive(27, uniform=False)
-    with pytest.raises(SegmentCountError, match=r"method='straightforward' is limited to N <= 10"):
-        sr.derive(11, method="straightforward")
     from segrocket.symbolic._limits import MAX_DERIVATION_BYTES, estimated_derivation_bytes
     assert estimated_derivation_bytes(21, False) <= MAX_DERIVATION_BYTES \
         < estimated_derivation_bytes(22, False)
@@ -98,8 +96,6 @@ def _bad_inputs():
          "uniform must be True or False, got 1"),
         ("cache-str", lambda f: sr.derive(3, cache="yes"), ArgumentTypeError,
          "cache must be True or False"),
-        ("method", lambda f: sr.derive(3, method="KANE"), OptionError,
-         "method must be one of 'kane'.*got 'KANE'"),
         # numeric parameters
         ("m-str", lambda f: r3().numeric({"m": "5e4"}), ParameterError,
          "parameter 'm' must be a real number, got '5e4' of type str"),

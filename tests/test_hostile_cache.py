@@ -35,7 +35,7 @@ def fresh():
 @pytest.fixture
 def folder(tmp_path, monkeypatch, fresh):
     monkeypatch.setenv("SEGROCKET_CACHE_DIR", str(tmp_path / "cache"))
-    monkeypatch.setattr(derive_module, "_derive_uncached", lambda n, u, m, positions=False: fresh)
+    monkeypatch.setattr(derive_module, "_derive_uncached", lambda n, u, positions=False: fresh)
     derive_module._derive_cached.cache_clear()
     (tmp_path / "cache").mkdir()
     yield tmp_path / "cache"

@@ -66,8 +66,8 @@ def files(tmp_path_factory):
     (["derive", "--format", "json", "--params", "{overflow}"],
      "the parameters overflow the double range: M[0, 0] is inf"),
     (["screen", "--params", "{overflow}"], "overflow the double range"),
-    (["derive", "-N", "1000000"], ("derive(1000000): symbolic derivation with method='kane' "
-                                   "is limited to N <= 200 segments")),
+    (["derive", "-N", "1000000"], ("derive(1000000): symbolic derivation is limited to "
+                                   "N <= 200 segments")),
     (["derive", "-N", "0"], "n_segments must be >= 1"),
     (["derive", "-N", "abc"], ("argument --segments/-N: invalid int value: 'abc' (see "
                                "'segrocket derive --help')")),

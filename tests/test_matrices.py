@@ -9,6 +9,7 @@ import pytest
 
 import segrocket
 from segrocket import derive, rocket_matrices
+from symbolic_oracles import oracle_rocket
 
 
 def _assert_same(fast, ref, tol=1e-12):
@@ -36,9 +37,10 @@ def test_equals_kane_uniform(n):
 
 @pytest.mark.parametrize("n", [*range(7, 12), pytest.param(12, marks=pytest.mark.slow)])
 def test_equals_closed_form_uniform(n):
-    """N = 7..12 against the closed-form symbolic route (fast; Kane's in -m slow)."""
+    """N = 7..12 against the closed-form symbolic oracle (tests/symbolic_oracles.py; fast;
+    Kane's in -m slow)."""
     params = {"m": 4e4, "I": 3e5, "h": 7.0, "k": 5e7, "T": 3e6}
-    _assert_same(rocket_matrices(n, params), derive(n, method="closed-form").numeric(params))
+    _assert_same(rocket_matrices(n, params), oracle_rocket(n, route="closed-form").numeric(params))
 
 
 @pytest.mark.slow

@@ -2,12 +2,12 @@
 
 Thruster f_i acts at ``s_i h_i`` above the base of segment i (``s = 1``: the top, the
 paper's model). The checks: the symbolic model with positions is the paper's at ``s = 1``
-(exactly), the three derivation routes agree with the positions as symbols (exactly), the
-numeric route agrees with the symbolic one, and two properties that follow from the
-geometry alone (not from any formula of the package): B's thruster column is affine in s
-between the base and the top of the segment, and a thruster at the base of segment i + 1
-is at the same point, in the same direction at the operating point, as one at the top of
-segment i.
+(exactly), the two oracle derivations (tests/symbolic_oracles.py) agree with it with the
+positions as symbols (exactly), the numeric route agrees with the symbolic one, and two
+properties that follow from the geometry alone (not from any formula of the package): B's
+thruster column is affine in s between the base and the top of the segment, and a thruster
+at the base of segment i + 1 is at the same point, in the same direction at the operating
+point, as one at the top of segment i.
 """
 
 import pickle
@@ -20,6 +20,7 @@ import segrocket
 from segrocket import ParameterError, beam_parameters, derive, derive_nonlinear, rocket_matrices
 from segrocket.model import _cache as cache
 from segrocket.symbolic._canonical import canonical_matrix
+from symbolic_oracles import oracle_rocket
 
 #: (N, uniform) of the models derived here (small: the default run stays fast).
 MODELS = [(1, True), (2, True), (3, True), (4, True), (2, False), (3, False)]
@@ -58,8 +59,7 @@ def test_positions_at_the_top_are_the_paper_model_exactly(n, uniform):
 def test_fast_kane_identical_to_closed_form_with_positions(n, uniform):
     """Fast Kane == closed form (independent geometry) with the position symbols, exactly."""
     fast = derive(n, uniform=uniform, thruster_positions=True, cache=False)
-    oracle = derive(n, uniform=uniform, method="closed-form", thruster_positions=True,
-                    cache=False)
+    oracle = oracle_rocket(n, uniform, route="closed-form", positions=True)
     for name in "MKBC":
         assert getattr(fast, name) == getattr(oracle, name), name
 
@@ -72,7 +72,7 @@ def test_fast_kane_identical_to_straightforward_kane_with_positions(n, uniform):
     """Fast Kane == KanesMethod.linearize of the full nonlinear model (chained frames, the
     thruster point walked up the segment axis), with the position symbols, exactly."""
     fast = derive(n, uniform=uniform, thruster_positions=True)
-    oracle = derive(n, uniform=uniform, method="straightforward", thruster_positions=True)
+    oracle = oracle_rocket(n, uniform, route="straightforward", positions=True)
     for name in "MKBC":
         assert getattr(fast, name) == getattr(oracle, name), name
 

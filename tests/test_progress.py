@@ -53,9 +53,6 @@ def test_callable_receives_the_stages_of_a_derivation():
     assert messages == ["symbols of the N = 4 uniform model", "linearised kinematics and loads",
                         "Kane's equations (KanesMethod)", "first-order jets of the forcing",
                         "canonical form"]
-    closed = []
-    segrocket.derive(4, method="closed-form", cache=False, progress=closed.append)
-    assert closed[-1] == "closed-form matrices and canonical form"
 
 
 def test_convergence_reports_each_model():

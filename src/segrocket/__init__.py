@@ -6,7 +6,7 @@ below it; a test enforces both rules):
 =====================  =============================  ======================================  ======
 stage                  subpackage                     contents                                SymPy
 =====================  =============================  ======================================  ======
-1. derive              :mod:`segrocket.symbolic`      Kane's method, closed form, records     yes
+1. derive              :mod:`segrocket.symbolic`      Kane's method, canonical form, records  yes
 2. numeric model       :mod:`segrocket.model`         parameters, compiled trees, cache       no
 3. modal form, chains  :mod:`segrocket.core`          modal form, screening, Jacobi, chains   no
 4. wave-based control  :mod:`segrocket.wavecontrol`   controller, closed loops, responses     no

@@ -130,7 +130,7 @@ def _model(args: argparse.Namespace, report: Reporter) -> tuple[Any, Any]:
     from ..symbolic._derive import derive
     from ..symbolic._limits import check_model_size
     params = _load_params(args.params)
-    check_model_size(check_segments(args.segments), not args.nonuniform, "kane")
+    check_model_size(check_segments(args.segments), not args.nonuniform)
     kind = "" if not args.nonuniform else "non-uniform "
     report(f"deriving the N = {args.segments} {kind}rocket with Kane's method "
            f"(or loading it from the model cache)")

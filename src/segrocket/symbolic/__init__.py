@@ -1,9 +1,9 @@
 """The symbolic layer: Kane's-method derivation of the N-segment rocket (SymPy).
 
 Stage 1 of the pipeline. :func:`derive` builds the linearised equations of
-motion with :mod:`sympy.physics.mechanics` (fast path, straightforward
-``KanesMethod.linearize`` oracle, and an independent closed form), puts
-every entry in one canonical form and caches the result;
+motion with :mod:`sympy.physics.mechanics` (Kane's equations from kinematics
+linearised to the order the linear model needs), puts every entry in one
+canonical form and caches the result;
 :func:`derive_nonlinear` builds the exact nonlinear equations. SymPy itself
 is imported only when a model is actually derived or its symbolic matrices
 are asked for.
@@ -15,14 +15,14 @@ Public names (also ``segrocket.<name>``): :func:`derive`,
 
 from typing import TYPE_CHECKING, Any
 
-from ._derive import DERIVATION_METHODS, SymbolicRocket, derive
+from ._derive import SymbolicRocket, derive
 
 if TYPE_CHECKING:
     from ._multibody import SymbolicMultibody
     from ._nonlinear_rocket import NonlinearRocket, derive_nonlinear
 
-__all__ = ["derive", "SymbolicRocket", "DERIVATION_METHODS", "derive_nonlinear",
-           "NonlinearRocket", "SymbolicMultibody"]
+__all__ = ["derive", "SymbolicRocket", "derive_nonlinear", "NonlinearRocket",
+           "SymbolicMultibody"]
 
 
 def __getattr__(name: str) -> Any:

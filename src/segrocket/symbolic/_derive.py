@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any, overload
 from .._display import name_list
 from .._errors import OptionError
 from .._progress import ProgressArg, stage, track
-from .._validation import check_bool, check_choice
+from .._validation import check_bool
 from ..model import _cache as cache
 from ..model._cache import Entries
 from ..model._compiled import CompiledMatrices
@@ -29,12 +29,10 @@ from ._limits import check_model_size
 if TYPE_CHECKING:
     from ._multibody import SymbolicMultibody
 
-__all__ = ["SymbolicRocket", "derive", "DERIVATION_METHODS", "latex_without_time"]
+__all__ = ["SymbolicRocket", "derive", "CACHE_METHOD", "latex_without_time"]
 
-#: ``"kane"`` (default) and ``"straightforward"`` use Kane's method;
-#: ``"closed-form"`` is the independent hand-derived route (test oracle).
-#: (Spelled out here so that a cache hit never imports sympy.physics.mechanics.)
-DERIVATION_METHODS = ("kane", "straightforward", "closed-form")
+#: The method name of the linear model in the disk cache's key.
+CACHE_METHOD = "kane"
 
 _MATRICES = ("M", "K", "B", "C")
 
@@ -60,8 +58,6 @@ class SymbolicRocket:
     thruster_positions : bool
         Whether ``B`` holds the thruster positions ``s`` (or ``s_1..s_N``) as
         symbols (see :func:`derive`).
-    method : str
-        The derivation route (see :func:`derive`).
     coordinates : tuple of str
         ``("theta", "phi1", ..., "phi{N-1}")``: attitude of the bottom segment,
         then each joint angle (segment j+1 relative to segment j).
@@ -104,7 +100,6 @@ class SymbolicRocket:
         "_cached",
         "_loaded_from",
         "_matrices",
-        "_method",
         "_n",
         "_positions",
         "_trees",
@@ -113,13 +108,12 @@ class SymbolicRocket:
     _n: int
     _uniform: bool
     _positions: bool
-    _method: str
     _matrices: dict[str, Any] | None
     _trees: Entries | None
     _loaded_from: Path | None
     _cached: dict[str, Any]
 
-    def __init__(self, n: int, uniform: bool, method: str, *, matrices: Any = None,
+    def __init__(self, n: int, uniform: bool, *, matrices: Any = None,
                  trees: Entries | None = None, loaded_from: Path | None = None,
                  symbols: Any = None, positions: bool = False) -> None:
         # Exactly one of ``matrices`` (sympy, freshly derived) and ``trees`` (a cache hit)
@@ -131,7 +125,6 @@ class SymbolicRocket:
         init(self, "_n", n)
         init(self, "_uniform", uniform)
         init(self, "_positions", positions)
-        init(self, "_method", method)
         init(self, "_matrices", None if matrices is None else dict(zip(_MATRICES, matrices,
                                                                         strict=True)))
         init(self, "_trees", trees)
@@ -146,7 +139,7 @@ class SymbolicRocket:
 
     def __reduce__(self) -> tuple[Any, ...]:
         # Pickled as its expression trees (plain data); compiled code is rebuilt on load.
-        return (_rebuild, (self._n, self._uniform, self._method, self.trees, self._loaded_from,
+        return (_rebuild, (self._n, self._uniform, self.trees, self._loaded_from,
                            self._positions))
 
     def _memo(self, key: str, build: Any) -> Any:
@@ -170,11 +163,6 @@ class SymbolicRocket:
         """Whether the thruster positions are symbols of ``B`` (``derive(...,
         thruster_positions=True)``); otherwise every thruster is at its segment's top."""
         return self._positions
-
-    @property
-    def method(self) -> str:
-        """The derivation route: ``"kane"``, ``"straightforward"`` or ``"closed-form"``."""
-        return self._method
 
     @property
     def loaded_from(self) -> Path | None:
@@ -437,7 +425,7 @@ class SymbolicRocket:
     def __repr__(self) -> str:
         kind = "uniform" if self.uniform else "non-uniform"
         kind += ", thruster positions" if self._positions else ""
-        lines = [f"SymbolicRocket(N={self.n_segments}, {kind}, method={self.method!r})",
+        lines = [f"SymbolicRocket(N={self.n_segments}, {kind})",
                  f"  q     = {name_list(self.coordinates)}",
                  f"  u     = {name_list(self.inputs)}",
                  f"  alpha = {name_list(self.outputs)}",
@@ -453,64 +441,55 @@ class SymbolicRocket:
         return "\n".join(lines)
 
 
-def _rebuild(n: int, uniform: bool, method: str, trees: Entries,
-             loaded_from: Path | None, positions: bool = False) -> SymbolicRocket:
+def _rebuild(n: int, uniform: bool, trees: Entries, loaded_from: Path | None,
+             positions: bool = False) -> SymbolicRocket:
     """Unpickle a :class:`SymbolicRocket` from its trees."""
-    return SymbolicRocket(n, uniform, method, trees=trees, loaded_from=loaded_from,
-                          positions=positions)
+    return SymbolicRocket(n, uniform, trees=trees, loaded_from=loaded_from, positions=positions)
 
 
-#: Stages a derivation reports (progress bars): symbols, then the method's own.
-_STAGES = {"kane": 5, "straightforward": 3, "closed-form": 2}
+#: Stages a derivation reports (progress bars): the symbols, then Kane's method's four.
+_STAGES = 5
 
 
-def _derive_uncached(n: int, uniform: bool, method: str,
-                     positions: bool = False) -> SymbolicRocket:
+def _derive_uncached(n: int, uniform: bool, positions: bool = False) -> SymbolicRocket:
+    from ._kane import kane_linear_matrices
     from ._symbols import model_symbols
     stage(f"symbols of the N = {n} {'uniform' if uniform else 'non-uniform'} model"
           + (" with thruster positions" if positions else ""))
     symbols = model_symbols(n, uniform, positions)
-    if method == "closed-form":
-        from ._closed_form import closed_form_matrices
-        stage("closed-form matrices and canonical form")
-        matrices = closed_form_matrices(symbols)
-    else:
-        from ._kane import kane_linear_matrices
-        matrices = kane_linear_matrices(symbols, method)
-    return SymbolicRocket(n, uniform, method, matrices=matrices, symbols=symbols,
+    return SymbolicRocket(n, uniform, matrices=kane_linear_matrices(symbols), symbols=symbols,
                           positions=positions)
 
 
 @functools.lru_cache(maxsize=64)
-def _derive_cached(n: int, uniform: bool, method: str, positions: bool = False
-                   ) -> SymbolicRocket:
+def _derive_cached(n: int, uniform: bool, positions: bool = False) -> SymbolicRocket:
     """Memory cache in front of the disk cache in front of the derivation."""
-    trees = cache.load(n, uniform, method, parameter_names(n, uniform, positions),
+    trees = cache.load(n, uniform, CACHE_METHOD, parameter_names(n, uniform, positions),
                        positions=positions)
     if trees is not None:
-        return SymbolicRocket(n, uniform, method, trees=trees, positions=positions,
-                              loaded_from=cache.cache_path(n, uniform, method, positions))
-    rocket = _derive_uncached(n, uniform, method, positions)
+        return SymbolicRocket(n, uniform, trees=trees, positions=positions,
+                              loaded_from=cache.cache_path(n, uniform, CACHE_METHOD, positions))
+    rocket = _derive_uncached(n, uniform, positions)
     stage("storing the model in the disk cache")
-    cache.store(n, uniform, method, rocket.trees, positions=positions)
+    cache.store(n, uniform, CACHE_METHOD, rocket.trees, positions=positions)
     return rocket
 
 
 @overload
-def derive(n_segments: int, *, uniform: bool = ..., method: str = ..., cache: bool = ...,
+def derive(n_segments: int, *, uniform: bool = ..., cache: bool = ...,
            progress: ProgressArg = ..., thruster_positions: bool = ...,
            symbols: None = ..., exact: bool = ...) -> SymbolicRocket: ...
 
 
 @overload
-def derive(n_segments: Multibody, *, uniform: bool = ..., method: str = ..., cache: bool = ...,
+def derive(n_segments: Multibody, *, uniform: bool = ..., cache: bool = ...,
            progress: ProgressArg = ..., thruster_positions: bool = ...,
            symbols: Mapping[str, Any] | None = ..., exact: bool = ...) -> SymbolicMultibody: ...
 
 
-def derive(n_segments: int | Multibody, *, uniform: bool = True, method: str = "kane",
-           cache: bool = True, progress: ProgressArg = None,
-           thruster_positions: bool = False, symbols: Mapping[str, Any] | None = None,
+def derive(n_segments: int | Multibody, *, uniform: bool = True, cache: bool = True,
+           progress: ProgressArg = None, thruster_positions: bool = False,
+           symbols: Mapping[str, Any] | None = None,
            exact: bool = False) -> SymbolicRocket | SymbolicMultibody:
     """Derive the linearised planar N-segment rocket, or any multibody description, with
     Kane's method.
@@ -523,23 +502,16 @@ def derive(n_segments: int | Multibody, *, uniform: bool = True, method: str = "
         :class:`~segrocket.SymbolicMultibody` (linear ``M, D, K, B, C`` about
         rest and the nonlinear equations, see
         :mod:`segrocket.symbolic._multibody`), derived afresh on every call
-        (``cache`` is not used), and ``uniform``, ``method`` and
-        ``thruster_positions`` must keep their defaults.
+        (``cache`` is not used), and ``uniform`` and ``thruster_positions``
+        must keep their defaults.
     uniform : bool, default True
         ``True``: every segment has ``m, I, h`` and every spring ``k``.
         ``False``: per-segment ``m_i, I_i, h_i`` (i = 1..N, bottom first)
         and ``k_j`` (j = 1..N-1, between segments j and j+1).
-    method : {"kane", "straightforward", "closed-form"}, default "kane"
-        ``"kane"``: Kane's equations from kinematics linearised to the
-        order the linear model needs (fast; :mod:`segrocket.symbolic._kane`).
-        ``"straightforward"``: the full nonlinear Kane's equations and
-        ``KanesMethod.linearize`` (slow oracle). ``"closed-form"``: the
-        independent hand-derived formulas (oracle). All three give
-        identical matrices (entry by entry, in canonical form).
     cache : bool, default True
         Reuse a model derived earlier: from memory in this process, else
-        from the per-user disk cache (keyed by N, uniform, method,
-        segrocket and SymPy versions; corrupt files are detected, reported
+        from the per-user disk cache (keyed by N, uniform, thruster
+        positions, segrocket and SymPy versions; corrupt files are detected, reported
         with a :class:`CacheWarning` and re-derived). A new derivation is
         stored in both. ``False`` derives afresh and touches neither.
     progress : bool or callable, optional
@@ -578,18 +550,16 @@ def derive(n_segments: int | Multibody, *, uniform: bool = True, method: str = "
     SegmentCountError
         If ``n_segments`` is not an integer >= 1, or the model is larger than
         symbolic derivation supports (checked before any work, in
-        microseconds): N <= ``MAX_SEGMENTS[method]`` (200 for ``"kane"`` and
-        ``"closed-form"``, 10 for ``"straightforward"``) and an estimated peak
-        memory of at most 4 GiB (non-uniform models: N <= 21). For larger
+        microseconds): N <= 200 and an estimated peak memory of at most
+        4 GiB (non-uniform models: N <= 21). For larger
         models use ``segrocket.rocket_matrices`` (numeric, no SymPy).
     ArgumentTypeError
         If ``uniform``, ``cache``, ``thruster_positions`` or ``exact`` is not a
         bool, ``progress`` is neither a bool nor a callable, or a value of
         ``symbols`` is not an expression, a name or a number.
     OptionError
-        If ``method`` is unknown; ``symbols`` or ``exact`` given with a number of
-        segments; ``uniform``, ``method`` or ``thruster_positions`` given with a
-        description.
+        If ``symbols`` or ``exact`` is given with a number of segments, or
+        ``uniform`` or ``thruster_positions`` with a description.
     ParameterError
         A key of ``symbols`` that names no field, or a mapping that disagrees with
         the description's numbers.
@@ -631,7 +601,7 @@ def derive(n_segments: int | Multibody, *, uniform: bool = True, method: str = "
     0
     """
     if isinstance(n_segments, Multibody):
-        for name, value, default in (("uniform", uniform, True), ("method", method, "kane"),
+        for name, value, default in (("uniform", uniform, True),
                                      ("thruster_positions", thruster_positions, False)):
             if value != default or type(value) is not type(default):
                 raise OptionError(f"{name} applies to a number of segments, not to a "
@@ -646,14 +616,12 @@ def derive(n_segments: int | Multibody, *, uniform: bool = True, method: str = "
                           f"number of segments (got symbols={symbols!r}, exact={exact!r})")
     n = check_segments(n_segments)
     uniform = check_bool("uniform", uniform)
-    method = check_choice("method", method, DERIVATION_METHODS)
     use_cache = check_bool("cache", cache)
     positions = check_bool("thruster_positions", thruster_positions)
-    check_model_size(n, uniform, method)
-    stages = _STAGES[method] + use_cache
-    with track(progress, f"derive N={n}", stages, unit="stage", delay=1.0,
+    check_model_size(n, uniform)
+    with track(progress, f"derive N={n}", _STAGES + use_cache, unit="stage", delay=1.0,
                level=logging.DEBUG):
         if not use_cache:
-            return _derive_uncached(n, uniform, method, positions)
-        return _derive_cached(n, uniform, method, positions)
+            return _derive_uncached(n, uniform, positions)
+        return _derive_cached(n, uniform, positions)
 

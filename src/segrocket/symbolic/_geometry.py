@@ -18,10 +18,11 @@ The rows are exact elements of a sparse polynomial ring over the rationals
 the factor ``1 / sum_i m_i`` is the ring's extra generator ``sigma``, so
 no fraction is ever formed; for a uniform model ``w = sum_i g_{G_i} / N``.
 
-The fast Kane's-method path (:mod:`segrocket.symbolic._kane`) starts from
-these rows. The two oracles build their geometry independently: the
-straightforward Kane path from chained frames, the closed form
-(:mod:`segrocket.symbolic._closed_form`) from matrices of its own.
+The Kane's-method derivation (:mod:`segrocket.symbolic._kane`) and the
+nonlinear one (:mod:`segrocket.symbolic._nonlinear`) start from these rows.
+The two test oracles (``tests/symbolic_oracles.py``) build their geometry
+independently: the straightforward Kane route from chained frames, the closed
+form from matrices of its own.
 """
 
 from __future__ import annotations

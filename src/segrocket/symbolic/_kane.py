@@ -20,58 +20,53 @@ mass centre the d'Alembert force ``-m_i a_cm`` of every body contributes
 nothing to the rotational equations because ``sum m_i dr_i/dq = 0``, so the
 rotational equations in that frame are exact, not an approximation.
 
-Two paths give the same linear matrices:
+The linear matrices are Kane's equations ``Fr + Fr* = 0`` formed by
+:class:`sympy.physics.mechanics.KanesMethod` in the absolute angles
+``alpha_i = theta + phi_1 + ... + phi_{i-1}`` (generalized coordinates)
+and absolute rates ``w_i = alpha_i'`` (generalized speeds), from
+kinematics linearised *to the order the linear model needs*, then read
+off exactly at the operating point and turned into the paper's
+coordinates. Frames are oriented by the ``alpha_i`` straight from N (no
+chained direction cosines); positions relative to the mass centre are
+``sum_j l_j a_j`` with the lever rows ``l`` of
+:mod:`segrocket.symbolic._geometry`, which enter the vectors as
+placeholder symbols (their values are exact polynomials, substituted
+only when the Jacobian is read off). The orders, with ``a_j`` the axis
+and ``n_j`` the lateral unit vector of segment j:
 
-``"kane"`` (default, fast)
-    Kane's equations ``Fr + Fr* = 0`` formed by
-    :class:`sympy.physics.mechanics.KanesMethod` in the absolute angles
-    ``alpha_i = theta + phi_1 + ... + phi_{i-1}`` (generalized coordinates)
-    and absolute rates ``w_i = alpha_i'`` (generalized speeds), from
-    kinematics linearised *to the order the linear model needs*, then read
-    off exactly at the operating point and turned into the paper's
-    coordinates. Frames are oriented by the ``alpha_i`` straight from N (no
-    chained direction cosines); positions relative to the mass centre are
-    ``sum_j l_j a_j`` with the lever rows ``l`` of
-    :mod:`segrocket.symbolic._geometry`, which enter the vectors as
-    placeholder symbols (their values are exact polynomials, substituted
-    only when the Jacobian is read off). The orders, with ``a_j`` the axis
-    and ``n_j`` the lateral unit vector of segment j:
+* mass centres: velocities at zeroth order in the angles,
+  ``v = -sum_j l_j w_j N.x``. Exact for the linear model because
+  ``Fr* = -M(q) w' + O(w^2)`` and ``M(q) w' = M(0) w' + O(2)``. The
+  inertia forces ``-m_i a_i`` (``a_i = -sum_j l_j w_j' N.x``, constant
+  coefficients) and torques ``-I_i w_i' N.z`` are handed to
+  KanesMethod *as loads* (no bodies), so it forms Fr* with the same
+  partial velocities as Fr, in O(N^2) dot products; given bodies it
+  would form the mass matrix from O(N^3) of them;
+* the engine's base point: velocity at first order,
+  ``v = -sum_j l_j w_j (N.x + alpha_j N.y)``, and the thrust direction
+  at first order (``n_1 = N.x + alpha_1 N.y``, ``a_1 = -alpha_1 N.x +
+  N.y``, ``sin(delta) = delta``, ``cos(delta) = 1``): the thrust has a
+  zeroth-order part ``T N.y``, so ``Fr = F . v_r`` needs ``v_r`` to first
+  order;
+* the thrusters vanish at the operating point: their points' velocities
+  and their directions at zeroth order;
+* angular velocities and spring torques are exact (already linear).
 
-    * mass centres: velocities at zeroth order in the angles,
-      ``v = -sum_j l_j w_j N.x``. Exact for the linear model because
-      ``Fr* = -M(q) w' + O(w^2)`` and ``M(q) w' = M(0) w' + O(2)``. The
-      inertia forces ``-m_i a_i`` (``a_i = -sum_j l_j w_j' N.x``, constant
-      coefficients) and torques ``-I_i w_i' N.z`` are handed to
-      KanesMethod *as loads* (no bodies), so it forms Fr* with the same
-      partial velocities as Fr, in O(N^2) dot products; given bodies it
-      would form the mass matrix from O(N^3) of them;
-    * the engine's base point: velocity at first order,
-      ``v = -sum_j l_j w_j (N.x + alpha_j N.y)``, and the thrust direction
-      at first order (``n_1 = N.x + alpha_1 N.y``, ``a_1 = -alpha_1 N.x +
-      N.y``, ``sin(delta) = delta``, ``cos(delta) = 1``): the thrust has a
-      zeroth-order part ``T N.y``, so ``Fr = F . v_r`` needs ``v_r`` to first
-      order;
-    * the thrusters vanish at the operating point: their points' velocities
-      and their directions at zeroth order;
-    * angular velocities and spring torques are exact (already linear).
+Then ``w = 0`` (the forcing is quadratic in w) and the forcing is
+evaluated as first-order jets in ``(alpha, r, w')`` over a sparse
+polynomial ring (:func:`segrocket.symbolic._canonical.first_order_jets`):
+products are truncated at first order while they are formed, so no
+higher-order term is built and nothing is differentiated. The
+coefficients are ``-M_a``, ``-K_a`` and ``B_a`` of ``M_a alpha'' + K_a
+alpha = B_a r``; with ``alpha = C q`` the generalized forces of the
+relative coordinates are ``C^T`` times those of the absolute ones, so
+``M = C^T M_a C``, ``K = C^T K_a C``, ``B = C^T B_a`` and the outputs
+``sin(alpha_i) = n_i . N.y`` give ``C``.
 
-    Then ``w = 0`` (the forcing is quadratic in w) and the forcing is
-    evaluated as first-order jets in ``(alpha, r, w')`` over a sparse
-    polynomial ring (:func:`segrocket.symbolic._canonical.first_order_jets`):
-    products are truncated at first order while they are formed, so no
-    higher-order term is built and nothing is differentiated. The
-    coefficients are ``-M_a``, ``-K_a`` and ``B_a`` of ``M_a alpha'' + K_a
-    alpha = B_a r``; with ``alpha = C q`` the generalized forces of the
-    relative coordinates are ``C^T`` times those of the absolute ones, so
-    ``M = C^T M_a C``, ``K = C^T K_a C``, ``B = C^T B_a`` and the outputs
-    ``sin(alpha_i) = n_i . N.y`` give ``C``.
-``"straightforward"``
-    The full nonlinear model (chained relative frames, exact kinematics)
-    and :meth:`sympy.physics.mechanics.KanesMethod.linearize`. Slow for
-    large N (``linearize`` dominates); kept as the oracle in the tests.
-
-Both end in the canonical form of :mod:`segrocket.symbolic._canonical`, so they
-agree entry by entry (``==``), not only after simplification.
+The result is in the canonical form of :mod:`segrocket.symbolic._canonical`. Two
+independent derivations, the full nonlinear model with ``KanesMethod.linearize`` and a
+closed form from Lagrange's equations, are test oracles (``tests/symbolic_oracles.py``):
+the tests compare them with this one entry by entry (``==``).
 """
 
 from __future__ import annotations
@@ -80,23 +75,14 @@ from dataclasses import dataclass
 from typing import Any
 
 import sympy as sp
-from sympy.physics.mechanics import (
-    KanesMethod,
-    Point,
-    ReferenceFrame,
-    RigidBody,
-    dynamicsymbols,
-    inertia,
-)
+from sympy.physics.mechanics import KanesMethod, Point, ReferenceFrame, dynamicsymbols
 
 from .._progress import stage
-from ._canonical import FastRing, Jet, canonical_matrix, first_order_jets
+from ._canonical import FastRing, Jet, first_order_jets
 from ._geometry import Levers, lever_rows
 from ._symbols import TIME, ModelSymbols
 
-__all__ = ["kane_linear_matrices", "KANE_METHODS"]
-
-KANE_METHODS = ("kane", "straightforward")
+__all__ = ["kane_linear_matrices"]
 
 
 @dataclass(frozen=True)
@@ -112,75 +98,26 @@ class _Linearised:
     placeholders: dict[Any, Any]
 
 
-def _build_exact(sym: ModelSymbols) -> tuple[Any, list[Any], list[Any], list[Any]]:
-    """Frames, points, bodies and loads of the full nonlinear model (chained frames)."""
-    n = sym.n
-    N = ReferenceFrame("N")
-    O = Point("O")  # the system mass centre
-    O.set_vel(N, 0)
-
-    frames = []
-    parent = N
-    for i in range(n):
-        angle = sym.q[i]
-        Bi = parent.orientnew(f"B{i + 1}", "Axis", (angle, parent.z))
-        Bi.set_ang_vel(parent, sym.u[i] * parent.z)
-        frames.append(Bi)
-        parent = Bi
-
-    # Positions relative to the base of the bottom segment.
-    base = [sp.S.Zero * N.x]
-    for i in range(n):
-        base.append(base[-1] + sym.h[i] * frames[i].y)
-    centres = [base[i] + sym.h[i] / 2 * frames[i].y for i in range(n)]
-    total_mass = sum(sym.m)
-    mass_centre = sum((sym.m[i] * centres[i] for i in range(n)), sp.S.Zero * N.x) / total_mass
-
-    def point(name: str, rel: Any) -> Any:
-        P = O.locatenew(name, rel - mass_centre)
-        P.set_vel(N, P.pos_from(O).dt(N))
-        return P
-
-    bodies = []
-    for i in range(n):
-        G = point(f"G{i + 1}", centres[i])
-        Ii = inertia(frames[i], 0, 0, sym.I[i])
-        bodies.append(RigidBody(f"S{i + 1}", G, frames[i], sym.m[i], (Ii, G)))
-
-    delta, forces = sym.inputs[0], sym.inputs[1:]
-    B1 = frames[0]
-    loads = [(point("E", base[0]), sym.T * (sp.cos(delta) * B1.y + sp.sin(delta) * B1.x))]
-    for i in range(n):
-        at = base[i] + sym.s[i] * sym.h[i] * frames[i].y if sym.positions else base[i + 1]
-        loads.append((point(f"P{i + 1}", at), forces[i] * frames[i].x))
-    loads.extend(_spring_torques(sym, frames, frames[0].z))
-    return N, frames, bodies, loads
-
-
-def kane_linear_matrices(sym: ModelSymbols, method: str = "kane") -> tuple[Any, ...]:
-    """Derive ``M, K, B, C`` with Kane's method and linearise at rest.
+def kane_linear_matrices(sym: ModelSymbols) -> tuple[Any, ...]:
+    """Derive ``M, K, B, C`` with Kane's method, linearised at rest (module docstring).
 
     Parameters
     ----------
     sym : ModelSymbols
         The model's symbols (:func:`segrocket.symbolic._symbols.model_symbols`).
-    method : {"kane", "straightforward"}
-        See the module docstring.
 
     Returns
     -------
     (M, K, B, C) : tuple of sympy.Matrix
         Shapes (N, N), (N, N), (N, N + 1), (N, N), such that
         ``M q'' + K q = B u`` and ``alpha = C q``, in canonical form.
+
+    References
+    ----------
+    T. R. Kane and D. A. Levinson, "Formulation of equations of motion for complex
+    spacecraft", J. Guidance and Control 3 (1980) 99-112.
     """
-    if method not in KANE_METHODS:
-        raise ValueError(f"method must be one of {KANE_METHODS}, got {method!r}")
-    if method == "kane":
-        return _fast(sym)  # already canonical
-    stage("nonlinear Kane's equations and KanesMethod.linearize")
-    matrices = _straightforward(sym)
-    stage("canonical form")
-    return tuple(canonical_matrix(A, sym.parameters) for A in matrices)
+    return _fast(sym)
 
 
 def _build_linearised(sym: ModelSymbols, levers: Levers) -> _Linearised:
@@ -251,7 +188,8 @@ def _build_linearised(sym: ModelSymbols, levers: Levers) -> _Linearised:
 
 
 def _spring_torques(sym: ModelSymbols, frames: list[Any], z: Any) -> list[Any]:
-    """Torsional spring k_j between segments j and j+1 (0-based j, j+1): exact.
+    """Torsional spring k_j between segments j and j+1 (0-based j, j+1) in the paper's
+    coordinates (``phi_j = q[j + 1]``): exact, for the nonlinear derivation.
 
     ``z`` is the common rotation axis (any frame's z: the motion is planar)."""
     loads = []
@@ -263,6 +201,8 @@ def _spring_torques(sym: ModelSymbols, frames: list[Any], z: Any) -> list[Any]:
 
 
 def _kanes_method(sym: ModelSymbols, N: Any, bodies: list[Any], loads: list[Any]) -> Any:
+    """Kane's equations in the paper's coordinates q and speeds ``u = q'`` (the nonlinear
+    derivation's set-up)."""
     q, u = list(sym.q), list(sym.u)
     kd = [qi.diff() - ui for qi, ui in zip(q, u, strict=True)]
     kane = KanesMethod(N, q_ind=q, u_ind=u, kd_eqs=kd)
@@ -328,42 +268,3 @@ def _suffix_sums(rows: list[list[Any]], zero: Any) -> list[list[Any]]:
         running = [x + y for x, y in zip(running, row, strict=True)]
         out.append(running)
     return out[::-1]
-
-
-def _output_matrix(sym: ModelSymbols, N: Any, frames: list[Any]) -> Any:
-    """Outputs (exact kinematics): absolute attitude of each segment, from
-    sin(alpha_i) = B_i.x . N.y."""
-    sines = sp.Matrix([Bi.x.dot(N.y) for Bi in frames])
-    return sines.jacobian(sym.q).xreplace(dict.fromkeys(sym.q, 0))
-
-
-def _straightforward(sym: ModelSymbols) -> tuple[Any, Any, Any, Any]:
-    N, frames, bodies, loads = _build_exact(sym)
-    kane = _kanes_method(sym, N, bodies, loads)
-    q, u, r = list(sym.q), list(sym.u), list(sym.inputs)
-    op = {**dict.fromkeys(q, 0), **dict.fromkeys(r, 0), **dict.fromkeys(u, 0)}
-    Ml, A, Bl, r_order = kane.linearize(op_point=op, A_and_B=False, simplify=False)
-    n = sym.n
-    # Linearizer form: Ml [q', u']^T = A [q, u]^T + Bl r, with r in its own (sorted)
-    # order. Its dynamic rows may come with either overall sign: normalise so that
-    # the mass matrix is the positive-definite one.
-    sign = _overall_sign(Ml[n, n], sym.parameters)
-    M = sign * Ml[n:, n:]
-    K = -sign * A[n:, :n]
-    cols = [list(r_order).index(ri) for ri in r]
-    B = sign * Bl[n:, :].extract(list(range(n)), cols)
-    return M, K, B, _output_matrix(sym, N, frames)
-
-
-def _overall_sign(entry: Any, parameters: tuple[Any, ...]) -> int:
-    """Sign of a diagonal mass-matrix entry, known to be +-(positive definite quantity).
-
-    Its sign is therefore the same for all positive parameters: evaluate it
-    exactly at all parameters equal to 1.
-    """
-    value = entry.xreplace(dict.fromkeys(parameters, 1))
-    if value.is_positive:
-        return 1
-    if value.is_negative:
-        return -1
-    raise RuntimeError(f"cannot decide the sign of the linearised mass matrix entry {entry}")

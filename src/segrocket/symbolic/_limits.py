@@ -7,9 +7,9 @@ from .._errors import SegmentCountError
 __all__ = ["MAX_SEGMENTS", "MAX_DERIVATION_BYTES", "estimated_derivation_bytes",
            "check_model_size"]
 
-#: The largest N each method derives symbolically (beyond it the derivation would run for
-#: hours: the time grows as N^2.5-3 for "kane" and "closed-form", N^6 for "straightforward").
-MAX_SEGMENTS = {"kane": 200, "closed-form": 200, "straightforward": 10}
+#: The largest N :func:`segrocket.derive` derives symbolically (beyond it the derivation
+#: would run for hours: its time grows as about N^2.5-3).
+MAX_SEGMENTS = 200
 
 #: The largest estimated peak memory of one derivation (see estimated_derivation_bytes).
 MAX_DERIVATION_BYTES = 4 * 2**30
@@ -27,19 +27,19 @@ def estimated_derivation_bytes(n_segments: int, uniform: bool) -> int:
     return 80_000 * n**2 if uniform else 900 * n**5
 
 
-def check_model_size(n_segments: int, uniform: bool, method: str) -> None:
+def check_model_size(n_segments: int, uniform: bool) -> None:
     """Raise a :class:`SegmentCountError` if the model is beyond the symbolic size limits.
 
     Cheap (integer arithmetic only): called before any symbol is built.
     """
     n = n_segments
-    cap = MAX_SEGMENTS[method]
     need = estimated_derivation_bytes(n, uniform)
-    if n <= cap and need <= MAX_DERIVATION_BYTES:
+    if n <= MAX_SEGMENTS and need <= MAX_DERIVATION_BYTES:
         return
     kind = "" if uniform else ", uniform=False"
-    if n > cap:
-        why = f"symbolic derivation with method={method!r} is limited to N <= {cap} segments"
+    if n > MAX_SEGMENTS:
+        why = (f"symbolic derivation is limited to N <= {MAX_SEGMENTS} segments (its time "
+               f"grows as about N^2.5-3)")
     else:
         why = (f"the derivation would need an estimated {need / 2**30:.3g} GiB of memory, "
                f"more than the limit of {MAX_DERIVATION_BYTES / 2**30:.3g} GiB")
