@@ -63,6 +63,37 @@ def test_huge_n_fails_at_once_naming_the_numeric_route(n, monkeypatch):
     assert "segrocket.rocket_matrices" in str(info.value)
 
 
+@pytest.mark.parametrize("n, uniform, cap", [(10**6, True, 20), (21, True, 20),
+                                             (7, False, 6), (2**62, False, 6)])
+def test_nonlinear_derivation_refuses_a_large_n_at_once(n, uniform, cap, monkeypatch):
+    """derive_nonlinear beyond its cap is refused before any work starts (neither cache nor
+    derivation is reached), naming N, the cap, the reason and the SymPy-free route; the cap
+    itself is accepted by the check."""
+    from segrocket.symbolic import _limits, _nonlinear_rocket
+
+    def never(*args, **kwargs):
+        raise AssertionError("the derivation was started")
+    monkeypatch.setattr(_nonlinear_rocket, "_derive_uncached", never)
+    monkeypatch.setattr(_nonlinear_rocket, "_derive_cached", never)
+    with pytest.raises(SegmentCountError, match=rf"limited to N <= {cap} segments") as info:
+        sr.derive_nonlinear(n, uniform=uniform)
+    text = str(info.value)
+    shown = str(n) if n < 10**12 else f"{n:.3e}"
+    assert text.startswith(f"derive_nonlinear({shown}")
+    assert "time grows" in text and "segmented_rocket(n_segments, params).nonlinear()" in text
+    assert _limits.MAX_NONLINEAR_SEGMENTS[uniform] == cap
+    _limits.check_model_size(cap, uniform, nonlinear=True)
+
+
+def test_the_route_the_nonlinear_refusal_names_builds_the_model():
+    """segmented_rocket(21).nonlinear(), one segment beyond the symbolic cap: its mass matrix
+    at rest is the linear model's (rocket_matrices, the same engine's linear side)."""
+    plant = sr.segmented_rocket(21).nonlinear()
+    assert plant.size == 21
+    M = plant.mass_matrix(np.zeros(21))
+    assert np.allclose(M, sr.rocket_matrices(21).M, rtol=1e-12, atol=0)
+
+
 def test_size_limit_by_estimated_memory():
     with pytest.raises(SegmentCountError, match=r"estimated 12 GiB of memory, more than the "
                                                 r"limit of 4 GiB"):

@@ -21,6 +21,7 @@ from ..model._nonlinear import (
 from ..model._numeric import rocket_names
 from ..model._parameters import check_segments, parameter_names
 from ..model._polynomial import PolynomialMatrices
+from ._limits import check_model_size
 
 __all__ = ["NonlinearRocket", "derive_nonlinear", "CACHE_METHOD"]
 
@@ -275,13 +276,19 @@ def derive_nonlinear(n_segments: int, *, uniform: bool = True,
     Raises
     ------
     SegmentCountError
-        If ``n_segments`` is not an integer >= 1.
+        If ``n_segments`` is not an integer >= 1, or is larger than the symbolic
+        nonlinear derivation supports (checked before any work, in microseconds):
+        N <= 20, and N <= 6 for ``uniform=False`` (one derivation takes minutes
+        there; the time grows as about N^4.4 uniform and x4-6 per segment
+        non-uniform). For larger models use
+        ``segrocket.segmented_rocket(N, params).nonlinear()`` (numeric, no SymPy).
     ArgumentTypeError
         If ``uniform`` or ``cache`` is not a bool.
 
     See Also
     --------
     segrocket.derive : the linearised model (identical to ``.linearized()``).
+    segrocket.Multibody.nonlinear : the SymPy-free nonlinear model of any description.
     NonlinearNumericRocket
 
     References
@@ -301,6 +308,8 @@ def derive_nonlinear(n_segments: int, *, uniform: bool = True,
     """
     n = check_segments(n_segments)
     uniform = check_bool("uniform", uniform)
-    if not check_bool("cache", cache):
+    use_cache = check_bool("cache", cache)
+    check_model_size(n, uniform, nonlinear=True)
+    if not use_cache:
         return _derive_uncached(n, uniform)
     return _derive_cached(n, uniform)
