@@ -63,12 +63,41 @@ def test_huge_n_fails_at_once_naming_the_numeric_route(n, monkeypatch):
     assert "segrocket.rocket_matrices" in str(info.value)
 
 
-def test_size_limit_by_estimated_memory_and_by_method():
+@pytest.mark.parametrize("n, uniform, cap", [(10**6, True, 20), (21, True, 20),
+                                             (7, False, 6), (2**62, False, 6)])
+def test_nonlinear_derivation_refuses_a_large_n_at_once(n, uniform, cap, monkeypatch):
+    """derive_nonlinear beyond its cap is refused before any work starts (neither cache nor
+    derivation is reached), naming N, the cap, the reason and the SymPy-free route; the cap
+    itself is accepted by the check."""
+    from segrocket.symbolic import _limits, _nonlinear_rocket
+
+    def never(*args, **kwargs):
+        raise AssertionError("the derivation was started")
+    monkeypatch.setattr(_nonlinear_rocket, "_derive_uncached", never)
+    monkeypatch.setattr(_nonlinear_rocket, "_derive_cached", never)
+    with pytest.raises(SegmentCountError, match=rf"limited to N <= {cap} segments") as info:
+        sr.derive_nonlinear(n, uniform=uniform)
+    text = str(info.value)
+    shown = str(n) if n < 10**12 else f"{n:.3e}"
+    assert text.startswith(f"derive_nonlinear({shown}")
+    assert "time grows" in text and "segmented_rocket(n_segments, params).nonlinear()" in text
+    assert _limits.MAX_NONLINEAR_SEGMENTS[uniform] == cap
+    _limits.check_model_size(cap, uniform, nonlinear=True)
+
+
+def test_the_route_the_nonlinear_refusal_names_builds_the_model():
+    """segmented_rocket(21).nonlinear(), one segment beyond the symbolic cap: its mass matrix
+    at rest is the linear model's (rocket_matrices, the same engine's linear side)."""
+    plant = sr.segmented_rocket(21).nonlinear()
+    assert plant.size == 21
+    M = plant.mass_matrix(np.zeros(21))
+    assert np.allclose(M, sr.rocket_matrices(21).M, rtol=1e-12, atol=0)
+
+
+def test_size_limit_by_estimated_memory():
     with pytest.raises(SegmentCountError, match=r"estimated 12 GiB of memory, more than the "
                                                 r"limit of 4 GiB"):
         sr.derive(27, uniform=False)
-    with pytest.raises(SegmentCountError, match=r"method='straightforward' is limited to N <= 10"):
-        sr.derive(11, method="straightforward")
     from segrocket.symbolic._limits import MAX_DERIVATION_BYTES, estimated_derivation_bytes
     assert estimated_derivation_bytes(21, False) <= MAX_DERIVATION_BYTES \
         < estimated_derivation_bytes(22, False)
@@ -98,8 +127,6 @@ def _bad_inputs():
          "uniform must be True or False, got 1"),
         ("cache-str", lambda f: sr.derive(3, cache="yes"), ArgumentTypeError,
          "cache must be True or False"),
-        ("method", lambda f: sr.derive(3, method="KANE"), OptionError,
-         "method must be one of 'kane'.*got 'KANE'"),
         # numeric parameters
         ("m-str", lambda f: r3().numeric({"m": "5e4"}), ParameterError,
          "parameter 'm' must be a real number, got '5e4' of type str"),
