@@ -112,3 +112,78 @@ def test_name_count_mismatch():
     with pytest.raises(segrocket.ShapeError, match="input names"):
         modal_form(np.eye(2), np.diag([1.0, 2.0]), np.ones((2, 1)), np.ones((1, 2)),
                    inputs=["a", "b"])
+
+
+def _beam30(n):
+    """The 30 m vehicle of the scale checks: 1.5e5 kg, EI = 6e8 N m^2, 2.3 MN of thrust."""
+    return segrocket.rocket_matrices(n, segrocket.beam_parameters(
+        n, length=30.0, mass=1.5e5, EI=6e8, thrust=2.3e6))
+
+
+@pytest.mark.parametrize("n, seed", [(8, 1), (12, 2)])
+def test_bounds_cover_the_40_digit_truth(n, seed):
+    """Random non-uniform rockets: every eigenvalue and every product b_i c_i (the modal
+    residue, independent of the scaling of the mode) is within its stated bound of
+    mpmath's 40-digit eigen-decomposition of M^-1 K."""
+    mp = pytest.importorskip("mpmath")
+    rng = np.random.default_rng(seed)
+    params = {"m": tuple(rng.uniform(1e4, 3e4, n)), "I": tuple(rng.uniform(1e5, 1e6, n)),
+              "h": tuple(rng.uniform(1.0, 4.0, n)), "k": tuple(rng.uniform(5e7, 2e8, n - 1)),
+              "T": float(rng.uniform(1e5, 2e6))}
+    rocket = segrocket.rocket_matrices(n, params)
+    modal = modal_form(rocket)
+    with mp.workdps(40):
+        A = mp.inverse(mp.matrix(rocket.M.tolist())) * mp.matrix(rocket.K.tolist())
+        vals, vecs = mp.eig(A)
+        left = mp.inverse(vecs) * mp.inverse(mp.matrix(rocket.M.tolist()))  # rows: V^-1 M^-1
+        order = sorted(range(n), key=lambda i: float(mp.re(vals[i])))
+        lam = np.array([float(mp.re(vals[i])) for i in order])
+        j, k = rocket.inputs.index("delta"), rocket.outputs.index("alpha1")
+        Bm, Cm = mp.matrix(rocket.B.tolist()), mp.matrix(rocket.C.tolist())
+        res = np.array([float(mp.re(mp.fsum(Cm[k, q] * vecs[q, i] for q in range(n))
+                                    * mp.fsum(left[i, q] * Bm[q, j] for q in range(n))))
+                        for i in order])
+    assert np.all(np.abs(modal.eigenvalues - lam) <= modal.eigenvalue_bound)
+    prod = modal.b[:, j] * modal.c[k]
+    assert np.all(np.abs(prod - res) <= modal.product_bound(j, k))
+
+
+def _refined_qz(rocket):
+    """scipy's QZ eigenvalues, each corrected by its two-sided Rayleigh quotient with
+    residuals in extended precision (error second order in QZ's: ~1e-12 relative)."""
+    import scipy.linalg
+    w, left, right = scipy.linalg.eig(rocket.K, rocket.M, left=True)
+    ld = np.longdouble
+    M, K = rocket.M.astype(ld), rocket.K.astype(ld)
+    x, y, lam = right.real.astype(ld), left.real.astype(ld), w.real.astype(ld)
+    r = K @ x - (M @ x) * lam
+    lam = lam + np.einsum("ij,ij->j", y, r) / np.einsum("ij,ij->j", y, M @ x)
+    return np.sort(lam.astype(float))
+
+
+def test_n200_spectrum_distinct_and_chain_by_the_sign_condition():
+    """N = 200: the modal form exists (its eigenvalues agree with scipy's QZ within the
+    bounds), one rigid mode, and (delta, alpha1) has a chain (Eq. 30 holds beyond the
+    per-mode bounds)."""
+    rocket = _beam30(200)
+    modal = modal_form(rocket)
+    qz = _refined_qz(rocket)
+    assert np.count_nonzero(modal.eigenvalues == 0) == 1
+    assert np.all(np.abs(modal.eigenvalues[1:] - qz[1:])
+                  <= modal.eigenvalue_bound[1:] + 1e-11 * qz[1:])
+    assert np.all(np.diff(modal.eigenvalues) > 10 * (modal.eigenvalue_bound[1:]
+                                                      + modal.eigenvalue_bound[:-1]))
+    chain = segrocket.rocket_chain(rocket, "delta", "alpha1", modal=modal)
+    assert chain.sign == 1 and chain.n == 200
+
+
+@pytest.mark.slow
+def test_n1000_modal_form():
+    """N = 1000: one rigid mode, distinct eigenvalues, agreeing with scipy's QZ within
+    the bounds."""
+    rocket = _beam30(1000)
+    modal = modal_form(rocket)
+    qz = _refined_qz(rocket)
+    assert np.count_nonzero(modal.eigenvalues == 0) == 1
+    assert np.all(np.abs(modal.eigenvalues[1:] - qz[1:])
+                  <= modal.eigenvalue_bound[1:] + 1e-11 * qz[1:])

@@ -1,22 +1,33 @@
 """Modal form of an undamped linear system (paper Eqs. 1-3; Eq. 34, 35 for the rocket).
 
-The modal form knows its own accuracy (the tolerance design of the numerical
-notes of the documentation). The QZ algorithm returns eigenpairs that are exact for
-``(K + E, M + F)`` with ``||E|| <= c n eps ||K||``, ``||F|| <= c n eps ||M||``;
-to first order this moves
+The modal form knows its own accuracy (the tolerance design of the numerical notes of
+the documentation). A symmetric positive definite M is reduced by its Cholesky factor
+(``M = L L^T``, ``A = L^-1 K L^-T``, nonsymmetric under a follower thrust) to a standard
+eigenproblem; any other M by ``A = M^-1 K``. The bounds are a posteriori and
+component-wise, from the residuals ``r_j = K x_j - lambda_j M x_j`` of the computed
+unit right eigenvectors ``x_j`` (``M X`` to twice the working precision by an
+error-free splitting, so that its rounding does not hide them) and the left ones
+``Y = M^-1 X^-T``:
 
-* eigenvalue i by at most ``eta_i kappa_i`` with ``eta_i = 8 n eps (||K|| +
-  |lambda_i| ||M||)`` (Frobenius norms) and the condition number ``kappa_i =
-  ||y_i|| ||x_i|| / |y_i^H M x_i|`` (left and right eigenvectors);
-* the right eigenvector ``x_i`` by ``sum_j x_j (y_j^H E_i x_i) / ((lambda_i -
-  lambda_j) y_j^H M x_j)``, so ``c_ki = C_k x_i`` by at most ``eta_i sum_(j != i)
-  |c_kj| kappa'_j / |lambda_i - lambda_j|`` (``kappa'_j = ||y_j|| /
-  |y_j^H M x_j|`` for unit ``x_j``), and likewise ``b_i``;
+* eigenvalue i: ``lambda* - lambda_i = y*^T r_i / (y*^T M x_i)`` exactly for the exact
+  left eigenvector ``y*``; the bound is ``|y_i^T r_i|`` plus the rounding of ``r_i``
+  entry by entry, plus the second-order term of ``y* - y_i`` (below), over
+  ``y_i^T M x_i``;
+* right eigenvector j: ``x_j* = x_j + sum_i a_ij x_i`` with ``|a_ij| <= T_ij /
+  (|lambda_i - lambda_j| |y_i^T M x_i|)``, ``T_ij >= |y_i^T r_j|``; so ``c_kj = C_k x_j``
+  moves by at most ``sum_i |c_ki| |a_ij|`` and ``b = (M X)^-1 B`` by ``|a| |b|``, plus
+  the defect of ``Y^T M X = I`` and the rounding of the products.
 
-plus the rounding of the products ``C V`` and ``(M V)^-1 B``. These bounds are
-``ModalSystem.eigenvalue_bound``, ``b_bound`` and ``c_bound``: screening and
-chains decide "zero" and "repeated" against them, not against a fixed
-relative threshold.
+These are ``ModalSystem.eigenvalue_bound``, ``b_bound`` and ``c_bound`` (first order
+in the residuals; the scale of each mode cancels in the products ``b_i c_i`` they are
+for): screening and chains decide "zero" and "repeated" against them, not against a
+fixed relative threshold.
+
+References: N. J. Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd ed.,
+SIAM (2002), Ch. 3 (rounding of products, ``gamma_n``); J. H. Wilkinson, *The
+Algebraic Eigenvalue Problem*, Oxford (1965), Ch. 2 (first-order perturbation of
+eigenpairs); K. Ozaki, T. Ogita, S. Oishi, S. M. Rump, Numer. Algorithms 59 (2012)
+95-118 (error-free splitting of matrix products).
 """
 
 from __future__ import annotations
@@ -27,6 +38,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 import scipy.linalg
+import scipy.linalg.lapack
 
 from .._display import html_table, indent, name_list, short_array
 from .._errors import ArgumentTypeError, DataError, ShapeError, SpectrumError
@@ -275,54 +287,210 @@ class ModalSystem:
                                 f"y = c q{shown}")
 
 
-def _scaled_norm(A: FloatArray) -> float:
-    """Frobenius norm without overflow of the squares (entries up to the double range)."""
-    scale = float(np.abs(A).max()) if A.size else 0.0
-    return 0.0 if scale == 0 else scale * float(np.linalg.norm(A / scale))
+_U = float(np.finfo(float).eps) / 2  # unit roundoff
+
+
+def _gamma(m: int) -> float:
+    """``m u / (1 - m u)``: the rounding bound of an m-term sum of products (Higham, Ch. 3)."""
+    return m * _U / (1.0 - m * _U)
+
+
+def _row_norms(A: FloatArray) -> FloatArray:
+    """2-norms of the rows, without overflow of the squares."""
+    scale = np.abs(A).max(axis=1, initial=0.0)
+    safe = np.where(scale > 0, scale, 1.0)
+    return np.asarray(scale * np.linalg.norm(A / safe[:, None], axis=1), dtype=float)
+
+
+def _is_symmetric(A: FloatArray) -> bool:
+    """Symmetric to rounding: ``|A - A^T| <= 4 u max(|A|, |A^T|)`` entrywise."""
+    return bool(np.all(np.abs(A - A.T) <= 4 * _U * np.maximum(np.abs(A), np.abs(A.T))))
+
+
+def _cholesky(Mf: FloatArray) -> FloatArray | None:
+    """The lower Cholesky factor of M if M is symmetric (to rounding) positive definite."""
+    if not _is_symmetric(Mf):
+        return None
+    try:
+        return np.asarray(np.linalg.cholesky((Mf + Mf.T) / 2), dtype=float)
+    except np.linalg.LinAlgError:
+        return None
+
+
+def _safely_scaled(L: FloatArray, Mf: FloatArray, Kf: FloatArray, Bf: FloatArray,
+                   Cf: FloatArray) -> bool:
+    """Whether the checks of ``check_pencil`` (singular M, overflow) surely pass.
+
+    From the Cholesky factor: LAPACK's estimate ``rc`` of ``1 / (||M||_1 ||M^-1||_1)``
+    (an overestimate by more than 10 is not known in practice) bounds
+    ``s_min(M) >= rc ||M||_1 / 10`` and ``s_max(M) <= ||M||_1``; singular means
+    ``s_min <= eps s_max`` there. The margins are 10 eps and ten decades.
+    """
+    norm1 = float(np.abs(Mf).sum(axis=0).max())
+    rc, info = scipy.linalg.lapack.dpocon(L, norm1, uplo="L")
+    if info != 0 or not rc >= 100 * float(np.finfo(float).eps) or norm1 < 1e-290:
+        return False
+    s_min = float(rc) * norm1 / 10
+    for A, by in ((Kf, s_min), (Bf, s_min), (Cf, 1.0)):
+        top = float(np.abs(A).max(initial=0.0))
+        if top and np.log10(top) + 0.5 * np.log10(A.size) - np.log10(by) > 296:
+            return False
+    return True
+
+
+def _eigenvectors(Mf: FloatArray, Kf: FloatArray, L: FloatArray | None
+                  ) -> tuple[npt.NDArray[Any], npt.NDArray[Any], npt.NDArray[Any]]:
+    """``(eigenvalues, X, Y)``: unit right eigenvectors X of ``K x = lambda M x`` and left
+    ones ``Y = M^-1 X^-T`` (so ``Y^T M X = I`` up to rounding).
+
+    A symmetric positive definite M (to rounding) is reduced by its Cholesky factor,
+    ``M = L L^T``, to the standard problem of ``A = L^-1 K L^-T`` (nonsymmetric under a
+    follower thrust): ``X = L^-T Z`` and ``Y = L^-T Z^-T`` up to the column scaling of X.
+    Any other M by ``A = M^-1 K``. The bounds of :func:`_bounds` are a posteriori: they
+    do not depend on the route.
+    """
+    try:
+        if L is not None:
+            S = scipy.linalg.solve_triangular(L, Kf, lower=True, check_finite=False)
+            A = scipy.linalg.solve_triangular(L, S.T, lower=True, check_finite=False).T
+            vals, Z = scipy.linalg.eig(A, check_finite=False)
+            if not np.all(np.isfinite(vals)):
+                raise FloatingPointError("overflow")
+            X = scipy.linalg.solve_triangular(L, Z, lower=True, trans="T", check_finite=False)
+            s = np.linalg.norm(X, axis=0)
+            X = X / s
+            Zi = np.linalg.inv(Z)
+            Y = scipy.linalg.solve_triangular(L, Zi.T * s, lower=True, trans="T",
+                                              check_finite=False)
+        else:
+            A = np.linalg.solve(Mf, Kf)
+            vals, X = scipy.linalg.eig(A, check_finite=False)
+            if not np.all(np.isfinite(vals)):
+                raise FloatingPointError("overflow")
+            X = X / np.linalg.norm(X, axis=0)
+            Y = np.linalg.solve(Mf.T, np.linalg.inv(X).T)
+    except (np.linalg.LinAlgError, ValueError):
+        raise SpectrumError("the eigenvectors of K v = lambda M v are not independent to "
+                            "working precision (a defective or nearly defective pencil: "
+                            "repeated eigenvalues); the system has no modal form") from None
+    return vals, X, Y
+
+
+def _split(A: FloatArray, axis: int, beta: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``A = A1 + A2`` exactly: ``A1`` on the grid ``2^(e - beta)`` of its row (``axis=1``) or
+    column (``axis=0``), ``2^e >= max |A|`` there; returns ``A1, A2`` and the grid steps."""
+    top = np.abs(A).max(axis=axis, keepdims=True)
+    step = np.exp2(np.ceil(np.log2(np.where(top > 0, top, 1.0))) - beta)
+    A1 = np.round(A / step) * step
+    return A1, A - A1, step
+
+
+def _accurate_product(M: FloatArray, X: FloatArray
+                      ) -> tuple[FloatArray, list[tuple[FloatArray, FloatArray]]]:
+    """``M X`` to about twice the working precision: ``(P, terms)`` with ``|M X - P| <=
+    sum_k outer(u_k, v_k) + u |P|`` over the rank-one ``terms`` ``(u_k, v_k)``.
+
+    Ozaki's error-free splitting: ``M = M1 + M2`` by rows, ``X = X1 + X2`` by columns,
+    with ``M1``, ``X1`` on grids coarse enough (``beta`` bits, ``n 2^(2 beta) <= 2^53``)
+    that every partial sum of ``M1 X1`` is exact in floating point (any order, any
+    BLAS); ``M1 X2 + M2 X`` is of relative size ``2^-beta`` and its rounding is bounded
+    by norms. Where the grids would leave the normal range, the plain product and its
+    rounding bound ``gamma_n ||M_i|| ||X_j||`` (Higham, Eq. 3.5).
+    """
+    n = M.shape[1]
+    beta = (53 - int(np.ceil(np.log2(max(n, 2))))) // 2
+    M1, M2, sm = _split(M, 1, beta)
+    X1, X2, sx = _split(X, 0, beta)
+    if float(sm.min()) * float(sx.min()) < 2.0 ** -960:  # the exact part would underflow
+        return M @ X, [(_gamma(n) * _row_norms(M), _row_norms(X.T))]
+    P = M1 @ X1 + (M1 @ X2 + M2 @ X)  # the first product is exact
+    g = _gamma(n + 1)
+    return P, [(g * np.abs(M1).sum(axis=1), sx[0] / 2),
+               (g * sm[:, 0] / 2, np.abs(X).sum(axis=0))]
 
 
 def _diagonalise(Mf: FloatArray, Kf: FloatArray, Bf: FloatArray, Cf: FloatArray,
-                 rtol: float | None) -> tuple[FloatArray, ...]:
-    """Eigenvalues, unit modes, b, c and their first-order bounds (see modal_form)."""
+                 rtol: float | None, L: FloatArray | None) -> tuple[FloatArray, ...]:
+    """Eigenvalues, unit modes, b, c and their first-order bounds (see the module notes)."""
     n = Mf.shape[0]
-    vals, left, vecs = scipy.linalg.eig(Kf, Mf, left=True, right=True)
-    if not np.all(np.isfinite(vals)):
-        raise SpectrumError("the mass matrix is singular: some eigenvalues are infinite")
-    eps = float(np.finfo(float).eps) / 2
-    norm_k, norm_m = _scaled_norm(Kf), _scaled_norm(Mf)
-    x = vecs / np.linalg.norm(vecs, axis=0)
-    ym = np.abs(np.einsum("ij,ik->j", left.conj(), Mf @ x))  # |y_i^H M x_i|
-    kappa1 = np.linalg.norm(left, axis=0) / np.maximum(ym, np.finfo(float).tiny)  # kappa'_i
-    eta = 8.0 * n * eps * (norm_k + np.abs(vals) * norm_m)
-    lam_bound = eta * kappa1
+    vals, X, Y = _eigenvectors(Mf, Kf, L)
+    cplx = np.iscomplexobj(X) or np.iscomplexobj(Y)
+    aY = np.abs(Y)
+    ny = np.linalg.norm(Y, axis=0)
+    KX = Kf @ X
+    if cplx:  # only to classify (a complex pair is refused below): plain rounding bounds
+        MX: npt.NDArray[Any] = Mf @ X
+        terms = [(4 * _gamma(n) * _row_norms(Mf), np.ones(n))]
+        lam_c: npt.NDArray[Any] = vals
+    else:
+        MX, terms = _accurate_product(Mf, X)
+        lam_c = vals.real
+    # residuals R = K X - M X diag(lambda); dR bounds their rounding, entry by entry
+    R = KX - MX * lam_c
+    al = np.abs(vals)
+    e_mx = sum(np.outer(u, v) for u, v in terms) + _U * np.abs(MX)
+    g = (4 if cplx else 1) * _gamma(n)
+    gK = g * _row_norms(Kf)
+    rest = _gamma(3) * (np.abs(KX) + al * np.abs(MX))
+    dR = gK[:, None] + al * e_mx + rest
+    # T[i, j] >= |y_i^T r_j| (exact residual of the stored x_j), to first order; the
+    # rounding parts through their rank-one factors and Cauchy-Schwarz
+    YdR = (np.outer(aY.T @ gK, np.ones(n))
+           + sum(np.outer(aY.T @ u, al * v) for u, v in terms)
+           + np.outer(ny, _U * np.linalg.norm(al * MX, axis=0)
+                      + np.linalg.norm(rest, axis=0) + g * np.linalg.norm(R, axis=0)))
+    T = (np.abs(Y.T @ R) + YdR) * (1 + 2 * n * _U)
+    G = Y.T @ MX  # Y^T M X = diag(d) + E
+    d = np.diagonal(G).copy()
+    ad = np.maximum(np.abs(d), np.finfo(float).tiny)
+    E = np.abs(G)
+    np.fill_diagonal(E, 0.0)
+    E += (sum(np.outer(aY.T @ u, v) for u, v in terms)
+          + np.outer(ny, (_U + g) * np.linalg.norm(MX, axis=0)))
+    # eigenvalues: lambda* - lambda_i = y*^T r_i / y*^T M x_i exactly (y* the exact left
+    # eigenvector); y* = y_i + sum_k beta_ki y_k, |beta_ki| <= Bt[k, i] (first order)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        Bt = (T.T / np.abs(vals[None, :] - vals[:, None]) + E.T) / ad[:, None]
+    np.fill_diagonal(Bt, 0.0)
+    Bt[~np.isfinite(Bt)] = 0.0  # equal eigenvalues: refused as repeated below
+    first = (np.abs(np.einsum("ij,ij->j", Y, R)) + np.einsum("ij,ij->j", aY, dR)
+             + g * ny * np.linalg.norm(R, axis=0))
+    second = np.einsum("ki,ki->i", Bt, T)
+    denominator = ad - np.einsum("ki,ki->i", Bt, E)
+    lam_bound = np.where(denominator > 0, (first + second) / np.maximum(
+        denominator, np.finfo(float).tiny), np.inf).real
     if rtol is None:
         lam = checked_spectrum(vals, lam_bound, source="modal-form")
     else:
         lam = checked_spectrum(vals, rtol * max(float(np.abs(vals).max()),
                                                 float(np.finfo(float).tiny)),
                                source=f"rtol = {rtol:g} relative")
+    # every eigenvalue is real and distinct now (a complex pair is refused: flutter, or
+    # repeated real parts), so are the eigenvectors
     order = np.argsort(lam)
-    lam, lam_bound, eta, kappa1 = lam[order], lam_bound[order], eta[order], kappa1[order]
-    V = np.real(x[:, order])
-    V /= np.linalg.norm(V, axis=0)
-    for j in range(n):  # sign: last non-zero component positive (the paper's convention)
-        col = V[:, j]
-        nz = np.flatnonzero(np.abs(col) > 1e-12 * np.abs(col).max())
-        if col[nz[-1]] < 0:
-            V[:, j] = -col
-    MV = Mf @ V
-    b = np.linalg.solve(MV, Bf)
-    c = Cf @ V
-    # first-order bounds (module notes): G_ij = eta_i / |lambda_i - lambda_j|, i != j
-    with np.errstate(divide="ignore", invalid="ignore"):  # the diagonal (and 0/0) is 0
-        G = eta[:, None] / np.abs(lam[:, None] - lam[None, :])
-    np.fill_diagonal(G, 0.0)
-    G[~np.isfinite(G)] = 0.0
-    W = np.linalg.inv(MV)
-    c_bound = (np.abs(c) * kappa1[None, :]) @ G.T + n * eps * (np.abs(Cf) @ np.abs(V))
-    b_bound = (kappa1[:, None] * (G @ np.abs(b))
-               + n * eps * (np.abs(b) + np.abs(W) @ np.abs(Bf)))
-    return lam, V, b, c, lam_bound, b_bound, c_bound
+    lam, lam_bound, d, ad = lam[order], lam_bound[order], d[order].real, ad[order]
+    X, Y = np.real(X[:, order]), np.real(Y[:, order])
+    T, E = T[np.ix_(order, order)], E[np.ix_(order, order)]
+    # sign: last non-zero component positive (the paper's convention)
+    big = np.abs(X) > 1e-12 * np.abs(X).max(axis=0)
+    last = n - 1 - np.argmax(big[::-1], axis=0)
+    flip = np.where(X[last, np.arange(n)] < 0, -1.0, 1.0)
+    X, Y = X * flip, Y * flip
+    c = Cf @ X
+    b = (Y.T @ Bf) / d[:, None]
+    # eigenvector errors, first order: x_j* = x_j + sum_i A_ij x_i, |A_ij| <= Ga[i, j]
+    with np.errstate(divide="ignore", invalid="ignore"):  # the diagonal is 0
+        Ga = T / (np.abs(lam[:, None] - lam[None, :]) * ad[:, None])
+    np.fill_diagonal(Ga, 0.0)
+    Ga[~np.isfinite(Ga)] = 0.0
+    ab = np.abs(b)
+    c_bound = np.abs(c) @ Ga + _gamma(n) * _row_norms(Cf)[:, None]
+    b_round = _gamma(n) * np.outer(np.linalg.norm(Y, axis=0), _row_norms(Bf.T))
+    b_bound = (Ga + E / ad[:, None]) @ ab + b_round / ad[:, None] + 2 * _U * ab
+    out = (lam, X, b, c, lam_bound, b_bound, c_bound)
+    if not all(np.all(np.isfinite(a)) for a in out):
+        raise FloatingPointError("overflow")
+    return out
 
 
 def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
@@ -338,8 +506,10 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
         Mass matrix (invertible). A :class:`NumericRocket` may be passed
         alone; its matrices and names are used.
     K : array_like, shape (n, n)
-        Stiffness matrix; need not be symmetric (follower forces), so the
-        general eigenproblem ``K v = lambda M v`` is solved.
+        Stiffness matrix; need not be symmetric (follower forces): the
+        eigenproblem ``K v = lambda M v`` is reduced by the Cholesky factor
+        of a symmetric positive definite ``M`` (else by ``M^-1``) to a
+        standard nonsymmetric one.
     B : array_like, shape (n, p) or (n,)
         Input matrix.
     C : array_like, shape (r, n) or (n,)
@@ -376,7 +546,7 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
     See Also
     --------
     screen, equivalent_chain, rocket_chain
-    scipy.linalg.eig : The generalised eigensolver (QZ) behind it.
+    scipy.linalg.eig : The eigensolver behind it.
 
     Notes
     -----
@@ -426,7 +596,9 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
     Kf = as_finite_matrix("K", K, (n, n))
     Bf = as_finite_matrix("B", np.reshape(B, (-1, 1)) if np.ndim(B) == 1 else B, (n, None))
     Cf = as_finite_matrix("C", np.reshape(C, (1, -1)) if np.ndim(C) == 1 else C, (None, n))
-    check_pencil(Mf, Kf, Bf, Cf)  # singular M, or an overflow (not reported as "singular")
+    L = _cholesky(Mf)
+    if L is None or not _safely_scaled(L, Mf, Kf, Bf, Cf):
+        check_pencil(Mf, Kf, Bf, Cf)  # singular M, or an overflow (not "singular")
     names_in = (tuple(inputs) if inputs is not None
                 else tuple(f"u{j + 1}" for j in range(Bf.shape[1])))
     names_out = (tuple(outputs) if outputs is not None
@@ -437,7 +609,7 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
 
     try:
         with np.errstate(over="raise", invalid="raise", divide="ignore", under="ignore"):
-            lam, V, b, c, lam_bound, b_bound, c_bound = _diagonalise(Mf, Kf, Bf, Cf, rtol)
+            lam, V, b, c, lam_bound, b_bound, c_bound = _diagonalise(Mf, Kf, Bf, Cf, rtol, L)
     except FloatingPointError as exc:
         raise DataError(f"modal_form: {exc} while diagonalising: the matrices (largest "
                         f"entries {np.abs(Kf).max():.3g} in K, {np.abs(Mf).max():.3g} in M) "
