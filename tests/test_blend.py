@@ -281,3 +281,18 @@ def test_sensor_delay_margin_is_where_the_delayed_loop_loses_stability(vega, pai
         delayed = close_loop(rocket_plant(vega, chain), wbc(chain), sensor_delay=factor * margin)
         assert analyse(delayed, 1.0).stable is stable
     assert loop.delay_margin("actuator") == pytest.approx(loop.margins()["delay_margin"])
+
+
+def test_max_modes_32_refused_before_enumerating():
+    """32 modes, every actuator and sensor (full rank): 2^31 sign patterns would be
+    attainable (Cover's count sum_(k < 32) C(31, k)); refused up front, in little memory."""
+    import resource
+    import time
+    rocket = segrocket.rocket_matrices(32, segrocket.beam_parameters(
+        32, length=30.0, mass=1.5e5, EI=6e8, thrust=2.3e6))
+    start = time.perf_counter()
+    with pytest.raises(segrocket.OptionError,
+                       match=r"up to 2147483648 sign patterns \(max_modes = 32\)"):
+        feasible_blend(rocket, max_modes=32)
+    assert time.perf_counter() - start < 5
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss < 2 * 1024**2  # KiB: 2 GB

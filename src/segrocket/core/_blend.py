@@ -47,6 +47,16 @@ __all__ = ["BlendFeasibility", "feasible_blend", "BlendMap", "blend_map", "PATTE
 PATTERN_TOL = 1e-9
 #: Common patterns whose margin is optimised (the deepest ones first).
 _OPTIMISED = 64
+#: The most sign patterns one side may attain before the enumeration is refused (each is
+#: kept with its weights: about 100 bytes plus 8 per actuator or sensor).
+_MAX_PATTERNS = 2**20
+
+
+def _pattern_count(n: int, rank: int) -> int:
+    """The most sign patterns (first sign +) of ``G x`` for ``n`` rows of rank ``rank``:
+    the regions of ``n`` central hyperplanes in ``R^rank``, halved (Cover, 1965)."""
+    from math import comb
+    return sum(comb(n - 1, k) for k in range(min(rank, n)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -243,7 +253,9 @@ def feasible_blend(rocket: NumericRocket | ModalSystem, *,
     NameLookupError, DataError
         Unknown or repeated names.
     OptionError
-        More than ``max_modes`` modes.
+        More than ``max_modes`` modes, or more sign patterns than
+        ``2^20`` attainable by one side (up to ``sum_(k <
+        rank) C(n - 1, k)``), refused before the enumeration starts.
 
     See Also
     --------
@@ -283,6 +295,14 @@ def feasible_blend(rocket: NumericRocket | ModalSystem, *,
                         f"chosen {side}s reaches them (their modal gains are exactly zero)")
     Bn = B / np.linalg.norm(B, axis=1)[:, None]
     Cn = C / np.linalg.norm(C, axis=1)[:, None]
+    for G, side in ((Bn, "actuators"), (Cn, "sensors")):
+        count = _pattern_count(n, int(np.linalg.matrix_rank(G)))
+        if count > _MAX_PATTERNS:
+            raise OptionError(
+                f"feasible_blend: the {side} of {n} modes can attain up to {count} sign "
+                f"patterns (max_modes = {max_modes}), more than the {_MAX_PATTERNS} the "
+                f"enumeration keeps in memory; blend fewer {side} (the count grows as "
+                f"n^rank) or fewer modes")
     pw, pv = _patterns(Bn), _patterns(Cn)
     common = sorted(set(pw) & set(pv), key=lambda s: -min(pw[s][0], pv[s][0]))
     if not common:
