@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import segrocket as sr
-from segrocket import OptionError, ParameterError, SegmentCountError
+from segrocket import OptionError, ParameterError, SegmentCountError, SegrocketError
 from segrocket._validation import MAX_WORK_BYTES, check_work, integer
 
 # --- the shared integer check and work bound ---------------------------------------------
@@ -258,3 +258,20 @@ def test_optimise_blend_reports_the_limit_no_blend_meets(vega):
     with pytest.raises(sr.TuningError, match=r"overshoots at most max_overshoot = 0 %"):
         sr.optimise_blend(vega, inputs=["delta"], outputs=["alpha1"], max_overshoot=0,
                           maxiter=1, popsize=1, seed=np.int64(0))
+
+
+# --- grids of the map functions are bounded before they start ----------------------------
+
+@pytest.mark.parametrize("call, words", [
+    (lambda v: sr.stability_map(3, n_thrusts=10**9), r"n_thrusts must be an integer in 2"),
+    (lambda v: sr.stability_map(3, thrusts=np.zeros(100_001)), r"at most 100000 values"),
+    (lambda v: sr.blend_map(v, ["delta", "f3"], n_angles=10**9), r"n_angles must be an int"),
+], ids=["stability_map-n", "stability_map-thrusts", "blend_map"])
+def test_grids_are_bounded(vega, call, words):
+    with pytest.raises(SegrocketError, match=words):
+        call(vega)
+
+
+def test_grids_take_numpy_integers(vega):
+    assert sr.stability_map(3, n_thrusts=np.int64(5)).thrusts.size >= 5
+    assert sr.blend_map(vega, ["delta", "f3"], n_angles=np.int64(5)).angles.size == 5

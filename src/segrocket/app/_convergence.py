@@ -15,7 +15,7 @@ import numpy as np
 from .._display import html_table, text_table
 from .._errors import ParameterError, SegmentCountError, SignConditionError, SpectrumError
 from .._progress import ProgressArg, track
-from .._validation import FloatArray, check_bool, freeze, positive_number
+from .._validation import FloatArray, check_bool, freeze, integer, positive_number
 from ..core._chain import EquivalentChain
 from ..core._continuum import BEAL_FLUTTER, FREE_FREE_BETA_L, ContinuumBeam, continuum_beam
 from ..core._modal import modal_form
@@ -496,8 +496,7 @@ def convergence(*, length: float, mass: Distribution, EI: Distribution, thrust: 
     if len(ns) < 3 or any(n < 2 for n in ns) or ns != sorted(set(ns)):
         raise SegmentCountError(f"segments must hold at least three distinct N >= 2 in "
                                 f"ascending order, got {list(segments)!r}")
-    if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
-        raise ParameterError(f"n_modes must be an integer >= 1, got {n_modes!r}")
+    n_modes = integer("n_modes", n_modes, low=1, error=ParameterError)
     settling = check_bool("settling", settling)
     reference = check_bool("reference", reference)
     L = positive_number("length", length, error=ParameterError, unit="m")

@@ -36,7 +36,7 @@ import numpy.typing as npt
 
 from .._display import html_table, name_list
 from .._errors import ArgumentTypeError, DataError, OptionError
-from .._validation import FloatArray, FrozenDict, check_type, freeze, lookup_name
+from .._validation import FloatArray, FrozenDict, check_type, freeze, integer, lookup_name
 from ..model._numeric import NumericRocket
 from ._modal import ModalSystem, modal_form
 from ._weights import BlendSpec, blend_label, blend_spec, input_blend, output_blend
@@ -50,6 +50,9 @@ _OPTIMISED = 64
 #: The most sign patterns one side may attain before the enumeration is refused (each is
 #: kept with its weights: about 100 bytes plus 8 per actuator or sensor).
 _MAX_PATTERNS = 2**20
+
+#: The most angles a blend scan takes (one chain each).
+MAX_ANGLES = 100_000
 
 
 def _pattern_count(n: int, rank: int) -> int:
@@ -273,8 +276,7 @@ def feasible_blend(rocket: NumericRocket | ModalSystem, *,
     """
     modal = _modal(rocket)
     n = modal.n_modes
-    if isinstance(max_modes, bool) or not isinstance(max_modes, int) or max_modes < 1:
-        raise OptionError(f"max_modes must be a positive integer, got {max_modes!r}")
+    max_modes = integer("max_modes", max_modes, low=1)
     if n > max_modes:
         raise OptionError(f"feasible_blend enumerates sign patterns of {n} modes, more than "
                           f"max_modes = {max_modes} (the work grows up to 2^n); raise max_modes "
@@ -477,8 +479,8 @@ def blend_map(rocket: NumericRocket | ModalSystem, inputs: Sequence[str],
     ins = _names(inputs, modal.inputs, "input")
     if len(ins) != 2:
         raise ArgumentTypeError(f"blend_map blends exactly two inputs, got {list(ins)}")
-    if isinstance(n_angles, bool) or not isinstance(n_angles, int) or n_angles < 2:
-        raise OptionError(f"n_angles must be an integer >= 2, got {n_angles!r}")
+    n_angles = integer("n_angles", n_angles, low=2, high=MAX_ANGLES,
+                       rule="one chain per angle")
     specs = list(modal.outputs) if outputs is None else list(outputs)
     if not specs:
         raise ArgumentTypeError("outputs must name at least one sensor")

@@ -32,7 +32,7 @@ import numpy as np
 
 from .._display import text_table
 from .._errors import ParameterError, SpectrumError
-from .._validation import FloatArray, freeze, positive_number
+from .._validation import FloatArray, freeze, integer, positive_number
 from ._stability import CriticalThrust, elastic_pencil, search_critical
 
 __all__ = ["ContinuumBeam", "continuum_beam", "beam_matrices"]
@@ -261,12 +261,11 @@ def continuum_beam(*, length: float, mass: Distribution, EI: Distribution, thrus
     [22.3733, 61.6728, 120.9034]
     """
     T = positive_number("thrust", thrust, error=ParameterError, allow_zero=True, unit="N")
-    if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
-        raise ParameterError(f"n_modes must be an integer >= 1, got {n_modes!r}")
-    if isinstance(n_elements, bool) or not isinstance(n_elements, (int, np.integer)) \
-            or not 4 <= n_elements <= 64 or n_elements % 2:
-        raise ParameterError(f"n_elements must be an even integer from 4 to 64, got "
-                             f"{n_elements!r}")
+    n_modes = integer("n_modes", n_modes, low=1, error=ParameterError)
+    n_elements = integer("n_elements", n_elements, low=4, high=64, error=ParameterError,
+                         rule="an even number")
+    if n_elements % 2:
+        raise ParameterError(f"n_elements must be an even integer in 4..64, got {n_elements}")
     fine = _solve(length, mass, EI, T, int(n_modes), int(n_elements))
     coarse = _solve(length, mass, EI, T, int(n_modes), int(n_elements) // 2)
     if fine[2].thrust <= T:

@@ -84,7 +84,7 @@ from .._errors import (
     SpectrumError,
 )
 from .._threads import blas_threads
-from .._validation import FloatArray, as_finite_vector, freeze
+from .._validation import FloatArray, as_finite_vector, freeze, integer
 from ..model._engine import linear_parts_of
 from ..model._matrices import LinearParts, linear_parts
 from ..model._multibody import Multibody
@@ -93,6 +93,9 @@ from ..model._parameters import check_segments
 
 __all__ = ["CriticalThrust", "critical_thrust", "StabilityMap", "stability_map",
            "DeflatedPencil", "Cluster", "deflated_pencil", "elastic_pencil", "search_critical"]
+
+#: The most thrusts a stability map takes (one eigenvalue problem each).
+MAX_MAP_POINTS = 100_000
 
 #: Relative accuracies tried, in order, when certifying a critical thrust.
 _CERTIFY = (1e-10, 1e-9, 3e-9, 1e-8, 3e-8, 1e-7, 1e-6)
@@ -1155,17 +1158,19 @@ def stability_map(n_segments: int | NumericRocket | Multibody,
     >>> smap.critical.kind, [bool(s) for s in smap.stable]
     ('divergence', [True, True, False, False])
     """
+    if thrusts is None:
+        count = integer("n_thrusts", n_thrusts, low=2, high=MAX_MAP_POINTS, error=ParameterError,
+                        rule="one eigenvalue problem per thrust")
+    else:
+        given = as_finite_vector("thrusts", thrusts)
+        if given.size > MAX_MAP_POINTS:
+            raise ParameterError(f"thrusts must hold at most {MAX_MAP_POINTS} values (one "
+                                 f"eigenvalue problem per thrust), got {given.size}")
+        if (given < 0).any():
+            raise DataError(f"thrusts must be >= 0 [N], got {float(given.min())!r}")
     pencil, n = _pencil(n_segments, params, "a stability map")
     critical = search_critical(pencil, n)
-    if thrusts is None:
-        if isinstance(n_thrusts, bool) or not isinstance(n_thrusts, (int, np.integer)) \
-                or n_thrusts < 2:
-            raise ParameterError(f"n_thrusts must be an integer >= 2, got {n_thrusts!r}")
-        grid = np.linspace(0.0, 1.5 * critical.thrust, int(n_thrusts))
-    else:
-        grid = as_finite_vector("thrusts", thrusts)
-        if (grid < 0).any():
-            raise DataError(f"thrusts must be >= 0 [N], got {float(grid.min())!r}")
+    grid = np.linspace(0.0, 1.5 * critical.thrust, count) if thrusts is None else given
     grid = np.unique(np.concatenate([grid, [critical.thrust]]))
     with blas_threads(pencil.size):
         values = np.array([np.concatenate([[0.0], pencil.eigenvalues(float(t))])

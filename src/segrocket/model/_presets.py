@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from .._errors import ParameterError, SegmentCountError
-from .._validation import check_work, positive_number
+from .._validation import check_work, integer, positive_number
 from ._multibody import Multibody
 from ._parameters import POSITION, check_segments, resolve_any
 
@@ -279,9 +279,7 @@ def hub_with_appendages(*, hub_mass: float = 1000.0, hub_inertia: float = 500.0,
                                   ("hub_size", hub_size), ("panel_mass", panel_mass),
                                   ("panel_length", panel_length), ("stiffness", stiffness))}
     positive_number("damping", damping, error=ParameterError, allow_zero=True)
-    if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)) \
-            or not 1 <= segments <= 100:
-        raise ParameterError(f"segments must be an integer in 1..100, got {segments!r}")
+    segments = integer("segments", segments, low=1, high=100, error=ParameterError)
     m = values["panel_mass"] / segments
     length = values["panel_length"] / segments
     half = values["hub_size"] / 2
