@@ -1,0 +1,166 @@
+"""Benchmark of the whole pipeline at large N, against the general tools in the same run.
+
+The Table 1 vehicle as one 30 m rocket in N segments (``beam_parameters(N, length=30,
+mass=1.5e5, EI=6e8, thrust=2.3e6)``), for each N:
+
+* ``rocket_matrices``: the linear model (no reference: the assembly itself);
+* ``modal_form`` against ``scipy.linalg.eig(K, M)`` (QZ) and against a Cholesky reduction
+  ``M = L L^T`` followed by ``scipy.linalg.eig(L^-1 K L^-T)``;
+* ``rocket_chain(model, "delta", "alpha1")`` (no reference);
+* ``simulate(model, "delta", "alpha1")`` against ``control.step_response`` of the exported
+  loop (``resp.loop.to_control()``) on the same time grid (python-control optional);
+* ``ClosedLoop.margins()`` against ``control.stability_margins`` of the exported open loop
+  (its result is printed beside segrocket's: python-control's answer can be wrong);
+* ``critical_thrust`` against one ``scipy.linalg.eigvals(K, M)`` call (the ratio is the cost
+  in QZ calls).
+
+Each row is the best of ``--repeat`` interleaved runs with one BLAS thread (threadpoolctl),
+the garbage collector off while timing. A stage that raises prints its error class. With
+``--write FILE`` the table is also written as JSON (machine, date, command) for the docs.
+
+    python bench/scale.py [--sizes 24 64 100 200] [--repeat 3] [--write FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import platform
+import sys
+import time
+import warnings
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import scipy.linalg as sla
+
+import segrocket
+
+#: The largest N of each stage by default (beyond it the stage is skipped).
+CAPS = {"matrices": 1000, "modal": 1000, "chain": 1000, "simulate": 200, "margins": 200,
+        "critical": 500}
+
+
+def best(fns: list[Callable[[], Any]], repeat: int) -> tuple[list[float], list[Any]]:
+    """Best time of each of ``fns`` over ``repeat`` rounds, interleaved within a round,
+    after one untimed round (imports, caches)."""
+    outs: list[Any] = [None] * len(fns)
+    times = [np.inf] * len(fns)
+    gc.collect()
+    gc.disable()
+    try:
+        for k in range(repeat + 1):
+            for i, fn in enumerate(fns):
+                t = time.perf_counter()
+                try:
+                    outs[i] = fn()
+                except Exception as error:   # reported as the stage's outcome
+                    outs[i] = error
+                if k:
+                    times[i] = min(times[i], time.perf_counter() - t)
+    finally:
+        gc.enable()
+    return times, outs
+
+
+def cholesky_eig(M: np.ndarray, K: np.ndarray) -> np.ndarray:
+    L = sla.cholesky(M, lower=True)
+    A = sla.solve_triangular(L, sla.solve_triangular(L, K, lower=True).T, lower=True).T
+    return sla.eig(A, right=True)[0]
+
+
+def rows_for(N: int, repeat: int, control: Any) -> list[dict[str, Any]]:
+    params = segrocket.beam_parameters(N, length=30.0, mass=1.5e5, EI=6e8, thrust=2.3e6)
+    rows: list[dict[str, Any]] = []
+
+    def row(stage: str, ours: float, result: Any, reference: str = "", ref: float = np.nan,
+            note: str = "") -> None:
+        failed = isinstance(result, Exception)
+        rows.append({"N": N, "stage": stage, "time": ours, "reference": reference,
+                     "reference_time": ref, "ratio": ours / ref if ref == ref else np.nan,
+                     "outcome": type(result).__name__ if failed else "ok", "note": note})
+
+    (t,), (model,) = best([lambda: segrocket.rocket_matrices(N, params)], repeat)
+    row("rocket_matrices", t, model)
+    if N <= CAPS["modal"]:
+        times, outs = best([lambda: segrocket.modal_form(model),
+                            lambda: sla.eig(model.K, model.M, right=False),
+                            lambda: cholesky_eig(model.M, model.K)], repeat)
+        row("modal_form", times[0], outs[0], "eig(K, M)", times[1])
+        row("modal_form", times[0], outs[0], "Cholesky + eig", times[2])
+    if N <= CAPS["chain"]:
+        (t,), (chain,) = best([lambda: segrocket.rocket_chain(model, "delta", "alpha1")],
+                              repeat)
+        row("rocket_chain", t, chain)
+    if N <= CAPS["simulate"]:
+        (t,), (resp,) = best([lambda: segrocket.simulate(model, "delta", "alpha1")], repeat)
+        if control is not None and not isinstance(resp, Exception):
+            sys_c = resp.loop.to_control()
+            grid = resp.t
+            (ref,), (out,) = best([lambda: control.step_response(sys_c, T=grid)], repeat)
+            row("simulate", t, resp, "control.step_response", ref,
+                note=f"{grid.size} samples")
+        else:
+            row("simulate", t, resp)
+    if N <= CAPS["margins"] and N <= CAPS["simulate"] and not isinstance(resp, Exception):
+        loop = resp.loop
+        (t,), (ours,) = best([loop.margins], repeat)
+        if control is not None:
+            (ref,), (theirs,) = best([lambda: control.stability_margins(loop.open_loop())],
+                                     repeat)
+            mine = ours if isinstance(ours, Exception) else round(ours["phase_margin"], 3)
+            other = theirs if isinstance(theirs, Exception) else round(float(theirs[1]), 3)
+            row("margins", t, ours, "control.stability_margins", ref,
+                note=f"phase margin {mine} (python-control {other}) deg")
+        else:
+            row("margins", t, ours)
+    if N <= CAPS["critical"]:
+        times, outs = best([lambda: segrocket.critical_thrust(model),
+                            lambda: sla.eigvals(model.K, model.M)], repeat)
+        row("critical_thrust", times[0], outs[0], "one eigvals(K, M)", times[1])
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[24, 64, 100, 200])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--write", metavar="FILE")
+    args = parser.parse_args()
+    warnings.simplefilter("ignore")   # python-control's and NumPy's, in the references
+    try:
+        import control
+    except ImportError:
+        control = None
+    try:
+        from threadpoolctl import threadpool_limits
+        limit: Any = threadpool_limits(1)
+    except ImportError:
+        limit = None
+    rows = []
+    print("| N | stage | time [s] | reference | reference [s] | ratio | outcome | note |")
+    print("|---|---|---|---|---|---|---|---|")
+    for N in args.sizes:
+        for r in rows_for(N, args.repeat, control):
+            rows.append(r)
+            ref = f"{r['reference_time']:.4g}" if r["reference"] else ""
+            ratio = f"{r['ratio']:.2f}" if r["reference"] else ""
+            print(f"| {N} | {r['stage']} | {r['time']:.4g} | {r['reference']} | {ref} | "
+                  f"{ratio} | {r['outcome']} | {r['note']} |", flush=True)
+    if limit is not None:
+        limit.unregister() if hasattr(limit, "unregister") else None
+    if args.write:
+        record = {"command": "python bench/scale.py " + " ".join(sys.argv[1:]),
+                  "date": time.strftime("%Y-%m-%d"), "machine": platform.platform(),
+                  "processor": platform.processor(), "python": platform.python_version(),
+                  "segrocket": segrocket.__version__,
+                  "rows": [{k: (None if isinstance(v, float) and v != v else v)
+                            for k, v in r.items()} for r in rows]}
+        with open(args.write, "w") as f:
+            json.dump(record, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
