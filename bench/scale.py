@@ -75,6 +75,9 @@ def rows_for(N: int, repeat: int, control: Any) -> list[dict[str, Any]]:
     params = segrocket.beam_parameters(N, length=30.0, mass=1.5e5, EI=6e8, thrust=2.3e6)
     rows: list[dict[str, Any]] = []
 
+    def runs(stage: str) -> bool:
+        return CAPS[stage] >= N
+
     def row(stage: str, ours: float, result: Any, reference: str = "", ref: float = np.nan,
             note: str = "") -> None:
         failed = isinstance(result, Exception)
@@ -84,27 +87,27 @@ def rows_for(N: int, repeat: int, control: Any) -> list[dict[str, Any]]:
 
     (t,), (model,) = best([lambda: segrocket.rocket_matrices(N, params)], repeat)
     row("rocket_matrices", t, model)
-    if N <= CAPS["modal"]:
+    if runs("modal"):
         times, outs = best([lambda: segrocket.modal_form(model),
                             lambda: sla.eig(model.K, model.M, right=False),
                             lambda: cholesky_eig(model.M, model.K)], repeat)
         row("modal_form", times[0], outs[0], "eig(K, M)", times[1])
         row("modal_form", times[0], outs[0], "Cholesky + eig", times[2])
-    if N <= CAPS["chain"]:
+    if runs("chain"):
         (t,), (chain,) = best([lambda: segrocket.rocket_chain(model, "delta", "alpha1")],
                               repeat)
         row("rocket_chain", t, chain)
-    if N <= CAPS["simulate"]:
+    if runs("simulate"):
         (t,), (resp,) = best([lambda: segrocket.simulate(model, "delta", "alpha1")], repeat)
         if control is not None and not isinstance(resp, Exception):
             sys_c = resp.loop.to_control()
             grid = resp.t
-            (ref,), (out,) = best([lambda: control.step_response(sys_c, T=grid)], repeat)
+            (ref,), _ = best([lambda: control.step_response(sys_c, T=grid)], repeat)
             row("simulate", t, resp, "control.step_response", ref,
                 note=f"{grid.size} samples")
         else:
             row("simulate", t, resp)
-    if N <= CAPS["margins"] and N <= CAPS["simulate"] and not isinstance(resp, Exception):
+    if runs("margins") and runs("simulate") and not isinstance(resp, Exception):
         loop = resp.loop
         (t,), (ours,) = best([loop.margins], repeat)
         if control is not None:
@@ -116,7 +119,7 @@ def rows_for(N: int, repeat: int, control: Any) -> list[dict[str, Any]]:
                 note=f"phase margin {mine} (python-control {other}) deg")
         else:
             row("margins", t, ours)
-    if N <= CAPS["critical"]:
+    if runs("critical"):
         times, outs = best([lambda: segrocket.critical_thrust(model),
                             lambda: sla.eigvals(model.K, model.M)], repeat)
         row("critical_thrust", times[0], outs[0], "one eigvals(K, M)", times[1])
