@@ -178,12 +178,13 @@ def test_n_samples_validated(vega, n):
 def _every_interval(loop, resp):
     """Brute force: the interpolant of every sample interval of every output, and its maximum
     and minimum (no screening), from a fresh propagation of the same loop and grid."""
-    from segrocket.wavecontrol._propagate import batch_maximum, propagate
+    from segrocket.wavecontrol._metrics import FIT, batch_maximum
+    from segrocket.wavecontrol._propagate import propagate
     prop = propagate(loop.A, loop.B * resp.reference, loop.Yz, float(resp.t[-1]), resp.t.size)
     n, n_out = resp.t.size, len(loop.names)
     ks = np.tile(np.arange(n - 1), n_out)
     rows = np.repeat(np.arange(n_out), n - 1)
-    coef = prop.intervals(ks, rows)
+    coef = prop.node_values(ks, rows) @ FIT.T
     ones = np.ones(ks.size)
     top = batch_maximum(coef, ones).reshape(n_out, n - 1)
     bottom = -batch_maximum(coef, -ones).reshape(n_out, n - 1)
@@ -195,7 +196,7 @@ def test_screened_metrics_equal_a_search_of_every_interval(vega, case):
     """The block screening of step_response (only intervals that can matter are refined)
     finds the same peaks and last band crossings as refining every interval of every
     output: overshoots to 1e-9 %, settling times to 1e-9 s."""
-    from segrocket.wavecontrol._propagate import batch_last_crossing
+    from segrocket.wavecontrol._metrics import FIT, batch_last_crossing
     if case.startswith("N=3"):
         loop = _loop(vega, ("-f2", "alpha2"), sensor_delay=0.002)
         resp = step_response(loop, t_end=8.0, n_samples=3001)
@@ -221,7 +222,7 @@ def test_screened_metrics_equal_a_search_of_every_interval(vega, case):
             assert resp.settling_time[name] == np.inf, name  # (-f2, alpha2): 73 s)
             continue
         k = int(out[-1])
-        coef = prop.intervals(np.array([k, k]), np.array([i, i]))
+        coef = prop.node_values(np.array([k, k]), np.array([i, i])) @ FIT.T
         x = np.nanmax(batch_last_crossing(coef, np.array([final + band, final - band])))
         expected_t = resp.t[k] + 0.5 * (resp.t[1] - resp.t[0]) * (x + 1.0)
         assert resp.settling_time[name] == pytest.approx(expected_t, abs=1e-9), name

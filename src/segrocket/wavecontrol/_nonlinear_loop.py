@@ -23,8 +23,10 @@ chain; the plant is integrated with :func:`scipy.integrate.solve_ivp`:
 
 The reported outputs are the design model's sensors ``y = C q`` and the chain positions
 ``x = P q``. Integration: DOP853 (explicit Runge-Kutta of order 8), ``rtol = 1e-9`` and
-``atol = 1e-12 * |r|`` on every state by default, dense output; metrics are located on the
-dense output between steps (so to the integrator's accuracy).
+``atol = 1e-12 * |r|`` on every state by default, dense output; the settling times and
+overshoots are located on the dense output, step by step (:func:`._metrics.locate`, the
+locator of the exact linear response), so to the integrator's accuracy and independent of
+the output grid.
 """
 
 from __future__ import annotations
@@ -41,8 +43,9 @@ from ..model._engine import NonlinearMultibody
 from ..model._nonlinear import NonlinearNumericRocket
 from ..model._numeric import NumericRocket
 from ._controller import WBCController
+from ._metrics import NODES, locate
 from ._plant import blend_vectors
-from ._step import SETTLING_BAND, StepResponse
+from ._step import StepResponse
 
 __all__ = ["nonlinear_step_response", "Limits", "NonlinearPlant"]
 
@@ -187,21 +190,20 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
                           f"{sol.message}")
     t = np.linspace(0.0, t_end, n_samples)
     Z = sol.sol(t).T
-    sensed = Z[:, :n] @ model.C.T
-    chain_x = Z[:, :n] @ chain.P.T
-    y = {name: sensed[:, k] for k, name in enumerate(model.outputs)}
-    y.update({f"x{k + 1}": chain_x[:, k] for k in range(n)})
+    out_rows = np.vstack([model.C, chain.P])  # the sensors, then the chain positions
+    names = [*model.outputs, *(f"x{k + 1}" for k in range(n))]
+    outputs = Z[:, :n] @ out_rows.T
+    y = {name: outputs[:, k] for k, name in enumerate(names)}
     requested = Z @ request + request_offset
     applied = np.clip(Z[:, nx + 4] if lag else requested, -limit, limit)
     speeds = Z[:, n:nx]
     peak = np.abs(speeds).max()
     at_rest = bool(peak == 0 or np.abs(speeds[-1]).max() <= 1e-3 * peak)
     finite = bool(np.all(np.isfinite(Z)))
-    settle, over, final = {}, {}, {}
-    for name, values in y.items():
-        final[name] = float(values[-1])
-        settle[name] = _settling(sol, t, values, name, r, model, chain) if at_rest else np.inf
-        over[name] = float(max(0.0, (np.sign(r) * values).max() - abs(r)) / abs(r) * 100.0)
+    settling, overshoot = _metrics(sol, out_rows, n, r)
+    final = {name: float(values[-1]) for name, values in y.items()}
+    settle = {name: float(settling[k]) if at_rest else np.inf for k, name in enumerate(names)}
+    over = {name: float(overshoot[k]) for k, name in enumerate(names)}
     return StepResponse(t, y, final, settle, over, at_rest, finite and at_rest, 0, False,
                         np.zeros(0, dtype=complex), chain.output if len(chain.output_weights)
                         == 1 else "x1", float(r),
@@ -219,28 +221,17 @@ def _histories(model: NumericRocket, chain: EquivalentChain, w: FloatArray,
     return {name: w[k] * command for k, name in enumerate(model.inputs) if w[k]}
 
 
-def _settling(sol: Any, t: FloatArray, values: FloatArray, name: str, r: float,
-              model: NumericRocket, chain: EquivalentChain) -> float:
-    """Last time |y - r| crosses SETTLING_BAND |r|, located on the dense output."""
-    band = SETTLING_BAND * abs(r)
-    outside = np.flatnonzero(np.abs(values - r) > band)
-    if outside.size == 0:
-        return 0.0
-    k = int(outside[-1])
-    if k == len(t) - 1:
-        return np.inf
-    lo, hi = t[k], t[k + 1]
-    n = model.n_segments
-    chain_names = [f"x{k + 1}" for k in range(chain.n)]
-    row = (chain.P[chain_names.index(name)] if name in chain_names
-           else model.C[model.output_index(name)])
-
-    def gap(time: float) -> float:
-        return float(abs(row @ sol.sol(time)[:n] - r) - band)
-    for _ in range(60):  # bisection to the dense output's resolution
-        mid = 0.5 * (lo + hi)
-        if gap(mid) > 0:
-            lo = mid
-        else:
-            hi = mid
-    return float(hi)
+def _metrics(sol: Any, out_rows: FloatArray, n: int, r: float) -> tuple[FloatArray, FloatArray]:
+    """Settling times and overshoots relative to ``r`` of the outputs ``out_rows @ q``,
+    located on the integrator's dense output: the knots are its steps, each step's
+    interpolant (a polynomial of degree 7 for DOP853) is evaluated at the locator's
+    nodes, and every step is searched (:func:`._metrics.locate` without a bound)."""
+    knots = np.asarray(sol.t)
+    frac = (np.linspace(-1.0, 1.0, NODES) + 1.0) / 2.0
+    nodes = np.empty((out_rows.shape[0], knots.size - 1, NODES))
+    for k, piece in enumerate(sol.sol.interpolants):
+        q = piece(knots[k] + (knots[k + 1] - knots[k]) * frac)[:n]
+        nodes[:, k] = out_rows @ q
+    at_knots = np.concatenate([nodes[:, :, 0], nodes[:, -1:, -1]], axis=1)
+    finals = np.full(out_rows.shape[0], float(r))
+    return locate(knots, at_knots, finals, lambda ks, rows: nodes[rows, ks])

@@ -1,4 +1,4 @@
-"""Exact sampled step responses without a time loop, and metrics located between samples.
+"""Exact sampled step responses without a time loop, and their values between samples.
 
 For ``z' = A z + B r`` from ``z(0) = 0`` the zero-order-hold step
 ``z_(k+1) = Phi z_k + Gamma`` (``[Phi Gamma] = expm([[A, B r], [0, 0]] dt)``) is
@@ -12,9 +12,10 @@ outputs of every block at once as ``y_(im + j) = (Y E^j) u_(im)``, one matrix pr
 per output.
 
 Between samples the response is analytic: ``z(t_k + s) = E(s) z_k + g(s)``.
-:meth:`Propagation.intervals` evaluates it exactly at 12 equispaced points of
+:meth:`Propagation.node_values` evaluates it exactly at 12 equispaced points of
 ``[t_k, t_k + dt]`` (the powers of one ``expm`` over ``dt / 11``, shared by
-every interval and output) and interpolates by a degree-11 polynomial; with
+every interval and output), which the metric locator (:mod:`._metrics`)
+interpolates by a degree-11 polynomial; with
 at least 3 samples per period of the fastest resolved mode (``w dt <= 2.1``)
 the interpolation error is below ~1e-10 of that mode's amplitude (``(w
 dt)^12 / 12!`` times the node polynomial, ``<= 2e-5``), so crossings and
@@ -28,10 +29,10 @@ import numpy as np
 import scipy.linalg
 
 from .._validation import FloatArray
+from ._metrics import NODES
 
-__all__ = ["Propagation", "propagate", "balance", "batch_maximum", "batch_last_crossing"]
+__all__ = ["Propagation", "propagate", "balance"]
 
-_NODES = 12
 #: Longest block of samples; the stack of powers E^j holds at most _STACK numbers.
 _MAX_BLOCK = 64
 _STACK = 1 << 21
@@ -73,8 +74,8 @@ class Propagation:
         aug[:N, :N], aug[:N, N] = A, B
         # propagator over dt / (NODES - 1): its powers give the states at equispaced points
         # of every sample interval (interpolation nodes) and, NODES - 1 of them, one sample
-        sub = _augmented(scipy.linalg.expm(aug * (self.dt / (_NODES - 1))))
-        nodes = _powers(sub, _NODES)
+        sub = _augmented(scipy.linalg.expm(aug * (self.dt / (NODES - 1))))
+        nodes = _powers(sub, NODES)
         E = _augmented(nodes[-1])  # [[Phi, Gamma], [0, 1]]
         m = max(1, min(_MAX_BLOCK, n_samples, _STACK // (N1 * N1)))
         M = -(-n_samples // m)
@@ -99,10 +100,8 @@ class Propagation:
         flat = self.y3.reshape(Y.shape[0], M * m)
         flat[:, n_samples:] = flat[:, n_samples - 1:n_samples]  # padding: the last sample
         self.y = flat[:, :n_samples]
-        # monomial coefficients (highest first) in x = 2 (t - t_k) / dt - 1 from node values
-        self._fit = np.linalg.inv(np.vander(np.linspace(-1.0, 1.0, _NODES), _NODES))
         # every output row times the node propagators: the values at the nodes of interval k
-        # are RE[row] @ u_k (for the batched interpolants of :meth:`intervals`)
+        # are RE[row] @ u_k (:meth:`node_values`)
         self._RE = np.matmul(Ya, nodes).transpose(1, 0, 2)  # (n_out, NODES, N1)
 
     def state(self, k: int) -> FloatArray:
@@ -116,20 +115,33 @@ class Propagation:
         tops = Vb @ self._U[:-1]
         return np.asarray(np.hstack([tops, (Vb @ self.state(self.n - 1))[:, None]]))
 
-    def intervals(self, ks: np.ndarray, rows: np.ndarray) -> FloatArray:
-        """Interpolant coefficients (highest first, in ``x``) of output ``rows[p]`` on
-        ``[t_ks[p], t_ks[p] + dt]`` for every p at once: shape ``(P, NODES)``."""
+    def node_values(self, ks: np.ndarray, rows: np.ndarray) -> FloatArray:
+        """Output ``rows[p]`` at the NODES equispaced points of ``[t_ks[p], t_ks[p] + dt]``
+        (ends included) for every p at once: shape ``(P, NODES)``.
+
+        The states at the interval starts take one matrix product per block offset
+        ``j`` (``E^j`` times the block starts of every interval with that offset), the
+        node values one product per output row (its node propagators times those
+        states)."""
         ks = np.asarray(ks, dtype=np.int64)
         rows = np.asarray(rows, dtype=np.int64)
         i, j = np.divmod(ks, self.block)
-        N1 = self._U.shape[0]
-        values = np.empty((ks.size, _NODES))
-        chunk = max(1, _STACK // (N1 * N1))  # intervals per gathered stack of E^j
-        for lo in range(0, ks.size, chunk):
-            sl = slice(lo, lo + chunk)
-            states = np.einsum("pab,bp->pa", self._pw[j[sl]], self._U[:, i[sl]])
-            values[sl] = np.einsum("pmb,pb->pm", self._RE[rows[sl]], states)
-        return np.asarray(values @ self._fit.T)
+        states = np.empty((self._U.shape[0], ks.size))
+        for jj, sel in _groups(j):
+            states[:, sel] = self._pw[jj] @ self._U[:, i[sel]]
+        values = np.empty((ks.size, NODES))
+        for row, sel in _groups(rows):
+            values[sel] = (self._RE[row] @ states[:, sel]).T
+        return values
+
+
+def _groups(keys: np.ndarray) -> list[tuple[int, np.ndarray]]:
+    """``(key, positions)`` for every distinct key of ``keys``."""
+    if keys.size == 0:
+        return []
+    order = np.argsort(keys, kind="stable")
+    cuts = np.flatnonzero(np.diff(keys[order])) + 1
+    return [(int(keys[part[0]]), part) for part in np.split(order, cuts)]
 
 
 def _augmented(E: FloatArray) -> FloatArray:
@@ -154,77 +166,6 @@ def _powers(E: FloatArray, count: int) -> FloatArray:
         if have < count:
             step = out[have - 1] @ E
     return out
-
-
-def batch_maximum(coef: FloatArray, sign: FloatArray) -> FloatArray:
-    """``max`` of ``sign[p] * p_p(x)`` on [-1, 1] for every row p of ``coef`` (P, NODES):
-    the best of the 48-point grid, refined by Newton's method on the derivative (8 steps,
-    vectorised) where the grid's best is interior."""
-    c = coef * np.asarray(sign, dtype=float)[:, None]
-    v = c @ _GRID_POWERS
-    i = np.argmax(v, axis=1)
-    best = v[np.arange(v.shape[0]), i]
-    interior = (i > 0) & (i < _GRID.size - 1)
-    if np.any(interior):
-        ci = c[interior]
-        d1 = ci[:, :-1] * _DERIV1
-        d2 = ci[:, :-2] * _DERIV2
-        x = _GRID[i[interior]]
-        for _ in range(8):
-            den = _horner_rows(d2, x)
-            step = _horner_rows(d1, x) / np.where(den == 0, -1.0, den)
-            x = np.clip(x - step, -1.0, 1.0)
-        best[interior] = np.maximum(best[interior], _horner_rows(ci, x))
-    return np.asarray(best)
-
-
-def batch_last_crossing(coef: FloatArray, level: FloatArray) -> FloatArray:
-    """Largest ``x`` in [-1, 1] with ``p_p(x) = level[p]`` for every row (NaN where none):
-    the last sign change on the 48-point grid, then Newton's method safeguarded by
-    bisection of that bracket (vectorised; until every bracket or step is below 1e-15)."""
-    level = np.asarray(level, dtype=float)
-    v = coef @ _GRID_POWERS - level[:, None]
-    change = np.sign(v[:, :-1]) * np.sign(v[:, 1:]) <= 0
-    has = change.any(axis=1)
-    last = change.shape[1] - 1 - np.argmax(change[:, ::-1], axis=1)
-    lo, hi = _GRID[last].copy(), _GRID[last + 1].copy()
-    f_lo = v[np.arange(v.shape[0]), last]
-    deriv = coef[:, :-1] * _DERIV1
-    x = 0.5 * (lo + hi)
-    for _ in range(64):
-        f = _horner_rows(coef, x) - level
-        if not np.any(f):
-            break
-        keep = ((f > 0) == (f_lo > 0)) & (f != 0)  # the root lies in [x, hi]
-        lo = np.where(keep, x, lo)
-        f_lo = np.where(keep, f, f_lo)
-        hi = np.where(keep, hi, x)
-        d = _horner_rows(deriv, x)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            newton = x - f / d
-        inside = (newton > lo) & (newton < hi)
-        x_new = np.where(inside, newton, 0.5 * (lo + hi))
-        done = (np.abs(x_new - x) <= 1e-15) | (hi - lo <= 1e-15) | (f == 0)
-        x = np.where(f == 0, x, x_new)
-        if done.all():
-            break
-    out = x
-    out[~has] = np.nan
-    return np.asarray(out)
-
-
-def _horner_rows(coef: FloatArray, x: FloatArray) -> FloatArray:
-    """Row p's polynomial at ``x[p]`` for every row (Horner, vectorised over rows)."""
-    acc = np.zeros(coef.shape[0])
-    for k in range(coef.shape[1]):
-        acc = acc * x + coef[:, k]
-    return acc
-
-
-_GRID = np.linspace(-1.0, 1.0, 4 * _NODES)
-_GRID_POWERS = np.vander(_GRID, _NODES).T  # (NODES, 48): coef @ this = values on the grid
-_DERIV1 = np.arange(_NODES - 1, 0, -1, dtype=float)  # d/dx of x^(NODES-1-k), k < NODES - 1
-_DERIV2 = _DERIV1[:-1] * (_DERIV1[:-1] - 1.0)
 
 
 def propagate(A: FloatArray, B: FloatArray, Y: FloatArray, t_end: float,

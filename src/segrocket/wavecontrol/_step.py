@@ -20,7 +20,7 @@ from .._validation import (
     real_number,
 )
 from ._closed_loop import ClosedLoop
-from ._metrics import SETTLING_BAND, overshoots, settling_times
+from ._metrics import SETTLING_BAND, curvature_bound, locate
 from ._propagate import balance, propagate
 
 __all__ = ["StepResponse", "step_response", "SETTLING_BAND", "analyse", "default_duration"]
@@ -214,7 +214,8 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     1e3 n eps ||B||``. The same number of eigenvalues of the full loop
     closest to 0 are the structural zeros; stability is decided on the
     others. The samples are computed blockwise without a time loop
-    (:mod:`segrocket.wavecontrol._propagate`).
+    (:mod:`segrocket.wavecontrol._propagate`); settling times and overshoots
+    are located by the shared metric locator (:mod:`segrocket.wavecontrol._metrics`).
 
     Examples
     --------
@@ -261,10 +262,10 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     ok = an.stable & np.isfinite(finals) & (finals != 0)
     if np.any(ok):
         rows = np.flatnonzero(ok)
-        y3 = prop.y3 if ok.all() else prop.y3[rows]
-        hi, lo = y3.max(axis=2), y3.min(axis=2)  # block maxima and minima
-        times = settling_times(prop, rows, finals[rows], hi, lo)
-        peaks = overshoots(prop, rows, finals[rows], hi, lo)
+        yr = Y[rows]
+        times, peaks = locate(prop.t, yr, finals[rows],
+                              lambda ks, sel: prop.node_values(ks, rows[sel]),
+                              curvature_bound(yr))
         for j, i in enumerate(rows):
             settle[loop.names[i]] = float(times[j])
             over[loop.names[i]] = float(peaks[j])
