@@ -1,11 +1,15 @@
 """Settling times and overshoots of the simulated (saturated or nonlinear) loop, located on
-the integrator's dense output, against an independent modal reference of the linear loop."""
+the integrator's dense output, against an independent modal reference of the linear loop;
+extreme steps, delays and durations of ``simulate``."""
+
+import time
 
 import numpy as np
 import pytest
 import scipy.linalg
 import scipy.optimize
 
+import segrocket
 from segrocket import close_loop, derive_nonlinear, rocket_chain, rocket_plant, simulate, wbc
 from segrocket.wavecontrol._metrics import SETTLING_BAND
 
@@ -108,3 +112,58 @@ def test_nonlinear_metrics_depart_from_the_linear_ones_as_the_step_squared(vega,
     assert large[0] / small[0] == pytest.approx(100.0, rel=0.1)
     assert large[1] / small[1] == pytest.approx(100.0, rel=0.1)
     assert large[0] < 2e-5 and large[1] < 2e-4
+
+
+@pytest.mark.parametrize("r", [1e300, -1e300, 1e-300])
+def test_extreme_steps_scale_the_unit_response(vega, r):
+    """The linear response is linear in r: at r = +-1e300 and 1e-300 the samples are r times
+    those of r = 1 and the metrics the same (it was NaN inside y, every settling 0.0)."""
+    unit = simulate(vega, *PAIR)
+    resp = simulate(vega, *PAIR, r=r)
+    assert resp.stable
+    for name in unit.y:
+        assert np.all(np.isfinite(resp.y[name]))
+        np.testing.assert_allclose(resp.y[name] / r, unit.y[name], rtol=1e-12, atol=1e-15)
+        assert resp.final[name] == pytest.approx(r * unit.final[name], rel=1e-12)
+        assert resp.settling_time[name] == unit.settling_time[name]
+        assert resp.overshoot[name] == unit.overshoot[name]
+
+
+def test_a_step_whose_response_overflows_is_refused(vega):
+    with pytest.raises(segrocket.TuningError,
+                       match=r"r = 1\.79e\+308 overflows .* below 1\.7\de\+308"):
+        simulate(vega, *PAIR, r=1.79e308)
+
+
+@pytest.mark.parametrize("kw", [{"sensor_delay": 1e-100}, {"sensor_delay": 1e-16},
+                                {"actuator_lag": 1e-200}, {"actuator_lag": 1e-15}])
+def test_negligible_lag_or_delay_gives_the_ideal_response(vega, kw):
+    """Lags and delays far below the loop's time scales: the ideal loop's metrics (to
+    1e-8 s; a 1e-16 s delay gave settling inf and 14 % overshoot, 1e-100 s settling one
+    sample)."""
+    ideal = simulate(vega, *PAIR)
+    resp = simulate(vega, *PAIR, **kw)
+    assert resp.stable and resp.loop is not None and resp.loop.n_states > ideal.loop.n_states
+    for name in ideal.y:
+        assert resp.settling_time[name] == pytest.approx(ideal.settling_time[name], abs=1e-8)
+        assert resp.overshoot[name] == pytest.approx(ideal.overshoot[name], abs=1e-8)
+
+
+@pytest.mark.parametrize("delay", [5e-324, 1e-310])
+def test_subnormal_sensor_delay_is_refused(vega, delay):
+    with pytest.raises(segrocket.TuningError, match=r"sensor_delay = .* is below 1e-300 s"):
+        simulate(vega, *PAIR, sensor_delay=delay)
+
+
+@pytest.mark.parametrize("kw", [{"saturation": {"delta": 0.1}},
+                                {"plant": "nonlinear", "actuator_lag": 1e-9}])
+def test_long_simulated_run_is_refused_before_it_starts(vega, plant, kw):
+    """1e6 s of an integrated loop (millions of steps), or 10 s of a 1 ns actuator lag
+    (an explicit integrator steps at ~1e-9 s), is refused at once with the longest
+    t_end allowed."""
+    kw = {**kw, "plant": plant} if kw.get("plant") else kw
+    t_end = 10.0 if "actuator_lag" in kw else 1e6
+    start = time.perf_counter()
+    with pytest.raises(segrocket.TuningError, match="periods of the fastest closed-loop mode"):
+        simulate(vega, *PAIR, t_end=t_end, **kw)
+    assert time.perf_counter() - start < 5.0

@@ -26,7 +26,7 @@ from ._closed_loop import close_loop
 from ._controller import wbc
 from ._nonlinear_loop import NonlinearPlant, nonlinear_step_response
 from ._plant import rocket_plant
-from ._step import StepResponse, default_duration, step_response
+from ._step import StepResponse, analyse, default_duration, step_response
 
 __all__ = ["simulate", "RobustnessStudy", "robustness_study"]
 
@@ -69,11 +69,14 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     actuator_lag : float, default 0
         First-order actuator time constant [s] (0: ideal).
     sensor_delay : float, default 0
-        Pure sensor delay [s] (Padé cascade; 0: none). Linear plant without limits only.
+        Pure sensor delay [s] (Padé cascade; 0: none, else at least
+        1e-300 s). Linear plant without limits only.
     r : float, default 1
         Step of the reference [rad].
     t_end : float, optional
         Simulated time [s] (default: from the slowest closed-loop mode of the linear loop).
+        A simulated loop is integrated over at most 20 000 periods
+        of its fastest closed-loop mode.
     plant : NonlinearNumericRocket or NonlinearMultibody, optional
         The nonlinear plant to close the loop around, default the linear ``rocket``: the
         Kane rocket (:func:`derive_nonlinear`, ``.numeric(params)``) or any description's
@@ -98,7 +101,9 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     SignConditionError
         If the pair has no equivalent chain (names the modes).
     NameLookupError, TuningError
-        Unknown names; bad tuning, lag, delay, limits or duration; a failed integration.
+        Unknown names; bad tuning, lag, delay, limits or duration (a simulated loop longer
+        than its work bound is refused before it starts); a step ``r`` whose responses
+        overflow; a failed integration.
     ArgumentTypeError, ShapeError
         ``rocket`` or ``plant`` of the wrong kind, or a plant whose coordinates or inputs
         are not the design model's (the message names both).
@@ -136,6 +141,7 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     ('nonlinear', (2001,))
     """
     check_type("rocket", rocket, NumericRocket, " (see SymbolicRocket.numeric)")
+    _check_delay(sensor_delay)
     chain = rocket_chain(rocket, input, output)
     controller = wbc(chain, omega=omega, k0=k0)
     loop = close_loop(rocket_plant(rocket, chain), controller, actuator_lag=actuator_lag,
@@ -150,9 +156,41 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
                           "simulate the nonlinear or saturated loop without it")
     duration = default_duration(loop) if t_end is None else positive_number(
         "t_end", t_end, error=TuningError, unit="s")
+    _check_work(loop, duration)
     return nonlinear_step_response(rocket, chain, controller, plant, r=r, saturation=saturation,
                                    rate_limit=rate_limit, actuator_lag=loop.actuator_lag,
                                    t_end=duration)
+
+
+#: The simulated (integrated) loop runs for at most this many periods of its fastest
+#: closed-loop mode (an explicit integrator takes at least one step per ~1/|lambda|).
+_MAX_SIMULATED_PERIODS = 20_000
+#: Smallest non-zero sensor delay [s]: the Padé sections' coefficients ~ (sections /
+#: delay)^2 exceed the double range below it.
+_MIN_SENSOR_DELAY = 1e-300
+
+
+def _check_delay(sensor_delay: object) -> None:
+    """A sensor delay that is 0 or a positive number the Padé sections can represent."""
+    delay = real_number("sensor_delay", sensor_delay, error=TuningError)
+    if 0 < delay < _MIN_SENSOR_DELAY:
+        raise TuningError(f"sensor_delay = {delay:g} s is below {_MIN_SENSOR_DELAY:g} s: the "
+                          f"Padé sections' coefficients ~ 1/delay^2 leave the double range; "
+                          f"give 0 for no delay")
+
+
+def _check_work(loop: Any, t_end: float) -> None:
+    """Refuse an integration longer than ``_MAX_SIMULATED_PERIODS`` periods of the
+    fastest closed-loop mode of the linear loop (actuator lag included), before it starts."""
+    lam = analyse(loop, 1.0).eigenvalues
+    fastest = float(np.abs(lam).max()) if lam.size else 0.0
+    periods = t_end * fastest / (2 * np.pi)
+    if periods > _MAX_SIMULATED_PERIODS:
+        raise TuningError(
+            f"t_end = {t_end:g} s spans {periods:.3g} periods of the fastest closed-loop mode "
+            f"({2 * np.pi / fastest:.3g} s); a simulated (nonlinear or saturated) loop is "
+            f"integrated over at most {_MAX_SIMULATED_PERIODS} of them: give t_end <= "
+            f"{_MAX_SIMULATED_PERIODS * 2 * np.pi / fastest:.4g} s")
 
 
 @dataclass(frozen=True, eq=False)

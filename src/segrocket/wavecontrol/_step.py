@@ -27,6 +27,9 @@ __all__ = ["StepResponse", "step_response", "SETTLING_BAND", "analyse", "default
 
 #: Reprs and HTML of responses with more outputs show this many (sensor and slowest).
 _ROWS = 12
+#: Lag and delay poles this many times faster than every other closed-loop mode are
+#: negligible: the ideal loop is propagated (``step_response`` Notes).
+_NEGLIGIBLE = 1e8
 
 
 @dataclass(frozen=True, eq=False)
@@ -213,7 +216,15 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     ``1e3 n eps sigma_max``; the reference excites one when ``|l^T B| >
     1e3 n eps ||B||``. The same number of eigenvalues of the full loop
     closest to 0 are the structural zeros; stability is decided on the
-    others. The samples are computed blockwise without a time loop
+    others. When the lag and Padé poles are more than 1e8 times faster than
+    every other mode (a lag or delay below ~1e-9 s for the Vega loop), they
+    change the responses by ``O(|lambda| / fast pole) <= 1e-8`` of the step,
+    less than the rounding they cause in the full matrix (entries ~1e16 and
+    beyond), and the ideal loop's response is propagated; the eigenvalues,
+    stability verdict and :attr:`StepResponse.loop` remain the full loop's.
+    The response is computed for a unit step and scaled by ``r`` (so any
+    ``r`` whose responses are representable works, e.g. 1e300). The samples
+    are computed blockwise without a time loop
     (:mod:`segrocket.wavecontrol._propagate`); settling times and overshoots
     are located by the shared metric locator (:mod:`segrocket.wavecontrol._metrics`).
 
@@ -235,7 +246,7 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
                                   or not isinstance(n_samples, (int, np.integer))
                                   or not 2 <= n_samples <= 2_000_001):
         raise TuningError(f"n_samples must be an integer in 2..2000001, got {n_samples!r}")
-    an = analyse(loop, r)
+    an = analyse(loop, 1.0)
     slow = an.others[np.abs(an.others) < 0.5 * loop.fast_pole]
     if t_end is None:
         t_end = _default_t_end(an)
@@ -250,19 +261,24 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
             f"than a third of the fastest closed-loop period {2 * np.pi / fastest:.3g} s: "
             f"lower t_end or raise n_samples (to at least "
             f"{int(np.ceil(t_end * fastest / (2 * np.pi) * 3)) + 1})")
-    prop = propagate(loop.A, loop.B * r, loop.Yz, t_end, n_samples)
-    Y = prop.y
+    # lag and delay blocks more than _NEGLIGIBLE times faster than every resolved mode
+    # move the responses by less than their rounding in the full (stiff) matrix does
+    # (Notes): the ideal loop is propagated instead
+    fast_blocks = (loop.dc_loop is not None and slow.size > 0
+                   and loop.fast_pole > _NEGLIGIBLE * float(np.abs(slow).max()))
+    run = loop.dc_loop if fast_blocks and loop.dc_loop is not None else loop
+    # the response to a unit step, scaled by r at the end (metrics do not depend on r)
+    prop = propagate(run.A, run.B, run.Yz, t_end, n_samples)
+    unit = prop.y
     # velocities at every block start and at the end (enough for the at-rest verdict)
-    V = prop.velocities(loop.Vz)
+    V = prop.velocities(run.Vz)
     finals = an.finals
-    y = {name: Y[i] for i, name in enumerate(loop.names)}
-    final = {name: float(finals[i]) for i, name in enumerate(loop.names)}
     settle: dict[str, float] = {}
     over: dict[str, float] = {}
     ok = an.stable & np.isfinite(finals) & (finals != 0)
     if np.any(ok):
         rows = np.flatnonzero(ok)
-        yr = Y[rows]
+        yr = unit[rows]
         times, peaks = locate(prop.t, yr, finals[rows],
                               lambda ks, sel: prop.node_values(ks, rows[sel]),
                               curvature_bound(yr))
@@ -276,13 +292,21 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     residual = float(np.abs(V[:, -1]).max() / peak) if peak > 0 else 0.0
     at_rest = an.stable and residual < 1e-3
     if at_rest:
-        end_error = float(np.abs(Y[:, -1] - finals).max())
-        if end_error > 1e-3 * abs(r):
+        end_error = float(np.abs(unit[:, -1] - finals).max())
+        if end_error > 1e-3:
             raise IllConditionedError(
                 f"step_response: the final values disagree with the end of the simulated "
-                f"response by {end_error:.3g} (more than 1e-3 of the step r = {r:g}) although "
-                f"every velocity has decayed: the closed loop is too ill-conditioned for its "
+                f"response by {end_error:.3g} of the step (more than 1e-3) although every "
+                f"velocity has decayed: the closed loop is too ill-conditioned for its "
                 f"final values")
+    with np.errstate(over="ignore"):
+        Y = r * unit
+    if np.all(np.isfinite(unit)) and not np.all(np.isfinite(Y)):
+        largest = float(np.abs(unit).max())
+        raise TuningError(f"r = {r:g} overflows the responses (they reach {largest:.3g} r): "
+                          f"|r| must be below {np.finfo(float).max / largest:.3g}")
+    y = {name: Y[i] for i, name in enumerate(loop.names)}
+    final = {name: float(r * finals[i]) for i, name in enumerate(loop.names)}
     return StepResponse(prop.t, y, final, settle, over, at_rest, an.stable, an.n_zero,
                         an.excited, an.eigenvalues, loop.names[loop.sensor_index], float(r),
                         loop=loop)
