@@ -8,13 +8,26 @@ revision, checked out with ``git worktree`` and imported as ``segrocket_baseline
 ``bench/_baseline.py``), timed in the same process, the two alternating within each of
 ``--repeat`` rounds (best of the rounds, garbage collector off while timing).
 
-    python bench/simulate.py [--repeat 3] [--baseline 66e0470]
-
-On a shared machine set ``OPENBLAS_NUM_THREADS=1``: a threaded BLAS whose threads wait
-for busy cores makes both timings erratic.
+    python bench/simulate.py [--repeat 3] [--baseline 66e0470] [--scale 24,64,100]
+                             [--chain 100,200] [--skip-small]
 
 Columns: N, the closed loop's number of states, the baseline's time and number of samples,
 this checkout's, their ratio, and the settling time of the sensor output from both.
+
+``--scale`` adds the large-N section: the Table 1 vehicle as one 30 m beam,
+``beam_parameters(N, length=30, mass=1.5e5, EI=6e8, thrust=2.3e6)`` through
+``rocket_matrices``, ``simulate(rocket, "delta", "alpha1")`` by the baseline and this
+checkout, ``control.step_response`` of the exported loop (``resp.loop.to_control()``) on
+the same time grid, and the one-GEMM limit: a single product of a (samples x states)
+by a (states x outputs) matrix, the work of producing every output sample once. Ratios
+are against this checkout (> 1: this checkout is faster), and this checkout's time over
+the GEMM's. ``--chain`` does the same for the WBC loop around a uniform free-free chain
+of N unit masses (``step_response`` of the loop), which reaches N = 200 where the beam's
+own modal form and chain do not yet.
+
+Every timing runs with one BLAS thread (``threadpoolctl``; every BLAS the libraries use is
+loaded before the limit is set): on a shared 2-core machine a threaded BLAS whose threads
+wait for busy cores makes the timings erratic.
 """
 
 from __future__ import annotations
@@ -26,6 +39,9 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import scipy.integrate
+import scipy.linalg
+from threadpoolctl import threadpool_limits
 
 import segrocket
 from _baseline import import_revision
@@ -65,21 +81,110 @@ def rocket(package: Any, N: int) -> Any:
     return package.derive(N, method="closed-form", cache=False).numeric(split(N))
 
 
+def beam(package: Any, N: int) -> Any:
+    """The 30 m vehicle as an N-segment beam, from ``package``'s engine."""
+    return package.rocket_matrices(N, package.beam_parameters(
+        N, length=30.0, mass=1.5e5, EI=6e8, thrust=2.3e6))
+
+
+def gemm_limit(samples: int, states: int, outputs: int) -> Callable[[], Any]:
+    """One product of a (samples x states) by a (states x outputs) matrix."""
+    rng = np.random.default_rng(0)
+    left, right = rng.random((samples, states)), rng.random((states, outputs))
+    return lambda: left @ right
+
+
+def scale(old: Any, sizes: list[int], repeat: int) -> None:
+    import control  # (the comparison only)
+
+    print(f"\nthe 30 m beam, simulate(rocket, {PAIR[0]!r}, {PAIR[1]!r}); best of {repeat}")
+    print(f"{'N':>4} {'states':>6} {'samples':>8} | {'baseline s':>10} {'this s':>8} "
+          f"{'control s':>9} {'GEMM s':>7} | {'baseline/this':>13} {'control/this':>12} "
+          f"{'this/GEMM':>9} | settling baseline / this [s]")
+    for N in sizes:
+        now_rocket, old_rocket = beam(segrocket, N), beam(old, N)
+        now = segrocket.simulate(now_rocket, *PAIR)
+        assert now.loop is not None
+        sys = now.loop.to_control()
+        gemm = gemm_limit(now.t.size, now.loop.n_states + 1, len(now.y))
+        (t_now, t_old, t_ctl, t_gemm), (now, then, _ctl, _g) = best(
+            [lambda r=now_rocket: segrocket.simulate(r, *PAIR),
+             lambda r=old_rocket: old.simulate(r, *PAIR),
+             lambda s=sys, t=now.t: control.step_response(s, T=t), gemm], repeat)
+        print(f"{N:>4} {now.loop.n_states:>6} {now.t.size:>8} | {t_old:10.3f} {t_now:8.3f} "
+              f"{t_ctl:9.3f} {t_gemm:7.3f} | {t_old / t_now:13.2f} {t_ctl / t_now:12.2f} "
+              f"{t_now / t_gemm:9.2f} | {then.settling_time['alpha1']:.9f} / "
+              f"{now.settling_time['alpha1']:.9f}", flush=True)
+
+
+def chain_loop(package: Any, N: int) -> Any:
+    """The WBC loop around the uniform free-free chain of N unit masses and unit springs
+    (its chain from the exact spectrum of the tridiagonal stiffness matrix)."""
+    K = (np.diag(np.r_[1.0, np.full(N - 2, 2.0), 1.0]) - np.diag(np.ones(N - 1), 1)
+         - np.diag(np.ones(N - 1), -1))
+    lam, V = scipy.linalg.eigh(K)
+    lam[0] = 0.0
+    chain = package.equivalent_chain(lam, V[0], V[0])
+    return package.close_loop(package.chain_plant(chain), package.wbc(chain))
+
+
+def chains(old: Any, sizes: list[int], repeat: int) -> None:
+    import control  # (the comparison only)
+
+    print(f"\nthe WBC loop around a uniform N-mass chain, step_response(loop); best of {repeat}")
+    print(f"{'N':>4} {'states':>6} {'samples':>8} | {'baseline s':>10} {'this s':>8} "
+          f"{'control s':>9} {'GEMM s':>7} | {'baseline/this':>13} {'control/this':>12} "
+          f"{'this/GEMM':>9} | settling of x1 baseline / this [s]")
+    for N in sizes:
+        now_loop, old_loop = chain_loop(segrocket, N), chain_loop(old, N)
+        now = segrocket.step_response(now_loop)
+        sys = now_loop.to_control()
+        gemm = gemm_limit(now.t.size, now_loop.n_states + 1, len(now.y))
+        (t_now, t_old, t_ctl, t_gemm), (now, then, _ctl, _g) = best(
+            [lambda lp=now_loop: segrocket.step_response(lp),
+             lambda lp=old_loop: old.step_response(lp),
+             lambda s=sys, t=now.t: control.step_response(s, T=t), gemm], repeat)
+        print(f"{N:>4} {now_loop.n_states:>6} {now.t.size:>8} | {t_old:10.3f} {t_now:8.3f} "
+              f"{t_ctl:9.3f} {t_gemm:7.3f} | {t_old / t_now:13.2f} {t_ctl / t_now:12.2f} "
+              f"{t_now / t_gemm:9.2f} | {then.settling_time['x1']:.9f} / "
+              f"{now.settling_time['x1']:.9f}", flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--baseline", default="66e0470", help="git revision of the baseline")
+    parser.add_argument("--scale", default="", help="comma-separated N of the large-N "
+                                                    "section, e.g. 24,64,100,200")
+    parser.add_argument("--chain", default="", help="comma-separated N of the uniform-chain "
+                                                    "section, e.g. 100,200")
+    parser.add_argument("--skip-small", action="store_true",
+                        help="only the large-N section")
     args = parser.parse_args()
     old = import_revision(args.baseline)
-    print(f"baseline: {args.baseline}; times are the whole simulate call, best of "
-          f"{args.repeat}")
+    # load every BLAS the calls use before limiting their threads (a library loaded later
+    # keeps its default thread count)
+    scipy.linalg.expm(np.eye(2))
+    scipy.integrate.solve_ivp(lambda t, y: -y, (0.0, 1.0), [1.0])
+    with threadpool_limits(1):
+        print(f"baseline: {args.baseline}; one BLAS thread")
+        if not args.skip_small:
+            small(old, args.repeat)
+        if args.scale:
+            scale(old, [int(v) for v in args.scale.split(",")], args.repeat)
+        if args.chain:
+            chains(old, [int(v) for v in args.chain.split(",")], args.repeat)
+
+
+def small(old: Any, repeat: int) -> None:
+    print(f"times are the whole simulate call, best of {repeat}")
     print(f"{'N':>3} {'states':>6} | {'baseline s':>10} {'samples':>8} | "
           f"{'this s':>8} {'samples':>8} | {'baseline/this':>13} | settling baseline / this [s]")
     for N in (3, 24, 40):
         now_rocket, old_rocket = rocket(segrocket, N), rocket(old, N)
         (t_now, t_old), (now, then) = best(
             [lambda r=now_rocket: segrocket.simulate(r, *PAIR),
-             lambda r=old_rocket: old.simulate(r, *PAIR)], args.repeat)
+             lambda r=old_rocket: old.simulate(r, *PAIR)], repeat)
         states = now.loop.A.shape[0] if now.loop is not None else -1
         print(f"{N:>3} {states:>6} | {t_old:10.3f} {then.t.size:>8} | {t_now:8.3f} "
               f"{now.t.size:>8} | {t_old / t_now:13.2f} | "

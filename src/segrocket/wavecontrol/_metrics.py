@@ -2,13 +2,14 @@
 
 One locator for every response: the exact linear one (:mod:`._propagate`,
 knots the output samples) and the simulated one (:mod:`._nonlinear_loop`,
-knots the integrator's steps). It is given the values at the knots, a way to
-evaluate the response at :data:`NODES` equispaced points of any knot interval
-(from which the interval's polynomial is fitted), and optionally a bound on
-how far the response can leave the range of its two knot values inside each
-interval. Only the intervals where that bound lets a crossing or a peak be are
-evaluated (all of them without a bound); all outputs at once, no loop over
-outputs or intervals.
+knots the integrator's steps). It is given the values at the knots and a way
+to evaluate the response at :data:`NODES` equispaced points of any knot
+interval (from which the interval's polynomial is fitted). A sampled
+response also gets a bound on how far it can leave the range of two
+neighbouring samples (below); only the intervals where that bound lets a
+crossing or a peak be are evaluated. The knots of an integrator have no such
+bound: every interval that can matter is evaluated. All outputs at once, no
+loop over outputs or intervals.
 
 Settling time
     The last time ``|y - final| = band |final|`` (``band`` =
@@ -24,13 +25,17 @@ Overshoot
     the largest knot value (and ``|final|``) is evaluated and its polynomial's
     maximum located (the best of a 48-point grid refined by Newton's method).
 
-The bound for sampled responses (:func:`curvature_bound`): a polynomial
-through the samples rises above its larger end value by at most ``dt^2 / 8
-max |y''|`` on the interval; with at least 3 samples per period of the
-fastest mode the second differences of the samples over the interval and
-:data:`_REACH` samples on either side bound ``dt^2 max |y''|`` within a factor
-``1 / (4 sin^2(w dt / 2) / (w dt)^2 cos(pi / 6)) <= 1.7``; the bound is half
-the largest second difference (a margin of 2.3 over ``1 / 8``).
+The bound of a sampled response: the response rises above the larger end
+value of a sample interval by at most ``dt^2 / 8 max |y''|`` on it. For a mode
+of frequency ``w`` sampled at least 3 times per period (``w dt <= 2 pi / 3``)
+the second differences over the interval and :data:`_REACH` samples on either
+side (more than a period) reach at least ``4 sin^2(w dt / 2) / (w dt)^2
+cos(pi / 6) >= 0.59`` of ``dt^2 max |y''|``, so ``dt^2 / 8 max |y''| <= 0.21
+max |second difference|``; the bound used is half of it (a margin of 2.4).
+The screening is by blocks of :data:`_BLOCK` samples: a block's
+maximum and minimum decide first, with the coarser bound ``|second
+difference| <= 2 (max - min)`` over the blocks the intervals' windows reach;
+the fine bound is computed only for the samples of the blocks that remain.
 
 References
 ----------
@@ -43,12 +48,12 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.ndimage import maximum_filter1d
+from numpy.lib.stride_tricks import sliding_window_view
 
 from .._validation import FloatArray
 
-__all__ = ["SETTLING_BAND", "NODES", "FIT", "NodeValues", "locate", "curvature_bound",
-           "batch_maximum", "batch_last_crossing"]
+__all__ = ["SETTLING_BAND", "NODES", "FIT", "NodeValues", "locate", "batch_maximum",
+           "batch_last_crossing"]
 
 #: Settling band: |y - y_final| <= 2 % of the step.
 SETTLING_BAND = 0.02
@@ -56,6 +61,8 @@ SETTLING_BAND = 0.02
 NODES = 12
 #: Node values -> monomial coefficients (highest first) in x = 2 (t - t_k) / h_k - 1.
 FIT = np.linalg.inv(np.vander(np.linspace(-1.0, 1.0, NODES), NODES))
+#: Knots per block of the screening of a sampled response.
+_BLOCK = 64
 #: Samples on each side of an interval over which its curvature bound is taken.
 _REACH = 4
 #: Half the largest second difference bounds the rise between samples (module notes).
@@ -70,7 +77,7 @@ NodeValues = Callable[[np.ndarray, np.ndarray], FloatArray]
 
 
 def locate(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValues,
-           bound: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
+           sampled: bool = False) -> tuple[FloatArray, FloatArray]:
     """Settling times and overshoots [%] of the rows of ``y``, located between the knots.
 
     Parameters
@@ -85,40 +92,108 @@ def locate(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValues,
     nodes : callable
         ``nodes(ks, rows)`` -> (P, NODES) values at the equispaced points of the
         intervals ``[t[ks], t[ks + 1]]`` of the rows ``rows`` (indices into ``y``).
-    bound : ndarray, shape (R, n - 1), optional
-        How far each row can leave the range of its two knot values inside each
-        interval; without it every interval that can matter is evaluated.
+    sampled : bool, default False
+        Whether the knots sample the response at least 3 times per period of its
+        fastest mode: it is then screened by blocks of :data:`_BLOCK` knots with the
+        curvature bound of the module notes. Otherwise (the knots of an integrator: no
+        bound) every interval that can matter is evaluated.
 
     Returns
     -------
     settling : ndarray, shape (R,)
     overshoot : ndarray, shape (R,)
     """
-    return _settling(t, y, finals, nodes, bound), _overshoot(y, finals, nodes, bound)
+    screen = _Screen(y, _BLOCK if sampled else None)
+    return (_settling(t, y, finals, nodes, screen), _overshoot(y, finals, nodes, screen))
+
+
+class _Screen:
+    """Blocks of ``m`` knots of every row: their maxima and minima (R, M), coarse bounds
+    on the rise over each block, and the fine bounds of the intervals of some blocks."""
+
+    def __init__(self, y: FloatArray, block: int | None) -> None:
+        R, n = y.shape
+        self.y, self.n = y, n
+        self.bounded = block is not None
+        m = max(1, min(int(block), n)) if block is not None else n
+        self.m, self.M = m, -(-n // m)
+        full = (self.M - 1) * m
+        head = y[:, :full].reshape(R, self.M - 1, m)
+        self.hi = np.concatenate([head.max(axis=2), y[:, full:].max(axis=1)[:, None]], axis=1)
+        self.lo = np.concatenate([head.min(axis=2), y[:, full:].min(axis=1)[:, None]], axis=1)
+        # knots on either side of a block that its fine bounds look at, and the blocks
+        # those reach
+        self.pad = _REACH + 2
+        self.r = -(-self.pad // m)
+
+    def spread(self, a: FloatArray, fn: np.ufunc) -> FloatArray:
+        """``fn`` (maximum or minimum) of ``a`` (R, M) over the blocks within ``r``."""
+        out = a.copy()
+        for s in range(1, min(self.r, self.M - 1) + 1):
+            fn(out[:, s:], a[:, :-s], out=out[:, s:])
+            fn(out[:, :-s], a[:, s:], out=out[:, :-s])
+        return out
+
+    def coarse(self) -> FloatArray:
+        """Bound on the rise in any interval whose window touches each block, (R, M):
+        ``|second difference| <= 2 (max - min)`` over the blocks the window reaches."""
+        if not self.bounded:
+            return np.full(self.hi.shape, np.inf)
+        wide = self.spread(self.hi, np.maximum) - self.spread(self.lo, np.minimum)
+        return np.asarray(2.0 * _CURVATURE * wide)
+
+    def intervals(self, rows: np.ndarray, blocks: np.ndarray
+                  ) -> tuple[FloatArray, FloatArray, np.ndarray]:
+        """For the intervals ``[k, k + 1]``, ``k = b m - 1 .. b m + m - 1``, of block ``b =
+        blocks[p]`` of row ``rows[p]``: their end values (P, m + 2), their fine bounds
+        (P, m + 1) and ``k`` (P, m + 1) (``k < 0`` or ``k >= n - 1``: outside the
+        response)."""
+        m, n, pad = self.m, self.n, self.pad
+        k = blocks[:, None] * m + np.arange(-pad, m + pad)[None, :]
+        win = np.asarray(self.y[rows[:, None], np.clip(k, 0, n - 1)])
+        kint = k[:, pad - 1:pad + m]
+        ends = win[:, pad - 1:pad + m + 1]
+        if not self.bounded:
+            return ends, np.full(kint.shape, np.inf), kint
+        second = np.abs(win[:, 2:] - 2.0 * win[:, 1:-1] + win[:, :-2])
+        second[(k[:, 1:-1] <= 0) | (k[:, 1:-1] >= n - 1)] = 0.0
+        gain = _CURVATURE * sliding_window_view(second, 2 * _REACH + 2, axis=1).max(axis=2)
+        return ends, np.asarray(gain), kint
 
 
 def _settling(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValues,
-              bound: FloatArray | None) -> FloatArray:
-    R, n = y.shape
+              screen: _Screen) -> FloatArray:
+    n, m = screen.n, screen.m
     band = SETTLING_BAND * np.abs(finals)
-    dev = np.abs(y - finals[:, None])
-    outside = dev > band[:, None]
-    any_out = outside.any(axis=1)
-    last = np.where(any_out, n - 1 - np.argmax(outside[:, ::-1], axis=1), -1)
+    # the last knot outside the band: the last block outside, the last knot in it
+    outside = (screen.hi > (finals + band)[:, None]) | (screen.lo < (finals - band)[:, None])
+    has, blk = _last_true(outside)
+    k = blk[:, None] * m + np.arange(m)[None, :]
+    seg = y[np.arange(y.shape[0])[:, None], np.minimum(k, n - 1)]
+    _has, j = _last_true((np.abs(seg - finals[:, None]) > band[:, None]) & (k < n))
+    last = np.where(has, blk * m + j, -1)
     out = np.where(last == n - 1, np.inf, np.nan)
-    # intervals after the last knot outside whose polynomial may leave the band
-    reach = np.maximum(dev[:, :-1], dev[:, 1:])
-    may = (reach + bound > band[:, None]) if bound is not None else np.ones((R, n - 1), bool)
-    may &= np.arange(n - 1)[None, :] > last[:, None]
-    may[last == n - 1] = False
-    rows, ks = np.nonzero(may)
-    if rows.size:
-        coef = nodes(ks, rows) @ FIT.T
-        ones = np.ones(rows.size)
-        excess = np.maximum(batch_maximum(coef, ones) - finals[rows],
-                            batch_maximum(coef, -ones) + finals[rows])
-        hit = excess > band[rows]
-        np.maximum.at(last, rows[hit], ks[hit])
+    # intervals after the last knot outside that may leave the band: blocks first (their
+    # deviation and coarse bound), then their intervals (end values and fine bound)
+    dev = np.maximum(screen.hi - finals[:, None], finals[:, None] - screen.lo)
+    may = screen.spread(dev, np.maximum) + screen.coarse() > band[:, None]
+    may &= (((np.arange(screen.M)[None, :] + 1) * m > last[:, None] + 1)
+            & (last < n - 1)[:, None])
+    pa, pb = np.nonzero(may)
+    if pa.size:
+        ends, gain, kint = screen.intervals(pa, pb)
+        off = np.abs(ends - finals[pa, None])
+        reach = np.maximum(off[:, :-1], off[:, 1:]) + gain > band[pa, None]
+        reach &= (kint > last[pa, None]) & (kint >= 0) & (kint < n - 1)
+        pp, pj = np.nonzero(reach)
+        ks, rows = _unique_pairs(pa[pp], kint[pp, pj], n)
+        if rows.size:
+            coef = nodes(ks, rows) @ FIT.T
+            ones = np.ones(rows.size)
+            excess = np.maximum(batch_maximum(coef, ones) - finals[rows],
+                                batch_maximum(coef, -ones) + finals[rows])
+            hit = excess > band[rows]
+            np.maximum.at(last, rows[hit], ks[hit])
     out[(last < 0) & np.isnan(out)] = 0.0
     active = np.flatnonzero(np.isnan(out))
     if active.size == 0:
@@ -136,31 +211,38 @@ def _settling(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValue
 
 
 def _overshoot(y: FloatArray, finals: FloatArray, nodes: NodeValues,
-               bound: FloatArray | None) -> FloatArray:
+               screen: _Screen) -> FloatArray:
+    n = screen.n
     sign = np.sign(finals)
-    s = sign[:, None] * y
-    best = s.max(axis=1)
+    tops = np.where(sign[:, None] > 0, screen.hi, -screen.lo)  # block maxima of sign * y
+    best = tops.max(axis=1)
     # only a peak above the final value counts (the overshoot is 0 otherwise)
     need = np.maximum(best, np.abs(finals) * (1.0 + _PEAK_FLOOR))
-    top = np.maximum(s[:, :-1], s[:, 1:])
-    rows, ks = np.nonzero(top + (bound if bound is not None else np.inf) >= need[:, None])
-    if rows.size:
-        peaks = batch_maximum(nodes(ks, rows) @ FIT.T, sign[rows])
-        np.maximum.at(best, rows, peaks)
+    maybe = screen.spread(tops, np.maximum) + screen.coarse() >= need[:, None]
+    pa, pb = np.nonzero(maybe)
+    if pa.size:
+        ends, gain, kint = screen.intervals(pa, pb)
+        s = sign[pa, None] * ends
+        reach = np.maximum(s[:, :-1], s[:, 1:]) + gain >= need[pa, None]
+        reach &= (kint >= 0) & (kint < n - 1)
+        pp, pj = np.nonzero(reach)
+        ks, rows = _unique_pairs(pa[pp], kint[pp, pj], n)
+        if rows.size:
+            peaks = batch_maximum(nodes(ks, rows) @ FIT.T, sign[rows])
+            np.maximum.at(best, rows, peaks)
     return np.asarray(np.maximum(0.0, best - np.abs(finals)) / np.abs(finals) * 100.0)
 
 
-def curvature_bound(y: FloatArray) -> FloatArray:
-    """Bound on the rise of a well-sampled response between its samples, shape (R, n - 1).
+def _last_true(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(any, index of the last True)`` along the last axis (index meaningless if none)."""
+    has = np.asarray(mask.any(axis=-1))
+    return has, np.asarray(mask.shape[-1] - 1 - np.argmax(mask[..., ::-1], axis=-1))
 
-    Half the largest ``|y_(j+1) - 2 y_j + y_(j-1)|`` over the interval and
-    :data:`_REACH` samples on either side (module notes); ``y`` of shape (R, n).
-    """
-    R, n = y.shape
-    second = np.zeros((R, n))
-    second[:, 1:-1] = np.abs(y[:, 2:] - 2.0 * y[:, 1:-1] + y[:, :-2])
-    wide = maximum_filter1d(second, size=2 * _REACH + 3, axis=1, mode="constant", cval=0.0)
-    return np.asarray(_CURVATURE * np.maximum(wide[:, :-1], wide[:, 1:]))
+
+def _unique_pairs(owner: np.ndarray, k: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(k, owner)`` without repeated pairs, sorted by owner then k."""
+    key = np.unique(owner.astype(np.int64) * n + k)
+    return key % n, key // n
 
 
 def batch_maximum(coef: FloatArray, sign: FloatArray) -> FloatArray:

@@ -191,7 +191,7 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     t = np.linspace(0.0, t_end, n_samples)
     Z = sol.sol(t).T
     out_rows = np.vstack([model.C, chain.P])  # the sensors, then the chain positions
-    names = [*model.outputs, *(f"x{k + 1}" for k in range(n))]
+    names = [*model.outputs, *(f"x{k + 1}" for k in range(chain.P.shape[0]))]
     outputs = Z[:, :n] @ out_rows.T
     y = {name: outputs[:, k] for k, name in enumerate(names)}
     requested = Z @ request + request_offset
@@ -225,7 +225,7 @@ def _metrics(sol: Any, out_rows: FloatArray, n: int, r: float) -> tuple[FloatArr
     """Settling times and overshoots relative to ``r`` of the outputs ``out_rows @ q``,
     located on the integrator's dense output: the knots are its steps, each step's
     interpolant (a polynomial of degree 7 for DOP853) is evaluated at the locator's
-    nodes, and every step is searched (:func:`._metrics.locate` without a bound)."""
+    nodes, and every step is searched (:func:`._metrics.locate`, not ``sampled``)."""
     knots = np.asarray(sol.t)
     frac = (np.linspace(-1.0, 1.0, NODES) + 1.0) / 2.0
     nodes = np.empty((out_rows.shape[0], knots.size - 1, NODES))

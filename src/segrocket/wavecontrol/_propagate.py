@@ -4,12 +4,14 @@ For ``z' = A z + B r`` from ``z(0) = 0`` the zero-order-hold step
 ``z_(k+1) = Phi z_k + Gamma`` (``[Phi Gamma] = expm([[A, B r], [0, 0]] dt)``) is
 exact for a step. In augmented coordinates ``u = (z, 1)`` it is linear, ``u_(k+1) =
 E u_k`` with ``E = [[Phi, Gamma], [0, 1]]``, and ``u_0 = (0, 1)``. Instead of n_t
-sequential matrix-vector products the samples are computed in blocks of ``m`` (at most
-64): the powers ``E^j`` (``j < m``) and the block starts ``u_(im)`` are built by
-doubling (a few large matrix products: ``E^(j + h) = E^j E^h`` for a whole stack of
-``j`` at once, ``u_((i + h) m) = E^(hm) u_(im)`` for a whole stack of ``i``), and the
-outputs of every block at once as ``y_(im + j) = (Y E^j) u_(im)``, one matrix product
-per output.
+sequential matrix-vector products the samples are split into ``m`` (at most 64) runs
+of ``M`` consecutive samples: the states ``u_i`` of the first run (``i < M``) are built
+by doubling (``u_(i + h) = E^h u_i`` for a whole stack of ``i`` at once, a few large
+matrix products), the propagators ``E^(jM)`` (``j < m``) likewise, and every output
+sample of every run at once as ``y_(jM + i) = (Y E^(jM)) u_i``: one matrix product of
+the ``(n_out m) x (N + 1)`` rows ``Y E^(jM)`` by the ``(N + 1) x M`` states, whose
+result is already the outputs in time order. Its cost, ``n_t n_out (N + 1)``
+multiply-adds, is that of producing every output sample once.
 
 Between samples the response is analytic: ``z(t_k + s) = E(s) z_k + g(s)``.
 :meth:`Propagation.node_values` evaluates it exactly at 12 equispaced points of
@@ -33,8 +35,8 @@ from ._metrics import NODES
 
 __all__ = ["Propagation", "propagate", "balance"]
 
-#: Longest block of samples; the stack of powers E^j holds at most _STACK numbers.
-_MAX_BLOCK = 64
+#: Most runs of samples; the stack of their propagators holds at most _STACK numbers.
+_MAX_RUNS = 64
 _STACK = 1 << 21
 
 
@@ -53,9 +55,9 @@ def balance(A: FloatArray) -> tuple[FloatArray, FloatArray]:
 class Propagation:
     """Sampled outputs of a step response, and exact evaluation between the samples.
 
-    ``y``: the outputs at every sample, shape (n_out, n); ``y3``: the same laid
-    out by blocks, shape (n_out, M, m) (padded past the last sample with its
-    value), for block-wise screening.
+    ``y``: the outputs at every sample, shape (n_out, n) (a view of the product that
+    computes them); ``stride``: the number of consecutive samples ``M`` whose states
+    are kept (``y`` is made of ``m`` runs of ``M`` samples, see the module notes).
     """
 
     def __init__(self, A: FloatArray, B: FloatArray, Y: FloatArray, t_end: float,
@@ -77,14 +79,13 @@ class Propagation:
         sub = _augmented(scipy.linalg.expm(aug * (self.dt / (NODES - 1))))
         nodes = _powers(sub, NODES)
         E = _augmented(nodes[-1])  # [[Phi, Gamma], [0, 1]]
-        m = max(1, min(_MAX_BLOCK, n_samples, _STACK // (N1 * N1)))
+        m = max(1, min(_MAX_RUNS, n_samples, _STACK // (N1 * N1)))
         M = -(-n_samples // m)
-        self.block, self.n_blocks = m, M
-        self._pw = _powers(E, m)  # E^j, j < m
-        # block starts u_(im) = E^(im) u_0 for i < M, by doubling
+        self.stride = M
+        # the states u_i = E^i u_0 of the first M samples, by doubling
         U = np.zeros((N1, M))
         U[N, 0] = 1.0
-        step = _augmented(self._pw[-1] @ E)  # E^m
+        step = E  # E^have
         have = 1
         while have < M:
             take = min(have, M - have)
@@ -93,42 +94,51 @@ class Propagation:
             if have < M:
                 step = _augmented(step @ step)
         self._U = U
+        # E^(jM), j < m: the propagators from the first run of samples to the others
+        self._pw = _powers(_augmented(np.linalg.matrix_power(E, M)), m)
         Ya = np.hstack([Y, np.zeros((Y.shape[0], 1))])
-        R = np.matmul(Ya, self._pw)  # (m, n_out, N1): Y E^j
-        # y[o, i m + j] = R[j, o] . U[:, i], for every output o as one product
-        self.y3 = np.matmul(U.T, R.transpose(1, 2, 0))  # (n_out, M, m)
-        flat = self.y3.reshape(Y.shape[0], M * m)
-        flat[:, n_samples:] = flat[:, n_samples - 1:n_samples]  # padding: the last sample
+        R = np.matmul(Ya, self._pw).transpose(1, 0, 2)  # (n_out, m, N1): Y E^(jM)
+        # y[o, jM + i] = R[o, j] . u_i: every output sample as one matrix product, laid out
+        # in time order
+        flat = (R.reshape(Y.shape[0] * m, N1) @ U).reshape(Y.shape[0], m * M)
         self.y = flat[:, :n_samples]
         # every output row times the node propagators: the values at the nodes of interval k
         # are RE[row] @ u_k (:meth:`node_values`)
         self._RE = np.matmul(Ya, nodes).transpose(1, 0, 2)  # (n_out, NODES, N1)
 
+    def _states(self, ks: np.ndarray) -> FloatArray:
+        """The (balanced, augmented) states at samples ``ks``, shape (N1, P): one product
+        per run ``j = k // M`` (``E^(jM)`` times the kept states of every k in it)."""
+        j, i = np.divmod(ks, self.stride)
+        states = np.empty((self._U.shape[0], ks.size))
+        for jj, sel in _groups(j):
+            states[:, sel] = self._pw[jj] @ self._U[:, i[sel]]
+        return states
+
     def state(self, k: int) -> FloatArray:
         """The exact (balanced) state at sample k."""
-        i, j = divmod(k, self.block)
-        return np.asarray(self._pw[j, :-1] @ self._U[:, i])
+        return np.asarray(self._states(np.array([k]))[:-1, 0])
 
     def velocities(self, Vz: FloatArray) -> FloatArray:
-        """Rows ``Vz`` (unbalanced) at every block start and at the last sample, (n_v, M + 1)."""
-        Vb = Vz * self.scaling[None, :]
-        tops = Vb @ self._U[:-1]
-        return np.asarray(np.hstack([tops, (Vb @ self.state(self.n - 1))[:, None]]))
+        """Rows ``Vz`` (unbalanced) at up to 1024 equispaced samples of the first run (the
+        first ``1/m`` of the response, where its transient is), at the start of every
+        run and at the last sample: shape (n_v, P)."""
+        Vb = np.hstack([Vz * self.scaling[None, :], np.zeros((Vz.shape[0], 1))])
+        M, m = self.stride, self._pw.shape[0]
+        ks = np.unique(np.r_[np.arange(0, M, max(1, M // 1024)), np.arange(m) * M,
+                             self.n - 1])
+        return np.asarray(Vb @ self._states(ks[ks < self.n]))
 
     def node_values(self, ks: np.ndarray, rows: np.ndarray) -> FloatArray:
         """Output ``rows[p]`` at the NODES equispaced points of ``[t_ks[p], t_ks[p] + dt]``
         (ends included) for every p at once: shape ``(P, NODES)``.
 
-        The states at the interval starts take one matrix product per block offset
-        ``j`` (``E^j`` times the block starts of every interval with that offset), the
-        node values one product per output row (its node propagators times those
-        states)."""
+        The states at the interval starts take one matrix product per run of samples
+        (:meth:`_states`), the node values one product per output row (its node
+        propagators times those states)."""
         ks = np.asarray(ks, dtype=np.int64)
         rows = np.asarray(rows, dtype=np.int64)
-        i, j = np.divmod(ks, self.block)
-        states = np.empty((self._U.shape[0], ks.size))
-        for jj, sel in _groups(j):
-            states[:, sel] = self._pw[jj] @ self._U[:, i[sel]]
+        states = self._states(ks)
         values = np.empty((ks.size, NODES))
         for row, sel in _groups(rows):
             values[sel] = (self._RE[row] @ states[:, sel]).T

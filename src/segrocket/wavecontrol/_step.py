@@ -20,7 +20,7 @@ from .._validation import (
     real_number,
 )
 from ._closed_loop import ClosedLoop
-from ._metrics import SETTLING_BAND, curvature_bound, locate
+from ._metrics import SETTLING_BAND, locate
 from ._propagate import balance, propagate
 
 __all__ = ["StepResponse", "step_response", "SETTLING_BAND", "analyse", "default_duration"]
@@ -278,10 +278,8 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     ok = an.stable & np.isfinite(finals) & (finals != 0)
     if np.any(ok):
         rows = np.flatnonzero(ok)
-        yr = unit[rows]
-        times, peaks = locate(prop.t, yr, finals[rows],
-                              lambda ks, sel: prop.node_values(ks, rows[sel]),
-                              curvature_bound(yr))
+        times, peaks = locate(prop.t, unit if ok.all() else unit[rows], finals[rows],
+                              lambda ks, sel: prop.node_values(ks, rows[sel]), sampled=True)
         for j, i in enumerate(rows):
             settle[loop.names[i]] = float(times[j])
             over[loop.names[i]] = float(peaks[j])
@@ -299,12 +297,14 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
                 f"response by {end_error:.3g} of the step (more than 1e-3) although every "
                 f"velocity has decayed: the closed loop is too ill-conditioned for its "
                 f"final values")
-    with np.errstate(over="ignore"):
-        Y = r * unit
-    if np.all(np.isfinite(unit)) and not np.all(np.isfinite(Y)):
-        largest = float(np.abs(unit).max())
-        raise TuningError(f"r = {r:g} overflows the responses (they reach {largest:.3g} r): "
-                          f"|r| must be below {np.finfo(float).max / largest:.3g}")
+    if abs(r) > 1.0:
+        largest = max(float(unit.max()), -float(unit.min()))
+        if largest * abs(r) > np.finfo(float).max:  # (False for NaN)
+            raise TuningError(f"r = {r:g} overflows the responses (they reach {largest:.3g} "
+                              f"r): |r| must be below {np.finfo(float).max / largest:.3g}")
+    Y = unit
+    if r != 1.0:
+        Y *= r  # (in place: the propagation's own samples)
     y = {name: Y[i] for i, name in enumerate(loop.names)}
     final = {name: float(r * finals[i]) for i, name in enumerate(loop.names)}
     return StepResponse(prop.t, y, final, settle, over, at_rest, an.stable, an.n_zero,
