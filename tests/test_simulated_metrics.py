@@ -167,3 +167,23 @@ def test_long_simulated_run_is_refused_before_it_starts(vega, plant, kw):
     with pytest.raises(segrocket.TuningError, match="periods of the fastest closed-loop mode"):
         simulate(vega, *PAIR, t_end=t_end, **kw)
     assert time.perf_counter() - start < 5.0
+
+
+def test_locator_finds_an_excursion_between_grid_points():
+    """A parabolic bump 2 ms wide, 1e-9 above the band at its top, inside a 1 s interval
+    whose knots are at the final value: the polynomial leaves the band, but no point of
+    the interval's 48-point search grid does; the last crossing is the bump's top (to its
+    half-width), not the next knot, and the overshoot its height."""
+    from segrocket.wavecontrol._metrics import NODES, locate
+    t = np.linspace(0.0, 10.0, 11)
+    centre, height = 7.3456, SETTLING_BAND + 1e-9
+    x = np.linspace(-1.0, 1.0, NODES)
+
+    def nodes(ks, rows):
+        times = t[ks][:, None] + (x[None, :] + 1.0) / 2.0 * (t[ks + 1] - t[ks])[:, None]
+        bump = 1.0 + height - 1e-3 * (times - centre) ** 2  # above the band for |dt| < 1 ms
+        return np.where(ks[:, None] == 7, bump, 1.0)
+
+    settling, overshoot = locate(t, np.ones((1, t.size)), np.array([1.0]), nodes)
+    assert settling[0] == pytest.approx(centre, abs=1e-3)
+    assert overshoot[0] == pytest.approx(height * 100, rel=1e-9)

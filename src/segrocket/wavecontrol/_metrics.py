@@ -15,10 +15,12 @@ Settling time
     The last time ``|y - final| = band |final|`` (``band`` =
     :data:`SETTLING_BAND`): after the last knot outside the band, every
     interval whose knots plus its bound can leave the band is evaluated; the
-    last one whose polynomial leaves it (or, if none, the interval after the
-    last knot outside) holds the last crossing of either edge, located on the
-    polynomial (Newton's method safeguarded by bisection). 0 if the response
-    never leaves the band, ``inf`` if it is outside at the last knot.
+    last one whose polynomial leaves it (or, if none, the interval that starts
+    at the last knot outside) holds the last crossing of either edge, located
+    on the polynomial (the last sign change on a 48-point grid, then Newton's
+    method safeguarded by bisection; the top of an excursion narrower than the
+    grid's cells). 0 if the response never leaves the band, ``inf`` if it is
+    outside at the last knot.
 Overshoot
     The largest ``sign(final) y`` beyond ``|final|``, in percent of
     ``|final|``: every interval whose larger knot value plus its bound reaches
@@ -205,8 +207,15 @@ def _settling(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValue
     f_a, b_a = finals[active], band[active]
     both = batch_last_crossing(np.vstack([coef, coef]), np.concatenate([f_a + b_a, f_a - b_a]))
     x = np.fmax(both[:ks.size], both[ks.size:])
+    grazing = np.flatnonzero(np.isnan(x))
+    if grazing.size:
+        # an excursion narrower than the grid's cells: its crossings are next to its top
+        ones = np.ones(grazing.size)
+        up, x_up = _maximum(coef[grazing], ones)
+        down, x_down = _maximum(coef[grazing], -ones)
+        x[grazing] = np.where(up - f_a[grazing] >= down + f_a[grazing], x_up, x_down)
     h = t[ks + 1] - t[ks]
-    out[active] = np.where(np.isnan(x), t[ks + 1], t[ks] + 0.5 * h * (x + 1.0))
+    out[active] = t[ks] + 0.5 * h * (x + 1.0)
     return out
 
 
@@ -250,6 +259,11 @@ def batch_maximum(coef: FloatArray, sign: FloatArray) -> FloatArray:
     the best of the 48-point grid, refined by Newton's method on the derivative (8 steps,
     vectorised) kept within the grid cells on either side of the best point (so a peak
     in the first or last cell, next to a knot, is refined too)."""
+    return _maximum(coef, sign)[0]
+
+
+def _maximum(coef: FloatArray, sign: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """:func:`batch_maximum` and where it is (x in [-1, 1])."""
     c = coef * np.asarray(sign, dtype=float)[:, None]
     v = c @ _GRID_POWERS
     i = np.argmax(v, axis=1)
@@ -263,7 +277,9 @@ def batch_maximum(coef: FloatArray, sign: FloatArray) -> FloatArray:
         den = _horner_rows(d2, x)
         step = _horner_rows(d1, x) / np.where(den == 0, -1.0, den)
         x = np.clip(x - step, lo, hi)
-    return np.asarray(np.maximum(best, _horner_rows(c, x)))
+    refined = _horner_rows(c, x)
+    better = refined > best
+    return np.where(better, refined, best), np.where(better, x, _GRID[i])
 
 
 def batch_last_crossing(coef: FloatArray, level: FloatArray) -> FloatArray:
