@@ -3,7 +3,7 @@
 ``simulate(rocket, "delta", "alpha1")`` (chain, controller, loop and exact step response)
 for rockets of N = 3, 24 and 40 segments: Table 1 for N = 3, for N = 24 and 40 the
 Table 1 vehicle split into N segments (m = M/N, h = L/N, k = EI/h, I = m h^2/12; derived
-with ``method="closed-form"``). The baseline is the package at ``--baseline`` (a git
+with ``rocket_matrices``). The baseline is the package at ``--baseline`` (a git
 revision, checked out with ``git worktree`` and imported as ``segrocket_baseline``, see
 ``bench/_baseline.py``), timed in the same process, the two alternating within each of
 ``--repeat`` rounds (best of the rounds, garbage collector off while timing).
@@ -78,7 +78,7 @@ def rocket(package: Any, N: int) -> Any:
     """The N-segment rocket of ``package`` (this checkout or the baseline)."""
     if N == 3:
         return package.derive(3, cache=False).numeric()
-    return package.derive(N, method="closed-form", cache=False).numeric(split(N))
+    return package.rocket_matrices(N, split(N))
 
 
 def beam(package: Any, N: int) -> Any:

@@ -2,7 +2,6 @@
 the integrator's dense output, against an independent modal reference of the linear loop;
 extreme steps, delays and durations of ``simulate``."""
 
-import time
 
 import numpy as np
 import pytest
@@ -157,16 +156,20 @@ def test_subnormal_sensor_delay_is_refused(vega, delay):
 
 @pytest.mark.parametrize("kw", [{"saturation": {"delta": 0.1}},
                                 {"plant": "nonlinear", "actuator_lag": 1e-9}])
-def test_long_simulated_run_is_refused_before_it_starts(vega, plant, kw):
+def test_long_simulated_run_is_refused_before_it_starts(vega, plant, kw, monkeypatch):
     """1e6 s of an integrated loop (millions of steps), or 10 s of a 1 ns actuator lag
-    (an explicit integrator steps at ~1e-9 s), is refused at once with the longest
-    t_end allowed."""
+    (an explicit integrator steps at ~1e-9 s), is refused before the integration starts
+    (the integrator is replaced by one that fails the test), with the longest t_end
+    allowed."""
+    import scipy.integrate
+
+    def never(*args, **kwargs):
+        raise AssertionError("the integration was started")
+    monkeypatch.setattr(scipy.integrate, "solve_ivp", never)
     kw = {**kw, "plant": plant} if kw.get("plant") else kw
     t_end = 10.0 if "actuator_lag" in kw else 1e6
-    start = time.perf_counter()
     with pytest.raises(segrocket.TuningError, match="periods of the fastest closed-loop mode"):
         simulate(vega, *PAIR, t_end=t_end, **kw)
-    assert time.perf_counter() - start < 5.0
 
 
 def test_locator_finds_an_excursion_between_grid_points():
@@ -187,3 +190,16 @@ def test_locator_finds_an_excursion_between_grid_points():
     settling, overshoot = locate(t, np.ones((1, t.size)), np.array([1.0]), nodes)
     assert settling[0] == pytest.approx(centre, abs=1e-3)
     assert overshoot[0] == pytest.approx(height * 100, rel=1e-9)
+
+
+def test_a_demand_far_beyond_the_limit_is_integrated_at_the_limits_scale(vega):
+    """With |delta| <= 0.1 rad a step of 1e3 rad and one of 1e300 rad both hold the gimbal at
+    the limit from the start: the same trajectory (the integrator's tolerance follows the
+    limit, not |r|, which would drown the states at 1e300)."""
+    kw = {"saturation": {"delta": 0.1}, "t_end": 5.0}
+    big = segrocket.simulate(vega, "delta", "alpha1", r=1e300, **kw)
+    large = segrocket.simulate(vega, "delta", "alpha1", r=1e3, **kw)
+    assert np.abs(big.actuators["delta"]).max() == pytest.approx(0.1)
+    scale = np.abs(large.y["alpha1"]).max()
+    assert scale > 1.0                          # the vehicle turns at the limit's pace
+    assert np.abs(big.y["alpha1"] - large.y["alpha1"]).max() <= 1e-6 * scale

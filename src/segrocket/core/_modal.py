@@ -312,7 +312,7 @@ def _cholesky(Mf: FloatArray) -> FloatArray | None:
     if not _is_symmetric(Mf):
         return None
     try:
-        return np.asarray(np.linalg.cholesky((Mf + Mf.T) / 2), dtype=float)
+        return np.asarray(np.linalg.cholesky(Mf / 2 + Mf.T / 2), dtype=float)
     except np.linalg.LinAlgError:
         return None
 

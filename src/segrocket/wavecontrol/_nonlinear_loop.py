@@ -23,7 +23,8 @@ chain; the plant is integrated with :func:`scipy.integrate.solve_ivp`:
 
 The reported outputs are the design model's sensors ``y = C q`` and the chain positions
 ``x = P q``. Integration: DOP853 (explicit Runge-Kutta of order 8), ``rtol = 1e-9`` and
-``atol = rtol |r| / 10`` on every state by default (the outputs are of the order of ``|r|``: a
+``atol = rtol s / 10`` on every state by default, ``s = |r|`` or, with a force limit, the
+smaller step whose first command just reaches it (the outputs are of the order of ``s``: a
 tenth of the relative tolerance at that scale, so states that stay near zero, the barely
 excited high modes, do not set the step), dense output; the settling times and
 overshoots are located on the dense output, step by step (:func:`._metrics.locate`, the
@@ -189,7 +190,11 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     from scipy.integrate import solve_ivp  # (loaded only here: 0.15 s at start-up otherwise)
 
     z0 = np.zeros(nz)
+    # the states' scale: |r|, or below it the step whose first command just reaches the
+    # force limit (a demand far beyond the limit moves the plant at the limit's pace)
     scale = abs(r)
+    if np.isfinite(limit) and D_w[2] != 0:
+        scale = min(scale, limit / abs(float(D_w[2])))
     sol = solve_ivp(rhs, (0.0, t_end), z0, method=_METHOD, rtol=rtol, atol=0.1 * rtol * scale,
                     dense_output=True)
     if not sol.success:
