@@ -43,6 +43,8 @@ from ._version import __version__
 
 if TYPE_CHECKING:  # the real signatures, for type checkers (the runtime import is lazy)
     from .app import ConvergenceStudy, convergence
+    from .app._dispersions import Fixed, LogNormal, Normal, Uniform
+    from .app._monte_carlo import MonteCarloResult, monte_carlo
     from .app._nonlinear_study import NonlinearStudy, equal_authority_limits, nonlinear_study
     from .app._optimise import BlendOptimum, optimise_blend
     from .core import (  # continuum and stability, blends
@@ -131,6 +133,9 @@ _LAZY = {
     **dict.fromkeys(["Multibody", "NonlinearMultibody", "segmented_rocket", "rocket_with_slosh",
                      "hub_with_appendages", "slosh_parameters", "SloshParameters"],
                     "segrocket.model"),
+    # Monte-Carlo dispersion campaigns
+    **dict.fromkeys(["monte_carlo", "MonteCarloResult"], "segrocket.app._monte_carlo"),
+    **dict.fromkeys(["Normal", "Uniform", "LogNormal", "Fixed"], "segrocket.app._dispersions"),
 }
 
 __all__ = [
@@ -158,6 +163,8 @@ __all__ = [
     "hub_with_appendages", "slosh_parameters", "SloshParameters",
     # 5. applications
     "nonlinear_study", "NonlinearStudy", "equal_authority_limits",
+    # Monte-Carlo dispersion campaigns
+    "monte_carlo", "MonteCarloResult", "Normal", "Uniform", "LogNormal", "Fixed",
     # errors and warnings
     "SegrocketError", "ArgumentTypeError", "OptionError", "ParameterError",
     "SegmentCountError", "NameLookupError", "ShapeError", "DataError", "SpectrumError",
