@@ -107,12 +107,15 @@ def test_dask_cluster_gives_identical_arrays_and_survives_a_killed_worker(rocket
         def kill_one(message):
             if not killed:
                 victim = sorted(client.scheduler_info()["workers"])[0]
-                client.run(os._exit, 1, workers=[victim], wait=False)
+                # a task that ends the worker's process abruptly (the nanny starts another)
+                distributed.fire_and_forget(client.submit(os._exit, 1, workers=[victim],
+                                                          allow_other_workers=False,
+                                                          pure=False))
                 killed.append(victim)
 
         result = segrocket.monte_carlo(rocket, DISPERSIONS, n, metrics=METRICS, seed=3,
                                        backend=client, chunk=2, progress=kill_one)
-        assert killed
+        assert killed and killed[0] not in client.scheduler_info()["workers"]
     _same(local, result)
 
 
