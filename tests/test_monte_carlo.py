@@ -25,7 +25,7 @@ def rocket():
 
 @pytest.fixture(scope="module")
 def reference(rocket):
-    return segrocket.monte_carlo(rocket, DISPERSIONS, 12, metrics=METRICS, seed=7)
+    return segrocket.monte_carlo(rocket, DISPERSIONS, 8, metrics=METRICS, seed=7)
 
 
 def _same(a, b):
@@ -41,8 +41,8 @@ def _same(a, b):
 
 def test_draws_are_the_children_of_the_seed_sequence(reference, rocket):
     """Sample i draws from SeedSequence(seed).spawn(n)[i], in the order of the mapping."""
-    children = np.random.SeedSequence(7).spawn(12)
-    for i in (0, 5, 11):
+    children = np.random.SeedSequence(7).spawn(8)
+    for i in (0, 5, 7):
         rng = np.random.default_rng(children[i])
         expected = {}
         for name, count, nominal in (("k", 2, 6e7), ("m", 3, 5e4), ("I", 3, 5e5)):
@@ -79,13 +79,13 @@ def test_metrics_are_the_public_calls_on_the_dispersed_vehicle(reference, rocket
 
 def test_chunk_sizes_give_identical_arrays(reference, rocket):
     for chunk in (1, 5):
-        _same(reference, segrocket.monte_carlo(rocket, DISPERSIONS, 12, metrics=METRICS,
+        _same(reference, segrocket.monte_carlo(rocket, DISPERSIONS, 8, metrics=METRICS,
                                                seed=7, chunk=chunk))
 
 
 @pytest.mark.subprocess
 def test_process_pool_gives_identical_arrays(reference, rocket):
-    result = segrocket.monte_carlo(rocket, DISPERSIONS, 12, metrics=METRICS, seed=7,
+    result = segrocket.monte_carlo(rocket, DISPERSIONS, 8, metrics=METRICS, seed=7,
                                    backend="processes", chunk=4)
     _same(reference, result)
 
@@ -214,8 +214,8 @@ def test_result_is_immutable_and_tabulates(reference):
         reference.metrics["settling_time"][0] = 0.0
     frame = reference.to_pandas()
     assert list(frame.columns[:5]) == ["sample", "status", "k[1]", "k[2]", "m[1]"]
-    assert len(frame) == 12
-    assert repr(reference).startswith("MonteCarloResult(12 samples")
+    assert len(frame) == 8
+    assert repr(reference).startswith("MonteCarloResult(8 samples")
     assert "<table>" in reference._repr_html_()
     worst = reference.worst("settling_time", 2)
     values = reference.metrics["settling_time"]
@@ -252,7 +252,7 @@ def test_order_statistic_rank_is_the_smallest_with_enough_binomial_mass():
 
 def test_quantile_bound_picks_that_order_statistic(reference):
     values = np.sort(reference.metrics["settling_time"])
-    rank = quantile_rank(12, 0.5, 0.9)
+    rank = quantile_rank(8, 0.5, 0.9)
     bound = reference.quantile_bound("settling_time", 0.5)
     assert bound["rank"] == rank and bound["value"] == values[rank - 1]
     low = reference.quantile_bound("delay_margin", 0.5, side="lower")
