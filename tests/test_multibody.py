@@ -3,6 +3,7 @@ the nonlinear model against the linear one, the plain-data round trips and the e
 
 import json
 
+import mpmath
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -63,6 +64,72 @@ def test_engine_equals_the_symbolic_derivation(n, uniform):
         _close(getattr(model, name), getattr(symbolic, name), 1e-12)
     assert (model.coordinates, model.inputs, model.outputs) == \
         (symbolic.coordinates, symbolic.inputs, symbolic.outputs)
+
+
+def _wide_range_rockets(count, seed):
+    """Rockets of N = 2..6 segments, m, I, h, k log-uniform over 1e-3..1e5 per segment,
+    the thrusters at s = 0.25..1 of their segment."""
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        n = int(rng.integers(2, 7))
+        m, I, h = (tuple(10 ** rng.uniform(-3, 5, n)) for _ in range(3))
+        yield n, {"m": m, "I": I, "h": h, "k": tuple(10 ** rng.uniform(-3, 5, n - 1)),
+                  "s": tuple(rng.uniform(0.25, 1.0, n))}
+
+
+def _exact_rocket(n, params):
+    """``(M, K_thrust, b_thrust, B_thrusters)`` of the segmented rocket in 50 digits, each
+    with the sum of the absolute values of its exact terms per entry.
+
+    ``M = J^T diag(m) J + A^T diag(I) A`` (the kinetic energy about the mass centre:
+    ``J[e, a]`` the lateral motion of segment e per unit coordinate a with the mass
+    centre held, ``A`` the segment attitudes, derivation/MODEL.md "Translation is
+    eliminated at the system mass centre"); ``K_thrust[a, b] = -r_max(a, b)`` (b >= 1),
+    ``b_thrust = r``, ``B[a, i] = r_a - max(p_i - z_a, 0)`` with ``r_a = Q1_a / M_t``
+    (derivation/MODEL.md, "Numeric route"; tests/rocket_closed_form.py in floats).
+    """
+    m, I, h, s = ([mpmath.mpf(x) for x in params[key]] for key in ("m", "I", "h", "s"))
+    z = [mpmath.mpf(0)]
+    for x in h:
+        z.append(z[-1] + x)
+    zc = [z[i] + h[i] / 2 for i in range(n)]
+    total = mpmath.fsum(m)
+    r = [mpmath.fsum(m[i] * (zc[i] - z[a]) for i in range(a, n)) / total for a in range(n)]
+    J = [[(zc[e] - z[a] if e >= a else 0) - r[a] for a in range(n)] for e in range(n)]
+    M, M_terms = mpmath.matrix(n, n), mpmath.matrix(n, n)
+    K1, K1_terms = mpmath.matrix(n, n), mpmath.matrix(n, n)
+    B, B_terms = mpmath.matrix(n, n), mpmath.matrix(n, n)
+    p = [z[i] + s[i] * h[i] for i in range(n)]
+    for a in range(n):
+        for b in range(n):
+            gram = [m[e] * J[e][a] * J[e][b] for e in range(n)] + I[max(a, b):]
+            M[a, b] = mpmath.fsum(gram)
+            M_terms[a, b] = mpmath.fsum(abs(x) for x in gram)
+            K1[a, b] = -r[max(a, b)] if b else 0
+            K1_terms[a, b] = abs(K1[a, b])
+            lever = max(p[b] - z[a], 0)
+            B[a, b] = r[a] - lever
+            B_terms[a, b] = r[a] + lever
+    return (M, M_terms), (K1, K1_terms), (mpmath.matrix(r), mpmath.matrix(r)), (B, B_terms)
+
+
+@pytest.mark.parametrize("n, params", list(_wide_range_rockets(20, seed=5)))
+def test_assembly_is_componentwise_accurate_on_wide_range_rockets(n, params):
+    """Every entry of M, K_thrust, b_thrust and the thruster columns of B within 16 eps of
+    the sum of the absolute values of its exact terms (the Gram form of the kinetic
+    energy and the closed formulas of derivation/MODEL.md in 50 digits), on rockets whose
+    per-segment values span 1e-3..1e5: lever arms and moments summed from terms of one
+    sign, positions differenced before they are multiplied."""
+    parts = segrocket.model._matrices.linear_parts(n, params)
+    with mpmath.workdps(50):
+        exact = _exact_rocket(n, params)
+        for name, (value, terms) in zip(("M", "K_thrust", "b_thrust", "B_thrusters"), exact,
+                                        strict=True):
+            got = np.atleast_2d(getattr(parts, name).T).T
+            worst = max(abs(mpmath.mpf(float(got[i, j])) - value[i, j]) / terms[i, j]
+                        for i in range(value.rows) for j in range(value.cols)
+                        if terms[i, j] != 0)
+            assert worst <= 16 * np.finfo(float).eps, (name, float(worst))
 
 
 def test_rocket_matrices_carries_its_description(vega):

@@ -13,20 +13,27 @@ the tree).
 For a revolute coordinate ``j`` with pivot ``c_j`` and subtree ``S_j`` (the
 elements it turns), ``d r_e / d q_j = Jr (r_e - c_j)`` for ``e`` in ``S_j``
 (``Jr`` the rotation by +90 degrees), so with the subtree's mass ``m_j``,
-first moment ``S1_j = sum_(S_j) m_e (r_e - c_j)``, second moment ``S2_j =
-sum_(S_j) m_e |r_e - c_j|^2`` and rotational inertia ``I_j = sum_(S_j) I_b``
-about its own pivot (accumulated from the leaves, every term of one sign for a
-chain):
+first moment ``S1_j = sum_(S_j) m_e (r_e - c_j)``, mass centre ``g_j``,
+second moment ``P_j = sum_(S_j) m_e |r_e - g_j|^2`` about it and rotational
+inertia ``I_j = sum_(S_j) I_b``, the motion of a point ``x`` of ``S_j`` with the
+mass centre held is ``Jr J_j(x)``, ``J_j(x) = x - c_j - S1_j / M_t``:
 
-* ``M[k, l] = I_o + S2_o + S1_o . (2 c_o - c_k - c_l) + m_o (c_o - c_k) . (c_o
-  - c_l) - S1_k . S1_l / M_t``, ``o`` the inner of the two coordinates when one
-  turns the other (its subtree is ``S_k`` and ``S_l`` in common), and only the
-  last term when neither does;
+* ``M[k, l] = I_l + P_l + S1_l . J_k(g_l)`` when ``k`` is ``l`` or carries it, with
+  ``M_t J_k(g_l) = (M_t - m_l) (g_l - c_l) + sum`` of one step per link on the path
+  from ``k`` out to ``l`` (``_Moments``); ``-S1_k . S1_l / M_t`` when neither
+  carries the other;
 * the thrust ``F`` at ``P`` (unit force along the axis of its body at rest) has
   the generalised force ``Q_j = [j turns P] (P - c_j) x F - S1_j x F / M_t``; its
   derivative in the coordinates, with the follower direction turning with its
   body, gives ``K_thrust = -dQ/dq`` in closed form (``_thrust_terms``), the gimbal and the
   thrusters the columns of ``B`` and the torques their 0/1 rows.
+
+Every entry is summed from terms whose sizes add up to a small multiple of its own
+for a chain along its axis (the segmented rocket: all of one sign), so it is
+within a few eps of the exact one whatever the spread of the masses and lengths:
+the geometry is held as vectors between neighbouring points (``_Rest``), never
+as differences of absolute positions; the moments merge by the parallel-axis
+rule; the mass outside a subtree is summed, not subtracted from ``M_t``.
 
 The nonlinear model works in frame space (:class:`NonlinearMultibody`): the
 positions from the mass centre are constant complex levers times the unit
@@ -39,6 +46,7 @@ products with matrices formed once. Its linearisation is the linear model
 from __future__ import annotations
 
 import cmath
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
@@ -58,18 +66,19 @@ __all__ = ["Structure", "structure", "LinearMultibody", "linear_parts_of", "line
            "check_model_work"]
 
 
-def _rot(angle: Any) -> Any:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s], [s, c]])
+def _unit(angle: float) -> complex:
+    """``exp(i angle)``: the unit vector at ``angle`` (vectors are complex numbers ``x + i y``)."""
+    return complex(math.cos(angle), math.sin(angle))
 
 
-def _perp(v: FloatArray) -> FloatArray:
-    """``Jr v``: ``v`` turned by +90 degrees (last axis of length 2)."""
-    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
+def _dot(a: Any, b: Any) -> Any:
+    """``a . b`` of vectors as complex numbers (elementwise)."""
+    return (np.conj(a) * b).real
 
 
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+def _cross(a: Any, b: Any) -> Any:
+    """``a x b`` (z component) of vectors as complex numbers (elementwise)."""
+    return (np.conj(a) * b).imag
 
 
 @dataclass(frozen=True, eq=False)
@@ -92,7 +101,6 @@ class Structure:
     mass: FloatArray
     inertia: FloatArray
     turns: npt.NDArray[np.bool_]
-    inner: npt.NDArray[np.intp]
     carries: npt.NDArray[np.bool_]
 
     @property
@@ -139,66 +147,63 @@ def structure(model: Multibody) -> Structure:
     turns = carries[:, frame] & revolute[:, None]
     mass = np.array([b.mass for b in model.bodies] + [s.mass for s in model.slosh])
     inertia = np.array([b.inertia for b in model.bodies] + [0.0] * ns)
-    anc = carries & revolute[:, None]
-    idx = np.arange(n)
-    inner = np.where(anc, idx[None, :], np.where(anc.T, idx[:, None], -1)).astype(np.intp)
     return Structure(model, tuple(coords), revolute, parent, frame,
-                     mass, inertia, turns, inner, carries)
+                     mass, inertia, turns, carries)
 
 
 @dataclass(frozen=True, eq=False)
-class _Geometry:
-    """Positions at a configuration: element positions ``r`` (n, 2), pivots ``c`` (n, 2)
-    (the hinge of each revolute coordinate; for a prismatic one, the attachment point),
-    the absolute angle of each coordinate's frame ``angle`` (n,), the prismatic
-    directions ``d`` (n, 2) (zero for revolute coordinates)."""
+class _Rest:
+    """The rest configuration as relative vectors (complex numbers ``x + i y``), each a sum
+    of the description's own lengths along the tree, never a difference of absolute
+    positions (which would round a short link on a long vehicle to nothing).
 
-    r: Any
-    c: Any
-    angle: Any
-    d: Any
+    ``link[j] = c_j - c_parent(j)``: the pivot of coordinate ``j`` (for a prismatic one its
+    attachment point) from its parent's; ``arm[e] = r_e - c_frame(e)``: each element from
+    the pivot of its frame (the root's pivot is its mass centre); ``unit[j]`` the unit
+    vector of coordinate ``j``'s frame; ``d[j]`` a prismatic coordinate's direction (0 for
+    a revolute one); ``rel[l, k] = c_l - c_k`` wherever ``k`` is ``l`` or carries it (the
+    links along the path summed from ``k`` outwards; other entries are not used).
+    """
+
+    unit: npt.NDArray[np.complex128]
+    link: npt.NDArray[np.complex128]
+    arm: npt.NDArray[np.complex128]
+    d: npt.NDArray[np.complex128]
+    rel: npt.NDArray[np.complex128]
 
 
-def _geometry(st: Structure, q: Any) -> _Geometry:
-    """Positions of elements and pivots at the coordinates ``q`` (real or complex)."""
+def _rest(st: Structure) -> _Rest:
+    """The relative vectors of :class:`_Rest` for ``st`` (O(n^2), one row per coordinate)."""
     model = st.model
     n, nb = st.size, len(model.bodies)
-    dtype = np.result_type(q, float)
-    r = np.zeros((n, 2), dtype=dtype)
-    c = np.zeros((n, 2), dtype=dtype)
-    d = np.zeros((n, 2), dtype=dtype)
-    angle = np.zeros(n, dtype=dtype)
-    angle[0] = q[0]
+    parent = st.parent.tolist()
+    angle = [0.0] * n
+    unit, link, arm, d = [1 + 0j] * n, [0j] * n, [0j] * n, [0j] * n
     for i, b in enumerate(model.bodies[1:], start=1):
         assert b.joint is not None
-        p = st.parent[i]
-        angle[i] = angle[p] + b.joint.angle + q[i]
-        c[i] = r[p] + _rot(angle[p]) @ np.asarray(b.joint.at_parent)
-        r[i] = c[i] - _rot(angle[i]) @ np.asarray(b.joint.at_child)
+        p = parent[i]
+        angle[i] = angle[p] + b.joint.angle
+        unit[i] = _unit(angle[i])
+        link[i] = arm[p] + unit[p] * complex(*b.joint.at_parent)
+        arm[i] = -(unit[i] * complex(*b.joint.at_child))
     for s, slosh in enumerate(model.slosh):
-        j, b = nb + s, st.parent[nb + s]
-        c[j] = r[b] + _rot(angle[b]) @ np.asarray(slosh.at)
+        j, b = nb + s, parent[nb + s]
+        unit[j] = unit[b]
+        link[j] = arm[b] + unit[b] * complex(*slosh.at)
         if slosh.kind == "spring":
-            angle[j] = angle[b]
-            d[j] = _rot(angle[b]) @ np.array([0.0, 1.0])
-            r[j] = c[j] + q[j] * d[j]
+            d[j] = 1j * unit[b]
+            arm[j] = link[j]
         else:
             assert slosh.length is not None
-            angle[j] = angle[b] + q[j]
-            r[j] = c[j] - slosh.length * (_rot(angle[j]) @ np.array([1.0, 0.0]))
-    return _Geometry(r, c, angle, d)
-
-
-def _points(g: _Geometry, bodies: npt.NDArray[np.intp], at: FloatArray,
-            directions: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Points ``at`` (k, 2) of ``bodies`` and ``directions`` (k, 2) of their frames, in
-    the inertial frame at the configuration of ``g``."""
-    cos, sin = np.cos(g.angle[bodies]), np.sin(g.angle[bodies])
-
-    def turn(v: FloatArray) -> FloatArray:
-        return np.stack([cos * v[:, 0] - sin * v[:, 1], sin * v[:, 0] + cos * v[:, 1]], axis=-1)
-
-    return g.r[bodies] + turn(at), turn(directions)
+            arm[j] = -slosh.length * unit[j]
+    links = np.array(link, dtype=complex)
+    rel = np.empty((n, n), dtype=complex)
+    rel[0] = 0.0
+    for j in range(1, n):                # parents come first
+        np.add(rel[parent[j]], links[j], out=rel[j])
+        rel[j, j] = 0.0
+    return _Rest(np.array(unit, dtype=complex), links, np.array(arm, dtype=complex),
+                 np.array(d, dtype=complex), rel)
 
 
 @dataclass(frozen=True, eq=False)
@@ -231,32 +236,97 @@ class LinearMultibody:
         return self.M, K, B, self.C
 
 
-def _moments(st: Structure, g: _Geometry) -> tuple[FloatArray, FloatArray, FloatArray,
-                                                  FloatArray]:
-    """Per revolute coordinate: subtree mass, first and second moment about its pivot,
-    rotational inertia (accumulated from the leaves)."""
+@dataclass(frozen=True, eq=False)
+class _Moments:
+    """Per revolute coordinate ``j`` (zero for a prismatic one), of its subtree ``S_j`` (the
+    elements it turns): ``mass`` ``m_j``, ``first`` ``S1_j = sum m_e (r_e - c_j)`` (complex),
+    ``central`` ``P_j = sum m_e |r_e - g_j|^2`` about the subtree's mass centre ``g_j``,
+    ``rotation`` ``I_j`` (the bodies' own inertia); of the rest: ``outside = M_t - m_j``
+    and ``step`` ``t_j / M_t`` with ``t_j = (M_t - m_p) (c_j - c_p) + sum_(S_p - S_j) m_e
+    (c_j - r_e)`` (``p`` the parent), so that ``sum_(c in (k, l]) t_c = M_t (g_l - c_k) -
+    S1_k - (M_t - m_l) (g_l - c_l)`` along the path from ``k`` out to ``l``. ``total`` is
+    ``M_t``.
+
+    Each is accumulated from parts that are all of one sign for a chain along its axis
+    (the segmented rocket): the subtrees merge by the parallel-axis rule ``P = P_a + P_b
+    + m_a m_b / (m_a + m_b) |g_a - g_b|^2``, and the masses outside a subtree are summed
+    from the parts of its parent that it leaves out (prefix and suffix sums), not
+    subtracted from ``M_t``.
+    """
+
+    mass: FloatArray
+    first: npt.NDArray[np.complex128]
+    central: FloatArray
+    rotation: FloatArray
+    outside: FloatArray
+    step: npt.NDArray[np.complex128]
+    total: float
+
+
+def _moments(st: Structure, rest: _Rest) -> _Moments:
+    """The subtree moments of :class:`_Moments` (one pass from the leaves, one back)."""
     n = st.size
-    m1 = np.zeros(n)
-    S1 = np.zeros((n, 2))
-    S2 = np.zeros(n)
-    rot = np.zeros(n)
-    for e in range(n):   # each element at its innermost revolute coordinate
-        j = int(st.frame[e])
-        arm = g.r[e] - g.c[j]
-        m1[j] += st.mass[e]
-        S1[j] += st.mass[e] * arm
-        S2[j] += st.mass[e] * float(arm @ arm)
-        rot[j] += st.inertia[e]
-    for j in range(n - 1, 0, -1):   # children are listed after their parents
-        if not st.revolute[j]:
+    rev = st.revolute.tolist()
+    parent = st.parent.tolist()
+    element_mass, element_inertia = st.mass.tolist(), st.inertia.tolist()
+    arm, link = rest.arm.tolist(), rest.link.tolist()
+    # the parts of each revolute coordinate's subtree: its own elements, then its children
+    own: list[list[int]] = [[] for _ in range(n)]
+    children: list[list[int]] = [[] for _ in range(n)]
+    for e, j in enumerate(st.frame.tolist()):
+        own[j].append(e)
+    for j in range(1, n):
+        if rev[j]:
+            children[parent[j]].append(j)
+    mass, central, rotation = [0.0] * n, [0.0] * n, [0.0] * n
+    first = [0j] * n
+    parts: list[list[tuple[float, complex]]] = [[] for _ in range(n)]   # (mass, moment at c_j)
+    for j in range(n - 1, -1, -1):       # children are listed after their parents
+        if not rev[j]:
             continue
-        p = int(st.parent[j])
-        shift = g.c[j] - g.c[p]
-        S2[p] += S2[j] + 2 * float(S1[j] @ shift) + m1[j] * float(shift @ shift)
-        S1[p] += S1[j] + m1[j] * shift
-        m1[p] += m1[j]
-        rot[p] += rot[j]
-    return m1, S1, S2, rot
+        m, s1, p2, inertia = 0.0, 0j, 0.0, 0.0
+        items: list[tuple[float, complex, complex, float, float]] = [
+            (element_mass[e], element_mass[e] * arm[e], arm[e], 0.0, element_inertia[e])
+            for e in own[j]]
+        for c in children[j]:
+            mc = mass[c]
+            centre = link[c] + (first[c] / mc if mc > 0 else 0j)
+            items.append((mc, mc * link[c] + first[c], centre, central[c], rotation[c]))
+        for mb, moment, centre, pb, ib in items:
+            if m > 0 and mb > 0:
+                gap = centre - s1 / m
+                p2 += pb + m * (mb / (m + mb)) * (gap.real * gap.real + gap.imag * gap.imag)
+            else:
+                p2 += pb
+            m += mb
+            s1 += moment
+            inertia += ib
+        mass[j], first[j], central[j], rotation[j] = m, s1, p2, inertia
+        parts[j] = [(mb, moment) for mb, moment, _, _, _ in items]
+    total = float(st.mass.sum())
+    outside = [0.0] * n
+    step = [0j] * n                      # t_j / M_t (a length: no overflow in S1 . t / M_t)
+    for j in range(n):                   # parents first
+        if not rev[j] or not children[j]:
+            continue
+        items2 = parts[j]
+        k = len(items2)
+        pre_m, pre_f = [0.0] * (k + 1), [0j] * (k + 1)
+        for i, (mb, moment) in enumerate(items2):
+            pre_m[i + 1], pre_f[i + 1] = pre_m[i] + mb, pre_f[i] + moment
+        suf_m, suf_f = [0.0] * (k + 1), [0j] * (k + 1)
+        for i in range(k - 1, -1, -1):
+            suf_m[i], suf_f[i] = suf_m[i + 1] + items2[i][0], suf_f[i + 1] + items2[i][1]
+        first_child = len(own[j])
+        for i, c in enumerate(children[j], start=first_child):
+            rest_mass = pre_m[i] + suf_m[i + 1]        # m_j - m_c, the parts c leaves out
+            rest_first = pre_f[i] + suf_f[i + 1]
+            outside[c] = outside[j] + rest_mass
+            step[c] = (outside[j] / total) * link[c] + ((rest_mass / total) * link[c]
+                                                         - rest_first / total)
+    return _Moments(np.array(mass), np.array(first, dtype=complex), np.array(central),
+                    np.array(rotation), np.array(outside), np.array(step, dtype=complex),
+                    total)
 
 
 def linear_model_bytes(n_coordinates: int) -> float:
@@ -285,8 +355,9 @@ def linear_parts_of(model: Multibody) -> LinearMultibody:
     ------
     DescriptionError
         If the thrust has a generalised force at rest (the rest configuration is
-        not an equilibrium), the mass matrix is not positive definite, or the model
-        is too large to assemble (:func:`linear_model_bytes`).
+        not an equilibrium), the mass matrix is not positive definite to within
+        the rounding of its entries (:func:`_definite`), or the model is too large
+        to assemble (:func:`linear_model_bytes`).
     ParameterError
         If the description's values overflow or underflow the double range in the
         matrices (an entry inf, or a diagonal mass entry 0).
@@ -296,13 +367,42 @@ def linear_parts_of(model: Multibody) -> LinearMultibody:
     with np.errstate(over="ignore", invalid="ignore", under="ignore"):
         parts = _assemble(model)
     _check_range(parts, model)
-    try:
-        np.linalg.cholesky(parts.M)
-    except np.linalg.LinAlgError:
-        raise DescriptionError("the mass matrix of the description is not positive definite "
-                               "(a body or pendulum without mass or inertia about its "
-                               "hinge?)") from None
+    _definite(parts.M)
     return parts
+
+
+#: the assembly's rounding of an entry of ``M``, in eps times the sum of its terms' sizes
+#: (at most 3.2 measured on wide-range rockets, tests/test_multibody.py)
+_ROUNDING = 4.0
+
+
+def _definite(M: FloatArray) -> None:
+    """A :class:`DescriptionError` unless ``M`` is positive definite to within the rounding
+    of its entries.
+
+    The entries are within ``c eps`` of the sum of their terms' sizes, which is at most
+    ``sqrt(M_kk M_ll)`` (Cauchy-Schwarz on the kinetic energy's terms), so ``D^-1/2 M
+    D^-1/2`` (``D`` the diagonal) is known to ``c n eps`` in norm. A Cholesky pivot of
+    that matrix at or below ``c n eps`` bounds its smallest eigenvalue by as much
+    (a pivot is the inverse of a diagonal entry of an inverse), so the rounding may hide
+    the sign of the smallest inertia.
+    """
+    n = M.shape[0]
+    try:
+        factor = np.linalg.cholesky(M)
+    except np.linalg.LinAlgError:
+        pivot = -np.inf
+    else:
+        pivot = float(np.min(np.diag(factor) ** 2 / np.diag(M), initial=np.inf))
+    bound = _ROUNDING * n * float(np.finfo(float).eps)
+    if not pivot > bound:
+        found = "a negative pivot" if pivot == -np.inf else f"a pivot {pivot:.3g}"
+        raise DescriptionError(
+            f"the mass matrix of the description is not positive definite to within the "
+            f"rounding of its entries ({found} of its diagonally scaled Cholesky factor, "
+            f"which must exceed {bound:.3g}): a body or pendulum without mass or inertia "
+            f"about its hinge, or an inertia below the rounding of the others (masses "
+            f"and lengths too far apart)?")
 
 
 def _check_range(parts: LinearMultibody, model: Multibody) -> None:
@@ -346,40 +446,19 @@ def _assemble(model: Multibody) -> LinearMultibody:
     """The arrays of :func:`linear_parts_of` (no range or definiteness checks)."""
     st = structure(model)
     n = st.size
-    g = _geometry(st, np.zeros(n))
-    m1, S1, S2, rot = _moments(st, g)
-    total = float(st.mass.sum())
-    rev = st.revolute
-    c = g.c
-    # revolute-revolute block
-    o = st.inner
-    oo = np.where(o >= 0, o, 0)
-    M = rot[oo] + S2[oo]
-    for x in range(2):                            # one component at a time: (n, n) arrays
-        co_k = c[oo, x] - c[:, None, x]           # c_o - c_k
-        co_l = c[oo, x] - c[None, :, x]           # c_o - c_l
-        M += S1[oo, x] * (co_k + co_l) + m1[oo] * co_k * co_l
-    M = np.where(o >= 0, M, 0.0) - S1 @ (S1.T / total)
-    # prismatic rows: element e on coordinate s with direction d_s
-    pris = np.flatnonzero(~rev)
-    for s in pris:
-        me, d = st.mass[s], g.d[s]
-        arm = g.r[s][None, :] - c                 # r_e - c_k for every k
-        row = me * st.turns[:, s] * (_perp(arm) @ d) - me * (_perp(S1) @ d) / total
-        M[s, :] = row
-        M[:, s] = row
-    if pris.size:
-        mp, dp = st.mass[pris], g.d[pris]
-        M[np.ix_(pris, pris)] = -np.outer(mp, mp / total) * (dp @ dp.T) + np.diag(mp)
-    M = (M + M.T) / 2
+    rest = _rest(st)
+    mom = _moments(st, rest)
+    M = _mass_matrix(st, rest, mom)
+    total = mom.total
     # forces
     K_thrust = np.zeros((n, n))
     b_thrust = None
     inputs: list[str] = []
     columns: list[FloatArray] = []
     if model.thrust is not None:
-        K_thrust, b_gimbal, q0 = _thrust_terms(st, g, S1, total)
-        scale = max(float(np.abs(S1).sum()) / total, 1.0)
+        K_thrust, b_gimbal, q0 = _thrust_terms(st, rest, mom)
+        scale = max(float(np.abs(mom.first.real).sum() + np.abs(mom.first.imag).sum())
+                    / total, 1.0)
         if model.thrust.force > 0 and np.abs(q0).max() > 1e-9 * scale:
             j = int(np.argmax(np.abs(q0)))
             raise DescriptionError(
@@ -394,9 +473,10 @@ def _assemble(model: Multibody) -> LinearMultibody:
     index = st.body_index
     if model.thrusters:
         bodies = np.array([index[t.body] for t in model.thrusters], dtype=np.intp)
-        P, F = _points(g, bodies, np.array([t.at for t in model.thrusters]),
-                       np.array([t.direction for t in model.thrusters]))
-        columns.append(_force_columns(st, g, S1, total, bodies, P, F))
+        turn = rest.unit[bodies]
+        points = turn * np.array([complex(*t.at) for t in model.thrusters])
+        directions = turn * np.array([complex(*t.direction) for t in model.thrusters])
+        columns.append(_force_columns(st, rest, mom, bodies, points, directions))
         inputs += [t.name for t in model.thrusters]
     for q in model.torques:
         b = index[q.body]
@@ -428,20 +508,66 @@ def _assemble(model: Multibody) -> LinearMultibody:
                            tuple(inputs), tuple(s.name for s in model.sensors), thrust)
 
 
-def _force_columns(st: Structure, g: _Geometry, S1: FloatArray, total: float,
-                   bodies: npt.NDArray[np.intp], P: FloatArray, F: FloatArray) -> FloatArray:
-    """The generalised forces (n, k) of k forces ``F`` (k, 2) at the points ``P`` (k, 2)
-    on ``bodies`` (at rest): ``(P - c_j) x F [j turns P] - S1_j x F / M_t``, and
-    ``-m_e d_j . F / M_t`` for a prismatic coordinate j."""
-    arm = P[None, :, :] - g.c[:, None, :]                         # (n, k, 2)
-    cols = np.where(st.turns[:, bodies], _cross(arm, F[None, :, :]), 0.0)
-    cols = cols - _cross(S1[:, None, :], F[None, :, :]) / total
+def _mass_matrix(st: Structure, rest: _Rest, mom: _Moments) -> FloatArray:
+    """``M`` at rest (see the module notes), entry by entry from terms of one sign where the
+    geometry has them (a chain along its axis).
+
+    Revolute ``k`` carrying ``l`` (or ``k = l``): ``M[k, l] = M[l, l] + S1_l . R[l, k] /
+    M_t`` with ``M[l, l] = I_l + P_l + (M_t - m_l) |S1_l|^2 / (m_l M_t)`` and ``R[l, k] =
+    sum_(c in (k, l]) t_c`` (:class:`_Moments`), which is ``M_t S1_l . J_k(g_l)`` (``J_k(x)
+    = x - c_k - S1_k / M_t`` the motion of a point of ``S_k`` when ``q_k`` turns, the
+    mass centre held) written without the cancelling ``S1_k . S1_l / M_t``; neither
+    carrying the other: ``-S1_k . S1_l / M_t``. A spring-mass ``s`` (mass ``m_s``,
+    direction ``d_s``) couples by ``m_s J_k(r_s) . Jr^T d_s`` and ``m_s (d_s . d_t [s = t]
+    - m_t d_s . d_t / M_t)``.
+    """
+    n, total = st.size, mom.total
+    S1 = mom.first
+    rev = st.revolute
+    with np.errstate(divide="ignore", invalid="ignore"):
+        centre = np.where(mom.mass > 0, S1 / mom.mass, 0.0)     # g_j - c_j
+    diagonal = mom.rotation + mom.central + (mom.outside / total) * _dot(S1, centre)
+    parent = st.parent.tolist()
+    R = np.empty((n, n), dtype=complex)       # R[l, k] / M_t, k carrying l
+    R[0] = 0.0
+    for j in range(1, n):
+        np.add(R[parent[j]], mom.step[j], out=R[j])
+        R[j, j] = 0.0
+    np.multiply(R, S1.conj()[:, None], out=R)
+    below = R.real.copy()                      # below[l, k] = S1_l . R[l, k] / M_t
+    del R
+    below += diagonal[:, None]
+    anc = st.ancestor
+    S1v = np.column_stack((S1.real, S1.imag))
+    M = np.where(anc.T, below, np.where(anc, below.T, S1v @ (S1v.T / -total)))
+    pris = np.flatnonzero(~rev)
+    if pris.size:
+        mp, dp = st.mass[pris], rest.d[pris]
+        for s, me, d in zip(pris, mp, dp, strict=True):   # element s on coordinate s
+            row = me * st.turns[:, s] * _cross(rest.rel[s], d) - me * _cross(S1, d) / total
+            M[s, :] = row
+            M[:, s] = row
+        M[np.ix_(pris, pris)] = -np.outer(mp, mp / total) * _dot(dp[:, None], dp[None, :]) \
+            + np.diag(mp)
+    return np.asarray(M)
+
+
+def _force_columns(st: Structure, rest: _Rest, mom: _Moments, bodies: npt.NDArray[np.intp],
+                   points: Any, F: Any) -> FloatArray:
+    """The generalised forces (n, k) of k forces ``F`` (k,) at ``points`` (k,) from the
+    mass centres of ``bodies`` (vectors as complex numbers, at rest): ``(P - c_j) x F [j
+    turns P] - S1_j x F / M_t``, and ``-m_e d_j . F / M_t`` for a prismatic coordinate j.
+    ``P - c_j`` is the point from its body's pivot plus the path ``c_b - c_j``."""
+    local = np.asarray(points) + rest.arm[bodies]                  # P - c_b
+    arms = rest.rel[bodies].T + local[None, :]                      # (n, k): P - c_j
+    cols = np.where(st.turns[:, bodies], _cross(arms, F[None, :]), 0.0)
+    cols -= _cross(mom.first[:, None], F[None, :]) / mom.total
     pris = ~st.revolute
-    cols[pris] = -st.mass[pris, None] * (g.d[pris] @ F.T) / total
+    cols[pris] = -st.mass[pris, None] * _dot(rest.d[pris, None], F[None, :]) / mom.total
     return np.asarray(cols, dtype=float)
 
 
-def _thrust_terms(st: Structure, g: _Geometry, S1: FloatArray, total: float
+def _thrust_terms(st: Structure, rest: _Rest, mom: _Moments
                   ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """``(K_thrust, b_gimbal, Q0)`` of a unit follower thrust ``F`` at ``P`` (at rest).
 
@@ -460,37 +586,41 @@ def _thrust_terms(st: Structure, g: _Geometry, S1: FloatArray, total: float
     a spring-mass ``k`` in ``S_j`` moves ``S1_j`` by ``m_k d_k``; a spring-mass
     coordinate ``j`` has ``Q_j = -m_j d_j . F / M_t`` with ``d_j`` turning with its
     body. ``Q0`` is the generalised force at rest (zero at an equilibrium) and the
-    gimbal's column that of ``dF/d(delta) = -Jr F``.
+    gimbal's column that of ``dF/d(delta) = -Jr F``. ``c_k - c_j`` is the path between
+    the pivots (:class:`_Rest`).
     """
     model = st.model
     assert model.thrust is not None
-    n = st.size
+    n, total = st.size, mom.total
     b = st.body_index[model.thrust.body]
-    Ps, Fs = _points(g, np.array([b]), np.array([model.thrust.at]), np.array([[1.0, 0.0]]))
-    F = Fs[0]
+    at = np.array([rest.unit[b] * complex(*model.thrust.at)])
+    Fs = rest.unit[b:b + 1]
+    F = complex(Fs[0])
     rev = st.revolute
     inP = st.turns[:, b] & rev                     # revolute coordinates that turn P
     anc = st.ancestor                              # anc[j, k]: j is k or carries k
-    q0 = _force_columns(st, g, S1, total, np.array([b]), Ps, Fs)[:, 0]
-    S1F = S1 @ F                                   # S1_j . F
+    q0 = _force_columns(st, rest, mom, np.array([b]), at, Fs)[:, 0]
+    S1F = _dot(mom.first, F)                       # S1_j . F
     # dQ_j/dq_k, revolute j and k
-    A = (inP[:, None] & inP[None, :] & anc) * ((g.c @ F)[None, :] - (g.c @ F)[:, None])
     strict = anc.T & ~np.eye(n, dtype=bool)        # strict[j, k]: k carries j
-    Bm = -(inP[None, :] * S1F[:, None] - strict * S1F[:, None] - anc * S1F[None, :]) / total
-    dQ = np.where(rev[:, None] & rev[None, :], A + Bm, 0.0)
+    dQ = -(inP[None, :] * S1F[:, None] - strict * S1F[:, None] - anc * S1F[None, :]) / total
+    turning = np.flatnonzero(inP)
+    block = np.ix_(turning, turning)
+    dQ[block] += anc[block] * _dot(rest.rel[block].T, F)   # (c_k - c_j) . F
+    dQ[~rev] = 0.0
+    dQ[:, ~rev] = 0.0
     # revolute j, prismatic k: the slosh mass moves the subtree's first moment
     for k in np.flatnonzero(~rev):
-        moved = st.turns[:, k].astype(float) * st.mass[k] * _cross(g.d[k], F) / total
+        moved = st.turns[:, k].astype(float) * st.mass[k] * _cross(rest.d[k], F) / total
         dQ[:, k] = np.where(rev, -moved, 0.0)
     # prismatic j: Q_j = -m_e d_j . F / M_t, d_j turning with its body, F with the engine's
     for j in np.flatnonzero(~rev):
         body_j = int(st.frame[j])
         turn_j = st.turns[:, body_j] & rev
-        dQ[j, :] = -(st.mass[j] / total) * _cross(g.d[j], F) * (turn_j.astype(float)
-                                                                - inP.astype(float))
+        dQ[j, :] = -(st.mass[j] / total) * _cross(rest.d[j], F) * (turn_j.astype(float)
+                                                                   - inP.astype(float))
         dQ[j, ~rev] = 0.0
-    gimbal = -_force_columns(st, g, S1, total, np.array([b]), Ps,   # dF/d(delta) = -Jr F
-                             _perp(Fs))[:, 0]
+    gimbal = -_force_columns(st, rest, mom, np.array([b]), at, 1j * Fs)[:, 0]  # -Jr F
     return -dQ, gimbal, q0
 
 
