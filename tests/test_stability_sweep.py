@@ -9,8 +9,8 @@ Every failure must be a :class:`segrocket.SegrocketError` that is not an interna
 
 The closed formulas of ``tests/rocket_closed_form.py`` in 50 digits give the exact model.
 The assembly (``segrocket.model._engine``) rounds each entry by a few eps of its own size
-(``tests/test_multibody.py``), but on 5 of the 200 rockets a flutter point moves by 1e-9 to
-1e-5 under so small a change (the exact matrices correctly rounded to doubles miss the
+(``tests/test_multibody.py``), but on 5 of the 200 rockets a flutter point moves by 5e-10 to
+4e-4 under so small a change (the exact matrices correctly rounded to doubles miss the
 certified bracket as well): the comparison with the exact model is the strict expected
 failure below until the certificate carries the rounding of the matrices' entries.
 """
@@ -119,7 +119,7 @@ def test_sweep_of_200_wide_range_rockets():
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="the certificate omits the rounding of the entries "
                    "of M and K_thrust (a few eps each), which moves 5 of these flutter points "
-                   "by 1e-9..1e-5")
+                   "by 5e-10..4e-4")
 def test_sweep_against_the_exact_closed_form_model():
     """The same 200 rockets against the closed formulas in 50 digits (the exact model)."""
     bad = [msg for n, params in _cases(200) if (msg := _check(n, params, exact=True))
