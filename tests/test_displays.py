@@ -74,6 +74,12 @@ def examples(vega):
         "NonlinearMultibody": s.hub_with_appendages(segments=3).nonlinear(),
         "Profile": s.piecewise([0.0, 27.0, 27.0, 36.0, 36.0, 40.0],
                                [9e3, 9e3, 5e3, 5e3, 2e3, 2e3]),
+        "MonteCarloResult": s.monte_carlo(s.rocket_matrices(3), {"k": s.Uniform(rel=0.1)}, 2,
+                                          metrics=["masses", "stable"]),
+        "Normal": s.Normal(rel=0.1),
+        "Uniform": s.Uniform(0.0, 0.005),
+        "LogNormal": s.LogNormal([1.0] * 40, 0.1),
+        "Fixed": s.Fixed(),
     }
 
 
