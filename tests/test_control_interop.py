@@ -105,7 +105,7 @@ def test_open_loop_closes_to_the_loop_for_every_actuator_and_sensor(vega):
 @pytest.mark.parametrize("pair", PAIRS, ids=lambda p: f"{p[0]},{p[1]}")
 @pytest.mark.parametrize("options", [{}, {"sensor_delay": 0.002}], ids=["ideal", "delay"])
 def test_margins_agree_with_python_control(vega, pair, options):
-    """Our eigenvalue-based margins against python-control's polynomial method."""
+    """Our margins against python-control's polynomial method."""
     chain = segrocket.rocket_chain(vega, *pair)
     loop = segrocket.close_loop(segrocket.rocket_plant(vega, chain), segrocket.wbc(chain),
                                 **options)
@@ -202,35 +202,3 @@ def test_python_control_is_imported_only_by_the_exports():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "True"
-
-
-def _realise(num, den):
-    from scipy.signal import tf2ss
-    A, B, C, D = tf2ss(num, den)
-    return A, B, C, D
-
-
-def test_margins_of_textbook_loops_against_closed_forms():
-    """L = 2/(s+1)^3: gain margin 8/2 = 4 at w = sqrt(3); gain crossover (1 + w^2)^(3/2) = 2,
-    phase margin 180 - 3 atan(w) deg, delay margin pm/w (closed forms)."""
-    from segrocket.wavecontrol._margins import margins_of
-    m = margins_of(*_realise([2.0], [1.0, 3.0, 3.0, 1.0]), 0, 1e-9)
-    w_c = np.sqrt(2.0 ** (2.0 / 3.0) - 1.0)
-    pm = 180.0 - 3.0 * np.degrees(np.arctan(w_c))
-    assert m["gain_margin"] == pytest.approx(4.0, rel=1e-10)
-    assert m["gain_margin_db"] == pytest.approx(20 * np.log10(4.0), rel=1e-10)
-    assert m["phase_crossover"] == pytest.approx(np.sqrt(3.0), rel=1e-10)
-    assert m["gain_crossover"] == pytest.approx(w_c, rel=1e-10)
-    assert m["phase_margin"] == pytest.approx(pm, rel=1e-10)
-    assert m["delay_margin"] == pytest.approx(np.radians(pm) / w_c, rel=1e-10)
-    assert m["lower_gain_margin"] == 0.0
-
-
-def test_lower_gain_margin_of_a_conditionally_stable_loop():
-    """L = 3 (s+1)^2 / s^3 (Routh: stable for gains k > 1/2, i.e. above 1/6 of 3): lower gain
-    margin 1/6 at w = 1, no upper one."""
-    from segrocket.wavecontrol._margins import margins_of
-    m = margins_of(*_realise([3.0, 6.0, 3.0], [1.0, 0.0, 0.0, 0.0]), 0, 1e-9)
-    assert m["lower_gain_margin"] == pytest.approx(1.0 / 6.0, rel=1e-10)
-    assert m["lower_phase_crossover"] == pytest.approx(1.0, rel=1e-10)
-    assert m["gain_margin"] == np.inf

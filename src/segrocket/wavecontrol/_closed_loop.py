@@ -216,13 +216,19 @@ class ClosedLoop:
     def margins(self) -> dict[str, float]:
         """Gain, phase and delay margins of the loop broken at the actuator input.
 
-        Computed without python-control, from the crossings of the open
-        loop ``L = -f_r / u`` (:meth:`open_loop`) found as eigenvalues (see
-        :mod:`segrocket.wavecontrol._margins`), then certified: the loop is
-        stable at ``0.999999`` times each margin and unstable at ``1.000001``
-        times it (gain: the closed loop with the actuator gain scaled;
-        delay: with the delay in the actuator path as a cascade of Padé
-        sections). Where no crossing exists the margin is ``inf``.
+        Computed without python-control, from the crossovers of the open
+        loop ``L = -f_r / u`` (:meth:`open_loop`): a frequency sweep of
+        ``L(j w)`` evaluated from the loop's parts (the plant on its Schur
+        form, the controller, the lag and the Padé sections in closed form,
+        so that lags and delays down to 1e-15 s enter by their effect),
+        dense around every pole, with every sign change of ``log |L|`` and
+        ``Im L`` refined by Brent's method and verified on ``L`` to 1e-8,
+        cross-checked by the imaginary eigenvalues of the Hamiltonian matrix
+        and of the Rosenbrock pencil of ``L(s) - L(-s)`` (see
+        :mod:`segrocket.wavecontrol._margins`). The cost grows as the number
+        of states squared per frequency; the accuracy does not degrade with
+        it. A margin is ``inf`` only when neither the sweep nor the
+        eigenvalue test finds a crossover.
 
         Returns
         -------
@@ -241,11 +247,19 @@ class ClosedLoop:
         TuningError
             If the closed loop is not stable (margins are not defined).
         IllConditionedError
-            If a margin fails its certificate.
+            If the frequency response does not resolve on the sweep's
+            bounded number of frequencies.
 
         See Also
         --------
         open_loop, delay_margin, segrocket.robustness_study
+
+        References
+        ----------
+        S. Boyd, V. Balakrishnan and P. Kabamba, Math. Control Signals
+        Systems 2 (1989) 207-219 (the Hamiltonian test of ``|L(j w)| = 1``);
+        R. P. Brent, Algorithms for Minimization without Derivatives (1973),
+        ch. 4 (the root refinement).
 
         Examples
         --------
@@ -266,10 +280,9 @@ class ClosedLoop:
         controller's reading of it (``L = -x1 / u``; the controller still
         reads the applied force ``f0`` undelayed), or at the actuator input as
         in :meth:`margins`. The margin is the smallest ``phase margin /
-        crossover frequency`` over the gain crossovers ``|L(j w)| = 1``,
-        certified like the margins of :meth:`margins`: with the delay as a
-        cascade of Padé sections the loop is stable at ``0.999999`` times it
-        and unstable at ``1.000001`` times it.
+        crossover frequency`` over the gain crossovers ``|L(j w)| = 1``
+        (the closed-loop poles can reach the imaginary axis under a delay
+        only there), found by the search of :meth:`margins`.
 
         Parameters
         ----------
@@ -287,7 +300,8 @@ class ClosedLoop:
         OptionError
             ``at`` not one of the two.
         IllConditionedError
-            If the margin fails its certificate.
+            If the frequency response does not resolve on the sweep's
+            bounded number of frequencies.
 
         See Also
         --------

@@ -1,110 +1,424 @@
-"""Gain, phase and delay margins of a SISO loop, from eigenvalue problems (no python-control).
+"""Gain, phase and delay margins of a SISO loop: one structured frequency sweep.
 
-For the loop gain ``L(s) = C (s I - A)^-1 B + D`` (negative unity feedback):
+For the loop gain ``L(s)`` (negative unity feedback) the margins follow from
+its crossovers on the imaginary axis: the gain crossovers ``|L(j w)| = 1``
+(phase and delay margins) and the phase crossovers ``Im L(j w) = 0, Re L < 0``
+(gain margins). They are found in four steps:
 
-* gain crossovers ``|L(j w)| = 1`` are the imaginary eigenvalues ``j w`` of the
-  Hamiltonian matrix ``[[A - B D C / R, -B B^T / R], [C^T C / R, -(A - B D C /
-  R)^T]]`` with ``R = D^2 - 1`` (the standard test of ``|L| = 1`` on the
-  imaginary axis, e.g. Boyd, Balakrishnan and Kabamba, Math. Control Signals
-  Systems 2 (1989) 207-219);
-* phase crossovers ``Im L(j w) = 0`` are the imaginary zeros of ``L(s) -
-  L(-s)``, the finite generalised eigenvalues of its Rosenbrock pencil.
+1. **Frequency response.** ``L(j w)`` is evaluated in a form whose accuracy
+   does not depend on the spread of the poles. A loop of
+   :func:`segrocket.close_loop` is the connection of its plant (the complex
+   Schur form of its first-order matrix, ``O(n^2)`` per frequency), its
+   4-state controller, the lag ``1 / (1 + tau s)`` and the Padé sections
+   ``(1 - s h/2 + (s h)^2/12) / (1 + s h/2 + (s h)^2/12)`` in closed form:
+   a lag of 1e-15 s or the sections of a 1e-15 s delay enter by their value,
+   never through an eigenproblem that mixes their ``1e15`` scale with the
+   plant's. A general realisation ``(A, B, C, D)`` is evaluated on the
+   complex Schur form of its balanced ``A``.
+2. **Sweep.** A logarithmic grid (24 points a decade) from ``floor`` to ten
+   times the largest pole, plus points at ``Im p + k |Re p|`` around every pole
+   ``p`` (resonances as narrow as their damping), refined by bisection
+   wherever ``L`` changes by more than 10 % (50 % away from ``|L| = 1`` and
+   the negative real axis) between neighbours.
+3. **Bracketing and refinement.** Every sign change of ``log |L|`` and of
+   ``Im L`` (with ``Re L < 0``) between neighbours is refined by Brent's
+   method (Brent 1973, ch. 4) and kept only if the crossing holds on ``L``
+   itself to 1e-8.
+4. **Cross-check.** The crossovers of a well-conditioned realisation of the
+   loop (the loop itself, or its ideal-actuator-and-sensor loop when the lag
+   and delay poles lie more than ``1e4`` times above every crossover found)
+   are the imaginary eigenvalues of the Hamiltonian matrix ``[[A - B D C / R,
+   -B B^T / R], [C^T C / R, -(A - B D C / R)^T]]``, ``R = D^2 - 1`` (Boyd,
+   Balakrishnan and Kabamba 1989) and the imaginary finite generalised
+   eigenvalues of the Rosenbrock pencil of ``L(s) - L(-s)``. Each one the
+   sweep did not find is searched for again by a dense local sweep, so a
+   crossover is missed only if both methods miss it. A margin is ``inf``
+   only when neither finds a crossover.
 
-Each candidate is refined on ``L(j w)`` itself (secant steps) and kept only if
-``L`` is finite there and the condition holds to 1e-8. Frequencies below
-``1e-6 ||A_ideal||`` (``A_ideal``: the loop with the ideal actuator and sensor)
-are not crossings: there the rigid-body double integrator of the plant puts
-``L`` on the negative real axis at infinite gain. Every margin is
-then certified on closed-loop eigenvalues (module docstring of
-:meth:`segrocket.ClosedLoop.margins`).
+For a loop stable at unit gain, the smallest gain above 1 (below 1) with
+``k L(j w) = -1`` is the upper (lower) gain margin, and the smallest delay
+``tau`` with ``exp(-j w tau) L(j w) = -1`` at a gain crossover ``w`` is the
+delay margin (the closed-loop poles can reach the imaginary axis only there).
+Frequencies below ``floor`` are not crossings: there the rigid-body double
+integrator of the plant puts ``L`` on the negative real axis at infinite gain.
+
+References
+----------
+S. Boyd, V. Balakrishnan and P. Kabamba, "A bisection method for computing the
+H-infinity norm of a transfer matrix and related problems", Math. Control
+Signals Systems 2 (1989) 207-219. R. P. Brent, "Algorithms for Minimization
+without Derivatives", Prentice-Hall 1973.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 import scipy.linalg
+import scipy.optimize
 
 from .._errors import IllConditionedError, TuningError
+from .._threads import blas_threads
 from .._validation import FloatArray
 from ._closed_loop import ClosedLoop
-from ._loop_matrices import _pade_delay
 from ._propagate import balance
 
 __all__ = ["loop_margins", "margins_of"]
 
-#: Relative distance at which each margin is certified (stable below, unstable above).
-CERTIFY = 1e-6
 #: A refined crossing must satisfy ``|L| = 1`` or ``Im L = 0`` to this relative accuracy.
 VERIFY = 1e-8
+#: Grid points per decade of the base sweep.
+PER_DECADE = 24
+#: Offsets ``k`` of the points ``Im p + k |Re p|`` placed around every pole ``p``.
+AROUND = np.array([-16.0, -8.0, -4.0, -2.0, -1.0, -0.5, -0.25, 0.0,
+                   0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0])
+#: Largest relative change of ``L`` between neighbours near a crossing / elsewhere.
+NEAR, FAR = 0.1, 0.5
+#: Bound on the number of frequencies of one sweep.
+MAX_POINTS = 200_000
+#: Frequencies evaluated together.
+CHUNK = 4096
+#: Between neighbours both above ``BIG`` or both below ``1 / BIG`` in magnitude ``L`` is not
+#: resolved further (a crossing there would need ``L`` to change by that factor).
+BIG = 1e4
+#: Lag and delay poles this many times above every crossover are "fast".
+FAST = 1e4
 
 
-def _response(A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray, w: float) -> complex:
-    """``L(j w)``; ``inf`` at a pole."""
-    try:
-        x = np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, B[:, 0])
-    except np.linalg.LinAlgError:
-        return complex(np.inf)
-    return complex(C[0] @ x + D[0, 0])
+class _Response(Protocol):
+    poles: np.ndarray
+    at_infinity: float
+
+    def __call__(self, w: FloatArray) -> np.ndarray: ...
+
+    def sweep(self, w: FloatArray) -> np.ndarray: ...
 
 
-def _refine(f: Callable[[float], float], w: float) -> float:
-    """Secant iterations on a real function of the frequency, from ``w``."""
-    w0, w1 = w, w * (1 + 1e-7)
-    f0, f1 = f(w0), f(w1)
-    for _ in range(30):
-        if f1 == f0 or not np.isfinite(f1):
-            break
-        w0, w1, f0 = w1, w1 - f1 * (w1 - w0) / (f1 - f0), f1
-        f1 = f(w1)
-        if abs(w1 - w0) <= 1e-15 * abs(w1):
-            break
-    return float(w1)
+_trsv = scipy.linalg.blas.get_blas_funcs("trsv", dtype=complex)
+
+
+class _StateSpace:
+    """``L(j w) = c (j w - T)^-1 b + d`` on the complex Schur form ``T`` of the balanced ``A``.
+
+    Calling it solves the triangular systems (backward stable, ``O(n^2)`` a
+    frequency). :meth:`sweep` uses the partial fractions ``sum r_i / (j w - p_i)``
+    (``O(n)``) of the poles above ``1e-6`` times the largest, decoupled from the
+    cluster at 0 by a Sylvester equation, when their eigenvectors are well
+    conditioned (condition number at most ``1e8``), for the sweep's brackets; every
+    crossing is refined and verified on the triangular solves.
+    """
+
+    def __init__(self, A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray) -> None:
+        Ab, t = balance(A)
+        n = Ab.shape[0]
+        T, Z = scipy.linalg.schur(Ab, output="complex")
+        select = np.abs(np.diag(T)) > 1e-6 * float(np.abs(np.diag(T)).max(initial=0.0))
+        k = int(select.sum())
+        if 0 < k < n:  # the poles at 0 last
+            T, Z, *_ = scipy.linalg.lapack.ztrsen(select.astype(np.int32), T, Z, job="N")
+        self._T = T
+        self._b = Z.conj().T @ (B[:, 0] / t)
+        self._c = (C[0] * t) @ Z
+        self.at_infinity = float(D[0, 0])
+        self.poles = np.diag(T).copy()
+        self._modal: tuple[np.ndarray, np.ndarray, _StateSpace | None] | None = None
+        if n == 0 or k == 0:
+            return
+        T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
+        with np.errstate(all="ignore"):
+            X = scipy.linalg.solve_sylvester(T11, -T22, -T12) if k < n else np.zeros((k, 0))
+            values, V = np.linalg.eig(T11)
+            if not np.isfinite(V).all() or np.linalg.cond(V) > 1e8:
+                return
+            residues = (self._c[:k] @ V) * np.linalg.solve(V, self._b[:k] - X @ self._b[k:])
+        rest = None
+        if k < n:
+            rest = _StateSpace.__new__(_StateSpace)
+            rest._T, rest._b = T22, self._b[k:]
+            rest._c = self._c[:k] @ X + self._c[k:]
+            rest.at_infinity, rest.poles, rest._modal = 0.0, np.diag(T22).copy(), None
+        self._modal = (values, residues, rest)
+
+    def __call__(self, w: FloatArray) -> np.ndarray:
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        n = self._T.shape[0]
+        out = np.full(w.shape, complex(self.at_infinity))
+        if n == 0:
+            return out
+        T, diag = self._T, np.diag(self._T)
+        with np.errstate(all="ignore"):
+            if len(w) <= 4:  # one triangular solve a frequency
+                M = np.asfortranarray(-T)
+                index = np.arange(n)
+                for k, wk in enumerate(w):
+                    M[index, index] = 1j * wk - diag
+                    out[k] = self._c @ _trsv(M, self._b) + self.at_infinity
+                w = w[:0]
+            for start in range(0, len(w), CHUNK):  # back substitution, all frequencies at once
+                s = 1j * w[start:start + CHUNK]
+                x = np.empty((n, len(s)), dtype=complex)
+                for k in range(n - 1, -1, -1):
+                    x[k] = (self._b[k] + T[k, k + 1:] @ x[k + 1:]) / (s - diag[k])
+                out[start:start + CHUNK] = self._c @ x + self.at_infinity
+        out[~np.isfinite(out)] = complex(np.inf)  # at a pole
+        return out
+
+    def sweep(self, w: FloatArray) -> np.ndarray:
+        """``L(j w)`` for bracketing: the partial fractions where they are well conditioned."""
+        if self._modal is None:
+            return self(w)
+        values, residues, rest = self._modal
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        out = np.full(w.shape, complex(self.at_infinity))
+        with np.errstate(all="ignore"):
+            for start in range(0, len(w), CHUNK):
+                s = 1j * w[start:start + CHUNK]
+                out[start:start + CHUNK] += (residues[None, :] / (s[:, None] - values[None, :])
+                                             ).sum(axis=1)
+            if rest is not None:
+                out += rest(w)
+        out[~np.isfinite(out)] = complex(np.inf)
+        return out
+
+
+class _LoopResponse:
+    """``L(j w)`` of a :class:`ClosedLoop` broken at the actuator or the sensor, from its parts.
+
+    ``G`` (plant, ``x1 / f0``), the controller's ``K_x`` (from the delayed reading) and
+    ``K_f`` (from the applied force), the lag ``1 / (1 + tau s)`` and the Padé cascade
+    ``P``: at the actuator ``L = -(K_x P G + K_f) lag``; at the sensor ``L = -G lag K_x P /
+    (1 - lag K_f)`` (the controller's own feedback of ``f0`` closed through the lag).
+    """
+
+    def __init__(self, loop: ClosedLoop, at: str) -> None:
+        plant, ctrl = loop.plant, loop.controller
+        n = plant.n
+        MK = np.linalg.solve(plant.M, np.column_stack([plant.K, plant.damping, plant.b]))
+        Ap = np.block([[np.zeros((n, n)), np.eye(n)], [-MK[:, :n], -MK[:, n:2 * n]]])
+        Bp = np.asarray(np.concatenate([np.zeros(n), MK[:, 2 * n]])[:, None], dtype=float)
+        Cp = np.concatenate([plant.c, np.zeros(n)])[None, :]
+        self._plant = _StateSpace(Ap, Bp, Cp, np.zeros((1, 1)))
+        self._ctrl = (np.asarray(ctrl.A), np.asarray(ctrl.B[:, :2]), np.asarray(ctrl.C[0]),
+                      np.asarray(ctrl.D[0, :2]))
+        self._tau = loop.actuator_lag
+        n_delay = loop.n_states - 2 * n - 4 - int(loop.actuator_lag > 0)
+        self._sections = n_delay // 2
+        self._h = loop.sensor_delay / self._sections if self._sections else 0.0
+        self._at = at
+        A, B, C, D = self._ctrl
+        d01 = float(D[1])
+        if self._tau > 0:  # the controller's f0 feedback through the lag
+            inner = np.block([[A, B[:, 1:2]], [C[None, :] / self._tau,
+                                               np.array([[(d01 - 1.0) / self._tau]])]])
+        else:
+            inner = A + np.outer(B[:, 1], C) / (1.0 - d01)
+        self.poles = np.concatenate([self._plant.poles, np.linalg.eigvals(A),
+                                     np.linalg.eigvals(inner), np.array(loop.block_poles)])
+        lag_inf = 0.0 if self._tau > 0 else 1.0
+        self.at_infinity = -d01 * lag_inf if at == "actuator" else 0.0
+
+    def __call__(self, w: FloatArray) -> np.ndarray:
+        return self._combine(np.atleast_1d(np.asarray(w, dtype=float)), self._plant)
+
+    def sweep(self, w: FloatArray) -> np.ndarray:
+        """``L(j w)`` for bracketing (the plant by its partial fractions)."""
+        return self._combine(np.atleast_1d(np.asarray(w, dtype=float)), self._plant.sweep)
+
+    def _combine(self, w: FloatArray, plant: Callable[[FloatArray], np.ndarray]) -> np.ndarray:
+        s = 1j * w
+        G = plant(w)
+        A, B, C, D = self._ctrl
+        with np.errstate(all="ignore"):
+            X = np.linalg.solve(s[:, None, None] * np.eye(A.shape[0]) - A,
+                                np.broadcast_to(B, (len(w), *B.shape)))
+            K = np.einsum("j,mjk->mk", C, X) + D
+            Kx, Kf = K[:, 0], K[:, 1]
+            lag = 1.0 / (1.0 + s * self._tau)
+            sh = s * self._h
+            pade = ((1.0 - sh / 2 + sh * sh / 12) / (1.0 + sh / 2 + sh * sh / 12)) \
+                ** self._sections
+            if self._at == "actuator":
+                return np.asarray(-(Kx * pade * G + Kf) * lag)
+            return np.asarray(-G * lag * Kx * pade / (1.0 - lag * Kf))
+
+
+def _grid(poles: np.ndarray, floor: float) -> FloatArray:
+    """Base grid from ``floor`` to ten times the largest pole, and points around every pole."""
+    p = poles[np.isfinite(poles) & (np.abs(poles) > floor)]
+    top = 10.0 * max(float(np.abs(p).max(initial=0.0)), 10.0 * floor)
+    decades = math.log10(top / floor)
+    base = np.geomspace(floor, top, max(math.ceil(decades * PER_DECADE), 2) + 1)
+    width = np.maximum(np.abs(p.real), 1e-6 * np.abs(p))
+    local = (np.abs(p.imag)[:, None] + width[:, None] * AROUND[None, :]).ravel()
+    w = np.concatenate([base, local, np.abs(p)])
+    w = w[(w >= floor) & (w <= top)]
+    return np.unique(w)
+
+
+def _near(L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where ``L`` is near ``|L| = 1`` and near the negative real axis."""
+    with np.errstate(all="ignore"):
+        m = np.abs(L)
+        return (m < 2.0) & (m > 0.5), (L.real < 0) & (np.abs(L.imag) < 0.5 * m)
+
+
+def _needs_points(w: FloatArray, L: np.ndarray) -> np.ndarray:
+    """Neighbours between which ``L`` may hide a crossing (``True``: bisect)."""
+    a, b = L[:-1], L[1:]
+    wide = w[1:] > w[:-1] * (1 + 1e-12)
+    finite = np.isfinite(a) & np.isfinite(b)
+    with np.errstate(all="ignore"):
+        ma, mb = np.abs(a), np.abs(b)
+        small = np.minimum(ma, mb)
+        near_one = (small < 3.0) & (np.maximum(ma, mb) > 1.0 / 3.0)
+        negative = ((a.real < 0) & (np.abs(a.imag) < 0.5 * ma)) | \
+            ((b.real < 0) & (np.abs(b.imag) < 0.5 * mb))
+        tol = np.where(near_one | negative, NEAR, FAR)
+        change = np.abs(b - a) > tol * small
+        extreme = (small >= BIG) | (np.maximum(ma, mb) <= 1.0 / BIG)
+    return np.asarray(wide & ((change & ~extreme) | ~finite))
+
+
+def _sweep(response: _Response, w: FloatArray) -> tuple[FloatArray, np.ndarray]:
+    """``L`` on ``w`` refined by bisection until :func:`_needs_points` holds nowhere."""
+    L = response.sweep(w)
+    while True:
+        bad = np.flatnonzero(_needs_points(w, L))
+        if not len(bad):
+            return w, L
+        if len(w) + len(bad) > MAX_POINTS:
+            raise IllConditionedError(
+                f"margins: the frequency response does not resolve on {MAX_POINTS} "
+                f"frequencies between {w[0]:.3g} and {w[-1]:.3g} rad/s")
+        mid = np.sqrt(w[bad] * w[bad + 1])
+        Lm = response.sweep(mid)
+        w = np.insert(w, bad + 1, mid)
+        L = np.insert(L, bad + 1, Lm)
+
+
+def _log_gain(response: _Response) -> Callable[[float], float]:
+    def f(w: float) -> float:
+        value = abs(complex(response(np.array([w]))[0]))
+        return math.log(value) if 0 < value < math.inf else math.copysign(1e300, value - 1)
+    return f
+
+
+def _imag(response: _Response) -> Callable[[float], float]:
+    def f(w: float) -> float:
+        value = complex(response(np.array([w]))[0])
+        return value.imag / abs(value) if 0 < abs(value) < math.inf else 0.0
+    return f
+
+
+def _crossings(response: _Response, w: FloatArray, L: np.ndarray, *, phases: bool = True,
+               known: tuple[list[float], list[float]] = ([], [])
+               ) -> tuple[list[float], list[float]]:
+    """Gain and (with ``phases``) phase crossovers bracketed on the sampled ``L`` and refined
+    on ``response``; brackets holding a ``known`` crossover are skipped."""
+    out: tuple[list[float], list[float]] = ([], [])
+    with np.errstate(all="ignore"):
+        ok = np.isfinite(L[:-1]) & np.isfinite(L[1:])
+        g = np.log(np.abs(L))
+        brackets = [ok & (np.sign(g[:-1]) * np.sign(g[1:]) < 0)]
+        if phases:
+            neg = (L[:-1].real < 0) | (L[1:].real < 0)
+            brackets.append(ok & neg & (np.sign(L[:-1].imag) * np.sign(L[1:].imag) < 0))
+    for index, (where, f) in enumerate(zip(brackets, (_log_gain(response), _imag(response)),
+                                           strict=False)):
+        seen = np.sort(np.asarray(known[index], dtype=float))
+        for k in np.flatnonzero(where):
+            if np.any((seen >= w[k]) & (seen <= w[k + 1])):
+                continue
+            root = _root(f, w[k], w[k + 1])
+            if math.isnan(root):
+                continue
+            value = complex(response(np.array([root]))[0])
+            if not np.isfinite(value):
+                continue
+            if index == 0 and abs(abs(value) - 1.0) <= VERIFY:
+                out[0].append(root)
+            if index == 1 and abs(value.imag) <= VERIFY * abs(value) \
+                    and -BIG * BIG < value.real < 0:
+                out[1].append(root)
+    return out
+
+
+def _root(f: Callable[[float], float], a: float, b: float) -> float:
+    """Brent's root of ``f`` in ``[a, b]`` (``nan`` if ``f`` has no sign change there)."""
+    fa, fb = f(a), f(b)
+    if fa == 0 or fb == 0:
+        return a if fa == 0 else b
+    if (fa > 0) == (fb > 0):
+        return math.nan
+    return float(scipy.optimize.brentq(f, a, b, xtol=1e-300, rtol=4 * np.finfo(float).eps,
+                                       maxiter=200))
 
 
 def _imaginary(values: np.ndarray, floor: float) -> list[float]:
     """Positive frequencies ``w > floor`` of eigenvalues near the imaginary axis."""
     values = values[np.isfinite(values)]
-    near = np.abs(values.real) <= 1e-3 * np.abs(values)  # candidates: each is verified
+    near = np.abs(values.real) <= 1e-3 * np.abs(values)  # candidates: each is searched
     return sorted({float(w) for w in np.abs(values[near].imag) if w > floor})
 
 
-def _gain_crossovers(A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray,
-                     floor: float) -> list[float]:
-    R = float(D[0, 0]) ** 2 - 1.0
-    Ah = A - B @ C * (float(D[0, 0]) / R)
-    H = np.block([[Ah, -B @ B.T / R], [C.T @ C / R, -Ah.T]])
-    out = []
-    for w in _imaginary(scipy.linalg.eigvals(H), floor):
-        w = _refine(lambda v: math.log(abs(_response(A, B, C, D, v))), w)
-        value = _response(A, B, C, D, w)
-        if np.isfinite(value) and abs(abs(value) - 1.0) <= VERIFY:
-            out.append(w)
-    return _distinct(out)
-
-
-def _phase_crossovers(A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray,
-                      floor: float) -> list[float]:
-    n = A.shape[0]
-    AF = np.block([[A, np.zeros((n, n))], [np.zeros((n, n)), -A]])
-    BF = np.vstack([B, B])
-    CF = np.hstack([C, C])  # L(-s) = -C (s I + A)^-1 B + D: the D terms cancel
-    P = np.block([[AF, BF], [CF, np.zeros((1, 1))]])
+def _hamiltonian(A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray,
+                 floor: float, phases: bool) -> tuple[list[float], list[float]]:
+    """Candidate gain and (with ``phases``) phase crossovers of ``(A, B, C, D)`` from
+    eigenvalue problems."""
+    Ab, t = balance(A)
+    B, C = B / t[:, None], C * t[None, :]
+    d = float(D[0, 0])
+    R = d * d - 1.0
+    gains: list[float] = []
+    if R != 0:
+        Ah = Ab - B @ C * (d / R)
+        H = np.block([[Ah, -B @ B.T / R], [C.T @ C / R, -Ah.T]])
+        gains = _imaginary(scipy.linalg.eigvals(H), floor)
+    if not phases:
+        return gains, []
+    n = Ab.shape[0]
+    AF = np.block([[Ab, np.zeros((n, n))], [np.zeros((n, n)), -Ab]])
+    P = np.block([[AF, np.vstack([B, B])], [np.hstack([C, C]), np.zeros((1, 1))]])
     Q = np.zeros_like(P)
     Q[:2 * n, :2 * n] = np.eye(2 * n)
-    values = scipy.linalg.eigvals(P, Q)
-    out = []
-    for w in _imaginary(values[np.abs(values) < 1e12 * max(1.0, floor)], floor):
-        def imag(v: float) -> float:
-            value = _response(A, B, C, D, v)
-            return value.imag / abs(value)
-        w = _refine(imag, w)
-        value = _response(A, B, C, D, w)
-        if np.isfinite(value) and abs(value.imag) <= VERIFY * abs(value) and value.real < 0:
-            out.append(w)
-    return _distinct(out)
+    with np.errstate(all="ignore"):
+        values = scipy.linalg.eigvals(P, Q)
+    scale = max(1.0, float(np.abs(Ab).sum(axis=1).max(initial=0.0)))  # >= every |pole|
+    return gains, _imaginary(values[np.abs(values) < 1e6 * scale], floor)
+
+
+def _search(response: _Response, floor: float,
+            model: Callable[[list[float]], tuple[FloatArray, ...]] | None, *,
+            with_phases: bool = True) -> tuple[list[float], list[float]]:
+    """Every gain and (``with_phases``) phase crossover above ``floor``: the sweep,
+    cross-checked on ``model`` (a function of the crossovers found that returns a
+    realisation for the eigenvalue test)."""
+    w, L = _sweep(response, _grid(response.poles, floor))
+    gains, phases = _crossings(response, w, L, phases=with_phases)
+    if model is not None:
+        A, B, C, D = model(gains + phases)
+        cand_g, cand_p = _hamiltonian(A, B, C, D, floor, with_phases)
+        p = response.poles
+        axis = np.abs(p.imag[np.abs(p.real) <= 1e-6 * np.abs(p)])
+        for cand, found, index in ((cand_g, gains, 0), (cand_p, phases, 1)):
+            for wc in cand:
+                if any(abs(wc - v) <= 1e-3 * v for v in found) \
+                        or np.any(np.abs(axis - wc) <= 1e-7 * wc):
+                    continue  # found, or a pole on the axis (of both L(s) and L(-s))
+                value = complex(response(np.array([wc]))[0])
+                if index and value.real > 0 and abs(value.imag) <= 1e-3 * abs(value):
+                    continue  # L(j w) real and positive: not a phase crossover
+                local = np.geomspace(wc / 1.05, wc * 1.05, 201)
+                values = response.sweep(local)
+                if not np.any(_near(values)[index]):
+                    continue  # L stays away from the crossing this candidate stands for
+                lw, lL = _sweep(response, local)
+                found.extend(_crossings(response, lw, lL, phases=bool(index),
+                                        known=(gains, phases))[index])
+    return _distinct(gains), _distinct(phases)
 
 
 def _distinct(values: list[float]) -> list[float]:
@@ -115,96 +429,64 @@ def _distinct(values: list[float]) -> list[float]:
     return out
 
 
-def _closed(A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray,
-            gain: float) -> FloatArray:
-    """State matrix of ``L`` times ``gain`` closed by negative unity feedback."""
-    return np.asarray(A - gain * (B @ C) / (1.0 + gain * float(D[0, 0])))
-
-
-def _delayed(A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray, delay: float,
-             w: float) -> FloatArray:
-    """The closed loop with ``exp(-s delay)`` (Padé sections, phase error < 1e-10 at ``w``)
-    in front of ``L``."""
-    sections = int(min(50, max(6, math.ceil(w * delay / 0.05))))
-    Ad, Bd, Cd, Dd = _pade_delay(delay, sections)
-    n, m = A.shape[0], Ad.shape[0]
-    As = np.block([[A, B @ Cd], [np.zeros((m, n)), Ad]])
-    Bs = np.vstack([B @ Dd, Bd])
-    Cs = np.hstack([C, D @ Cd])
-    return _closed(As, Bs, Cs, D @ Dd, 1.0)
-
-
-def _growth(A: FloatArray, n_zero: int) -> float:
-    """Largest real part of the eigenvalues without the ``n_zero`` closest to 0."""
-    values = scipy.linalg.eigvals(A)
-    keep = np.argsort(np.abs(values))[n_zero:]
-    return float(values[keep].real.max())
-
-
-def _certify(name: str, value: float, build: Callable[[float], FloatArray], n_zero: int, *,
-             stable_below: bool = True) -> None:
-    """The loop built at ``value (1 - CERTIFY)`` must be stable and at ``value (1 + CERTIFY)``
-    unstable (the other way round with ``stable_below=False``)."""
-    below = _growth(build(value * (1 - CERTIFY)), n_zero)
-    above = _growth(build(value * (1 + CERTIFY)), n_zero)
-    ok = below < 0 < above if stable_below else above < 0 < below
-    if not ok:
-        side = "below" if stable_below else "above"
-        raise IllConditionedError(
-            f"margins: the {name} {value:.6g} fails its certificate: the loop should be stable "
-            f"just {side} it (at {CERTIFY:g} relative distance) and unstable on the other "
-            f"side, but the largest real parts of the closed-loop eigenvalues are "
-            f"{below:.3g} (below) and {above:.3g} (above)")
-
-
 def loop_margins(loop: ClosedLoop, at: str = "actuator", *, gains: bool = True
                  ) -> dict[str, float]:
     """Margins of ``loop`` broken at its actuator or sensor (see :meth:`ClosedLoop.margins`);
     without ``gains`` only the phase and delay margins."""
+    with blas_threads(loop.n_states):
+        return _loop_margins(loop, at, gains)
+
+
+def _loop_margins(loop: ClosedLoop, at: str, gains: bool) -> dict[str, float]:
     from ._step import analyse
-    A, B, C, D = loop._open_matrices(at)
-    Ab, t = balance(A)  # the same loop in better-scaled coordinates (lag and delay states)
-    A, B, C = Ab, B / t[:, None], C * t[None, :]
-    an = analyse(loop, 1.0)
-    n_zero = an.n_zero
-    if not an.stable:
+    if not analyse(loop, 1.0).stable:
         raise TuningError("margins: the closed loop is unstable, so it has no stability margins")
     ideal = loop.dc_loop if loop.dc_loop is not None else loop
     floor = 1e-6 * float(np.linalg.norm(balance(ideal.A)[0], 2))
-    return margins_of(A, B, C, D, n_zero, floor, gains=gains)
+
+    def model(found: list[float]) -> tuple[FloatArray, ...]:
+        fast = loop.fast_pole >= FAST * max(found, default=floor)
+        return (ideal if fast else loop)._open_matrices(at)
+
+    return _margins(_LoopResponse(loop, at), floor, model, gains=gains)
 
 
-def margins_of(A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray, n_zero: int,
-               floor: float, *, gains: bool = True) -> dict[str, float]:
-    """Certified margins of the stable loop ``L = (A, B, C, D)`` closed by negative unity
-    feedback, whose ``n_zero`` eigenvalues closest to 0 are structural; crossings at
-    frequencies below ``floor`` are ignored. Without ``gains`` the gain margins are not
-    computed (``nan``)."""
+def margins_of(A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray, floor: float, *,
+               gains: bool = True) -> dict[str, float]:
+    """Margins of the stable loop ``L = (A, B, C, D)`` closed by negative unity feedback;
+    crossings at frequencies below ``floor`` are ignored. Without ``gains`` the gain
+    margins are not computed (``nan``)."""
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (A, B, C, D))
+    with blas_threads(A.shape[0]):
+        return _margins(_StateSpace(A, B, C, D), floor, lambda _found: (A, B, C, D), gains=gains)
+
+
+def _margins(response: _Response, floor: float,
+             model: Callable[[list[float]], tuple[FloatArray, ...]] | None, *,
+             gains: bool) -> dict[str, float]:
+    gain_w, phase_w = _search(response, floor, model, with_phases=gains)
     upper, lower, w_upper, w_lower = math.inf, 0.0, math.nan, math.nan
     if not gains:
         upper, lower = math.nan, math.nan
-    for w in (_phase_crossovers(A, B, C, D, floor) if gains else ()):
-        gain = -1.0 / _response(A, B, C, D, w).real
-        if 1.0 < gain < upper:
-            upper, w_upper = gain, w
-        elif lower < gain < 1.0:
-            lower, w_lower = gain, w
+    else:
+        candidates = [(w, complex(response(np.array([w]))[0]).real) for w in phase_w]
+        if response.at_infinity < 0:
+            candidates.append((math.inf, response.at_infinity))
+        for w, real in candidates:
+            gain = -1.0 / real
+            if 1.0 < gain < upper:
+                upper, w_upper = gain, w
+            elif lower < gain < 1.0:
+                lower, w_lower = gain, w
     pm, w_pm, delay, w_delay = math.inf, math.nan, math.inf, math.nan
-    for w in _gain_crossovers(A, B, C, D, floor):
-        phase = math.degrees(np.angle(_response(A, B, C, D, w)))
+    for w in gain_w:
+        phase = math.degrees(np.angle(complex(response(np.array([w]))[0])))
         margin = (phase + 360.0) % 360.0 - 180.0  # 180 + phase, in [-180, 180)
         if abs(margin) < abs(pm):
             pm, w_pm = margin, w
         lag = math.radians(margin % 360.0) / w  # the added phase lag w tau that reaches -180
         if 0 < lag < delay:
             delay, w_delay = lag, w
-    if gains and math.isfinite(upper):
-        _certify("gain margin", upper, lambda g: _closed(A, B, C, D, g), n_zero)
-    if gains and lower > 0:
-        _certify("lower gain margin", lower, lambda g: _closed(A, B, C, D, g), n_zero,
-                 stable_below=False)
-    if math.isfinite(delay):
-        _certify("delay margin", delay, lambda tau: _delayed(A, B, C, D, tau, w_delay), n_zero)
     return {"gain_margin": upper, "gain_margin_db": 20.0 * math.log10(upper),
             "lower_gain_margin": lower, "phase_crossover": w_upper,
             "lower_phase_crossover": w_lower, "phase_margin": pm, "gain_crossover": w_pm,
