@@ -179,10 +179,15 @@ def test_margins_at_the_largest_chain_agree_with_brute_force():
 
 
 @pytest.mark.slow
-def test_margins_of_a_400_state_loop_agree_with_brute_force():
-    """130 segments with a 3e-7 s sensor delay in 50 Padé sections and a 1e-9 s lag: 365
-    states, with poles from the rigid body to 1e9 rad/s."""
-    _check_loop(_beam_loop(130, sensor_delay=3e-7, pade_sections=50, actuator_lag=1e-9))
+@pytest.mark.parametrize("n, options", [
+    (130, {"actuator_lag": 1e-12}),
+    (64, {"sensor_delay": 1e-7, "pade_sections": 20}),
+    (24, {"sensor_delay": 1e-5, "pade_sections": 50, "actuator_lag": 1e-9})])
+def test_margins_of_large_loops_with_fast_poles_agree_with_brute_force(n, options):
+    """Large loops whose poles span the rigid body to 1e12 rad/s: 130 segments with a
+    1e-12 s lag (265 states), 64 segments with a 1e-7 s delay in 20 Padé sections (172),
+    24 segments with a 1e-5 s delay in 50 sections and a 1e-9 s lag (153)."""
+    _check_loop(_beam_loop(n, **options))
 
 
 @pytest.mark.parametrize("options", [{"actuator_lag": 1e-3}, {"sensor_delay": 1e-3},

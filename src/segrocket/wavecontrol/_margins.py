@@ -17,13 +17,19 @@ its crossovers on the imaginary axis: the gain crossovers ``|L(j w)| = 1``
    complex Schur form of its balanced ``A``.
 2. **Sweep.** A logarithmic grid (24 points a decade) from ``floor`` to ten
    times the largest pole, plus points at ``Im p + k |Re p|`` around every pole
-   ``p`` (resonances as narrow as their damping), refined by bisection
-   wherever ``L`` changes by more than 10 % (50 % away from ``|L| = 1`` and
-   the negative real axis) between neighbours.
+   ``p`` (resonances as narrow as their damping, at least ``1e-6 |p|``),
+   refined by bisection wherever ``L`` changes by more than 10 % (50 % away
+   from ``|L| = 1`` and the negative real axis) between neighbours, except
+   between neighbours both beyond ``|L| = 1e4`` or both below ``1e-4`` (the
+   approach to a pole or a zero on the axis). The sweep evaluates the plant by
+   its partial fractions where its eigenvectors are well conditioned (``O(n)`` a
+   frequency), the refinement always on the Schur form.
 3. **Bracketing and refinement.** Every sign change of ``log |L|`` and of
    ``Im L`` (with ``Re L < 0``) between neighbours is refined by Brent's
    method (Brent 1973, ch. 4) and kept only if the crossing holds on ``L``
-   itself to 1e-8.
+   itself to 1e-8 (phase crossovers also only where ``|L| < 1e8``: closer to
+   an undamped pole the crossing is set by rounding, and a lower gain margin
+   below 1e-8 is reported as 0).
 4. **Cross-check.** The crossovers of a well-conditioned realisation of the
    loop (the loop itself, or its ideal-actuator-and-sensor loop when the lag
    and delay poles lie more than ``1e4`` times above every crossover found)
