@@ -222,7 +222,7 @@ class ClosedLoop:
         form, the controller, the lag and the Padé sections in closed form,
         so that lags and delays down to 1e-15 s enter by their effect),
         dense around every pole, with every sign change of ``log |L|`` and
-        ``Im L`` refined by Brent's method and verified on ``L`` to 1e-8,
+        ``Im L`` refined by regula falsi and verified on ``L`` to 1e-8,
         cross-checked by the imaginary eigenvalues of the Hamiltonian matrix
         and of the Rosenbrock pencil of ``L(s) - L(-s)`` (see
         :mod:`segrocket.wavecontrol._margins`). The cost grows as the number
@@ -258,8 +258,8 @@ class ClosedLoop:
         ----------
         S. Boyd, V. Balakrishnan and P. Kabamba, Math. Control Signals
         Systems 2 (1989) 207-219 (the Hamiltonian test of ``|L(j w)| = 1``);
-        R. P. Brent, Algorithms for Minimization without Derivatives (1973),
-        ch. 4 (the root refinement).
+        M. Dowell and P. Jarratt, BIT 11 (1971) 168-174 (the Illinois
+        regula falsi of the root refinement).
 
         Examples
         --------

@@ -25,8 +25,10 @@ its crossovers on the imaginary axis: the gain crossovers ``|L(j w)| = 1``
    its partial fractions where its eigenvectors are well conditioned (``O(n)`` a
    frequency), the refinement always on the Schur form.
 3. **Bracketing and refinement.** Every sign change of ``log |L|`` and of
-   ``Im L`` (with ``Re L < 0``) between neighbours is refined by Brent's
-   method (Brent 1973, ch. 4) and kept only if the crossing holds on ``L``
+   ``Im L`` (with ``Re L < 0``) between neighbours is refined, all brackets
+   together, by the Illinois variant of regula falsi with a bisection whenever
+   a step fails to halve the bracket (Dowell and Jarratt 1971), to 4 ulp, and
+   kept only if the crossing holds on ``L``
    itself to 1e-8 (phase crossovers also only where ``|L| < 1e8``: closer to
    an undamped pole the crossing is set by rounding, and a lower gain margin
    below 1e-8 is reported as 0).
@@ -52,8 +54,8 @@ References
 ----------
 S. Boyd, V. Balakrishnan and P. Kabamba, "A bisection method for computing the
 H-infinity norm of a transfer matrix and related problems", Math. Control
-Signals Systems 2 (1989) 207-219. R. P. Brent, "Algorithms for Minimization
-without Derivatives", Prentice-Hall 1973.
+Signals Systems 2 (1989) 207-219. M. Dowell and P. Jarratt, "A modified regula
+falsi method for computing the root of an equation", BIT 11 (1971) 168-174.
 """
 
 from __future__ import annotations
@@ -64,7 +66,6 @@ from typing import Protocol
 
 import numpy as np
 import scipy.linalg
-import scipy.optimize
 
 from .._errors import IllConditionedError, TuningError
 from .._threads import blas_threads
@@ -130,6 +131,7 @@ class _StateSpace:
         self._c = (C[0] * t) @ Z
         self.at_infinity = float(D[0, 0])
         self.poles = np.diag(T).copy()
+        self._M: np.ndarray | None = None  # -T with the diagonal of the last frequency
         self._modal: tuple[np.ndarray, np.ndarray, _StateSpace | None] | None = None
         if n == 0 or k == 0:
             return
@@ -146,6 +148,7 @@ class _StateSpace:
             rest._T, rest._b = T22, self._b[k:]
             rest._c = self._c[:k] @ X + self._c[k:]
             rest.at_infinity, rest.poles, rest._modal = 0.0, np.diag(T22).copy(), None
+            rest._M = None
         self._modal = (values, residues, rest)
 
     def __call__(self, w: FloatArray) -> np.ndarray:
@@ -154,11 +157,12 @@ class _StateSpace:
         out = np.full(w.shape, complex(self.at_infinity))
         if n == 0:
             return out
-        T, diag = self._T, np.diag(self._T)
+        T, diag = self._T, self.poles
         with np.errstate(all="ignore"):
-            if len(w) <= 4:  # one triangular solve a frequency
-                M = np.asfortranarray(-T)
-                index = np.arange(n)
+            if len(w) <= max(4, n // 8):  # one triangular solve a frequency
+                if self._M is None:
+                    self._M = np.asfortranarray(-T)
+                M, index = self._M, np.arange(n)
                 for k, wk in enumerate(w):
                     M[index, index] = 1j * wk - diag
                     out[k] = self._c @ _trsv(M, self._b) + self.at_infinity
@@ -207,41 +211,39 @@ class _LoopResponse:
         Bp = np.asarray(np.concatenate([np.zeros(n), MK[:, 2 * n]])[:, None], dtype=float)
         Cp = np.concatenate([plant.c, np.zeros(n)])[None, :]
         self._plant = _StateSpace(Ap, Bp, Cp, np.zeros((1, 1)))
-        self._ctrl = (np.asarray(ctrl.A), np.asarray(ctrl.B[:, :2]), np.asarray(ctrl.C[0]),
-                      np.asarray(ctrl.D[0, :2]))
+        Ac, Bc, Cc = (np.asarray(x, dtype=float) for x in (ctrl.A, ctrl.B, ctrl.C))
+        Dc = np.asarray(ctrl.D, dtype=float)
+        self._kx = _StateSpace(Ac, Bc[:, 0:1], Cc, Dc[:, 0:1])
+        self._kf = _StateSpace(Ac, Bc[:, 1:2], Cc, Dc[:, 1:2])
         self._tau = loop.actuator_lag
         n_delay = loop.n_states - 2 * n - 4 - int(loop.actuator_lag > 0)
         self._sections = n_delay // 2
         self._h = loop.sensor_delay / self._sections if self._sections else 0.0
         self._at = at
-        A, B, C, D = self._ctrl
-        d01 = float(D[1])
+        d01 = float(Dc[0, 1])
         if self._tau > 0:  # the controller's f0 feedback through the lag
-            inner = np.block([[A, B[:, 1:2]], [C[None, :] / self._tau,
-                                               np.array([[(d01 - 1.0) / self._tau]])]])
+            inner = np.block([[Ac, Bc[:, 1:2]], [Cc / self._tau,
+                                                 np.array([[(d01 - 1.0) / self._tau]])]])
         else:
-            inner = A + np.outer(B[:, 1], C) / (1.0 - d01)
-        self.poles = np.concatenate([self._plant.poles, np.linalg.eigvals(A),
+            inner = Ac + np.outer(Bc[:, 1], Cc[0]) / (1.0 - d01)
+        self.poles = np.concatenate([self._plant.poles, np.linalg.eigvals(Ac),
                                      np.linalg.eigvals(inner), np.array(loop.block_poles)])
         lag_inf = 0.0 if self._tau > 0 else 1.0
         self.at_infinity = -d01 * lag_inf if at == "actuator" else 0.0
 
     def __call__(self, w: FloatArray) -> np.ndarray:
-        return self._combine(np.atleast_1d(np.asarray(w, dtype=float)), self._plant)
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        return self._combine(w, self._plant(w), self._kx(w), self._kf(w))
 
     def sweep(self, w: FloatArray) -> np.ndarray:
         """``L(j w)`` for bracketing (the plant by its partial fractions)."""
-        return self._combine(np.atleast_1d(np.asarray(w, dtype=float)), self._plant.sweep)
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        return self._combine(w, self._plant.sweep(w), self._kx(w), self._kf(w))
 
-    def _combine(self, w: FloatArray, plant: Callable[[FloatArray], np.ndarray]) -> np.ndarray:
+    def _combine(self, w: FloatArray, G: np.ndarray, Kx: np.ndarray, Kf: np.ndarray
+                 ) -> np.ndarray:
         s = 1j * w
-        G = plant(w)
-        A, B, C, D = self._ctrl
         with np.errstate(all="ignore"):
-            X = np.linalg.solve(s[:, None, None] * np.eye(A.shape[0]) - A,
-                                np.broadcast_to(B, (len(w), *B.shape)))
-            K = np.einsum("j,mjk->mk", C, X) + D
-            Kx, Kf = K[:, 0], K[:, 1]
             lag = 1.0 / (1.0 + s * self._tau)
             sh = s * self._h
             pade = ((1.0 - sh / 2 + sh * sh / 12) / (1.0 + sh / 2 + sh * sh / 12)) \
@@ -305,18 +307,18 @@ def _sweep(response: _Response, w: FloatArray) -> tuple[FloatArray, np.ndarray]:
         L = np.insert(L, bad + 1, Lm)
 
 
-def _log_gain(response: _Response) -> Callable[[float], float]:
-    def f(w: float) -> float:
-        value = abs(complex(response(np.array([w]))[0]))
-        return math.log(value) if 0 < value < math.inf else math.copysign(1e300, value - 1)
-    return f
+def _log_gain(L: np.ndarray) -> np.ndarray:
+    """``log |L|`` (``+-1e300`` at a pole or a zero)."""
+    m = np.abs(L)
+    good = (m > 0) & np.isfinite(m)
+    return np.where(good, np.log(np.where(good, m, 1.0)), np.where(m > 1, 1e300, -1e300))
 
 
-def _imag(response: _Response) -> Callable[[float], float]:
-    def f(w: float) -> float:
-        value = complex(response(np.array([w]))[0])
-        return value.imag / abs(value) if 0 < abs(value) < math.inf else 0.0
-    return f
+def _imag(L: np.ndarray) -> np.ndarray:
+    """``Im L / |L|`` (0 at a pole or a zero)."""
+    m = np.abs(L)
+    good = (m > 0) & np.isfinite(m)
+    return np.where(good, L.imag / np.where(good, m, 1.0), 0.0)
 
 
 def _crossings(response: _Response, w: FloatArray, L: np.ndarray, *, phases: bool = True,
@@ -332,35 +334,61 @@ def _crossings(response: _Response, w: FloatArray, L: np.ndarray, *, phases: boo
         if phases:
             neg = (L[:-1].real < 0) | (L[1:].real < 0)
             brackets.append(ok & neg & (np.sign(L[:-1].imag) * np.sign(L[1:].imag) < 0))
-    for index, (where, f) in enumerate(zip(brackets, (_log_gain(response), _imag(response)),
-                                           strict=False)):
+    for index, (where, f) in enumerate(zip(brackets, (_log_gain, _imag), strict=False)):
         seen = np.sort(np.asarray(known[index], dtype=float))
-        for k in np.flatnonzero(where):
-            if np.any((seen >= w[k]) & (seen <= w[k + 1])):
-                continue
-            root = _root(f, w[k], w[k + 1])
-            if math.isnan(root):
-                continue
-            value = complex(response(np.array([root]))[0])
-            if not np.isfinite(value):
-                continue
-            if index == 0 and abs(abs(value) - 1.0) <= VERIFY:
-                out[0].append(root)
-            if index == 1 and abs(value.imag) <= VERIFY * abs(value) \
-                    and -BIG * BIG < value.real < 0:
-                out[1].append(root)
+        k = np.flatnonzero(where)
+        if len(seen):
+            hit = np.searchsorted(seen, w[k], side="left")
+            k = k[(hit >= len(seen)) | (seen[np.minimum(hit, len(seen) - 1)] > w[k + 1])]
+        if not len(k):
+            continue
+        roots = _roots(response, f, w[k], w[k + 1])
+        roots = roots[np.isfinite(roots)]
+        values = response(roots)
+        with np.errstate(all="ignore"):
+            fine = np.isfinite(values)
+            if index == 0:
+                fine &= np.abs(np.abs(values) - 1.0) <= VERIFY
+            else:
+                fine &= (np.abs(values.imag) <= VERIFY * np.abs(values)) \
+                    & (values.real < 0) & (values.real > -BIG * BIG)
+        out[index].extend(float(r) for r in roots[fine])
     return out
 
 
-def _root(f: Callable[[float], float], a: float, b: float) -> float:
-    """Brent's root of ``f`` in ``[a, b]`` (``nan`` if ``f`` has no sign change there)."""
-    fa, fb = f(a), f(b)
-    if fa == 0 or fb == 0:
-        return a if fa == 0 else b
-    if (fa > 0) == (fb > 0):
-        return math.nan
-    return float(scipy.optimize.brentq(f, a, b, xtol=1e-300, rtol=4 * np.finfo(float).eps,
-                                       maxiter=200))
+def _roots(response: _Response, f: Callable[[np.ndarray], np.ndarray], a: FloatArray,
+           b: FloatArray) -> FloatArray:
+    """Roots of ``f(L(j w))`` in the brackets ``[a_i, b_i]``, all refined together by the
+    Illinois method to 4 ulp (``nan`` where ``f`` has no sign change on ``response``)."""
+    a, b = a.astype(float), b.astype(float)
+    with np.errstate(all="ignore"):
+        fa, fb = f(response(a)), f(response(b))
+        root = np.where(fa == 0, a, np.where(fb == 0, b, np.nan))
+        active = (fa != 0) & (fb != 0) & ((fa > 0) != (fb > 0))
+        side = np.zeros(len(a), dtype=int)  # which end stayed last time (Illinois halving)
+        slow = np.zeros(len(a), dtype=bool)  # the last step did not halve the bracket
+        for _ in range(400):
+            if not active.any():
+                break
+            i = np.flatnonzero(active)
+            ai, bi, fai, fbi = a[i], b[i], fa[i], fb[i]
+            c = bi - fbi * (bi - ai) / (fbi - fai)
+            lo, hi = np.minimum(ai, bi), np.maximum(ai, bi)
+            bad = ~((c > lo) & (c < hi)) | slow[i]
+            c = np.where(bad, 0.5 * (ai + bi), c)
+            fc = f(response(c))
+            zero = fc == 0
+            same = (fc > 0) == (fbi > 0)
+            # [a, b] -> [b, c] when f(c) has the sign of f(a); else [a, c], halving f(a)
+            new_a = np.where(same, ai, bi)
+            new_fa = np.where(same, np.where(side[i] == 1, fai / 2, fai), fbi)
+            side[i] = np.where(same, 1, 0)
+            slow[i] = np.abs(c - new_a) > 0.5 * np.abs(bi - ai)
+            a[i], fa[i], b[i], fb[i] = new_a, new_fa, c, fc
+            done = zero | (np.abs(c - new_a) <= 4 * np.finfo(float).eps * np.abs(c))
+            root[i[done]] = c[done]
+            active[i[done]] = False
+    return root
 
 
 def _imaginary(values: np.ndarray, floor: float) -> list[float]:
