@@ -44,8 +44,22 @@ def test_text_output(capsys):
 
 
 @pytest.mark.parametrize("args", [["--segments", "4,8"], ["--mass", "-1"],
-                                  ["--pair", "delta"], ["--segments", "2,y"]])
+                                  ["--input", " "], ["--segments", "2,y"]])
 def test_errors_are_one_line(args, capsys):
     assert main(["converge", "--no-settling", "--no-reference", "-q", *args]) == 2
     err = capsys.readouterr().err
     assert err.startswith("segrocket: error:") and err.count("\n") == 1
+
+
+def test_the_pair_is_input_and_output(capsys):
+    """--input/--output as everywhere else: the study's chains are those of the pair given,
+    equal to rocket_chain of the same model (beam_parameters + rocket_matrices)."""
+    from segrocket import beam_parameters, rocket_chain, rocket_matrices
+    assert main(["converge", "--segments", "4,8,16", "--no-settling", "--no-reference",
+                 "--input=-f4", "--output", "alpha4", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["pair"] == ["-f4", "alpha4"]
+    model = rocket_matrices(4, beam_parameters(4, length=30.0, mass=1.5e5, EI=6e8,
+                                               thrust=2.3e6))
+    chain = rocket_chain(model, "-f4", "alpha4")  # the top thruster and sensor at N = 4
+    assert data["rows"][0]["chain"]["masses"] == pytest.approx(chain.masses.tolist(), rel=1e-12)

@@ -90,7 +90,6 @@ def test_chain_and_simulate_json(capsys):
      "pair (f1, alpha1): sign of b_i c_i differs"),
     (["chain", "--input", "f9", "--output", "alpha1"], "unknown input 'f9'"),
     (["simulate", "--input", "delta", "--output", "alpha7"], "unknown output 'alpha7'"),
-    (["simulate", "--input", "delta"], "--input and --output are required"),
     (["simulate", "--input", "delta", "--output", "alpha1", "--omega", "-1"],
      "omega must be positive"),
     (["screen", "--params", "/nonexistent.json"], "cannot read parameter file"),

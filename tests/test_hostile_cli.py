@@ -63,15 +63,16 @@ def files(tmp_path_factory):
     (["derive", "--params", "/dev/zero"], "is larger than 1048576 bytes"),
     (["derive", "--params", "{folder}"], "cannot read parameter file"),
     (["derive", "--params", "{nan}"], "parameter 'k' must be finite, got nan"),
-    (["derive", "--format", "json", "--params", "{overflow}"],
+    (["derive", "--json", "--params", "{overflow}"],
      "the parameters overflow the double range: M[0, 0] is inf"),
     (["screen", "--params", "{overflow}"], "overflow the double range"),
-    (["derive", "-N", "1000000"], ("derive(1000000): symbolic derivation is limited to "
-                                   "N <= 200 segments")),
+    (["derive", "-N", "1000000"], ("rocket_matrices(N = 1000000) would need about 116 TiB of "
+                                   "memory")),
+    (["derive", "-N", "201", "--latex"], "--latex needs the symbolic model"),
     (["derive", "-N", "0"], "n_segments must be >= 1"),
     (["derive", "-N", "abc"], ("argument --segments/-N: invalid int value: 'abc' (see "
                                "'segrocket derive --help')")),
-    (["derive", "--format", "yaml"], "argument --format: invalid choice: 'yaml'"),
+    (["derive", "--format", "json"], "unrecognized arguments: --format json"),
     (["frobnicate"], "invalid choice: 'frobnicate'"),
     ([], "the following arguments are required: COMMAND"),
     (["paper", "--out", "{a-file}"], "is a file, not a folder"),
@@ -86,7 +87,17 @@ def files(tmp_path_factory):
      "actuator_lag must be >= 0 (s), got -1.0"),
     (["simulate", "--input", "delta", "--output", "alpha1", "--omega", "1e200"],
      "the controller (omega = 1e+200, k0 = 7.89) would overflow the double range"),
-    (["chain", "--input", "delta"], "--input and --output are required"),
+    (["chain", "--input", "delta"], "the following arguments are required: --output"),
+    (["simulate", "--output", "alpha1"], "the following arguments are required: --input"),
+    (["screen", "--output", "alpha1"], "--input and --output go together"),
+    (["simulate", "--input", "delta", "--output", "alpha1", "--csv", "{folder}"],
+     "is a folder, not a file"),
+    (["simulate", "--input", "delta", "--output", "alpha1", "--csv", "/nonexistent/s.csv"],
+     "the folder '/nonexistent' does not exist"),
+    (["simulate", "--input", "delta", "--output", "alpha1", "--plot", "/proc/self/s.png"],
+     "cannot write into the folder '/proc/self'"),
+    (["simulate", "--input", "delta", "--output", "alpha1", "--saturate", "delta"],
+     "limits must read NAME=VALUE"),
 ])
 def test_failure_is_one_line_exit_2(files, argv, message):
     argv = [a.format(**files) if a.startswith("{") else a for a in argv]
@@ -97,21 +108,24 @@ def test_failure_is_one_line_exit_2(files, argv, message):
     assert len(failure) == 1 and failure[0].startswith("segrocket: error: "), err
     assert message in failure[0], err
     assert err.endswith(failure[0] + "\n") and "Traceback" not in err
-    if argv and argv[0] in ("derive", "screen", "chain", "simulate", "paper", "records"):
-        assert _run([*argv, "-q"])[2] == err.splitlines()[-1] + "\n"  # -q: the one line
+    if argv:  # -q, after or before the command: the one line
+        assert _run([*argv, "-q"])[2] == err.splitlines()[-1] + "\n"
+        assert _run(["-q", *argv])[2] == err.splitlines()[-1] + "\n"
 
 
 def test_huge_n_fails_fast_on_the_command_line(monkeypatch):
-    """The size check refuses N = 1e20 before any derivation starts."""
+    """N = 1e20 is beyond the symbolic limit: the numeric route's memory check refuses it
+    before any derivation or allocation starts."""
     from segrocket.symbolic import _derive
 
     def never(*args, **kwargs):
         raise AssertionError("the derivation was started")
     monkeypatch.setattr(_derive, "_derive_uncached", never)
     monkeypatch.setattr(_derive, "_derive_cached", never)
-    code, _, err = _run(["derive", "-N", "100000000000000000000"])
-    assert code == 2
-    assert "segrocket.rocket_matrices" in err
+    code, _, err = _run(["derive", "-N", "100000000000000000000", "-q"])
+    assert code == 2 and err.startswith("segrocket: error: rocket_matrices(N = "
+                                        "100000000000000000000) would need about 1.28e+42 bytes")
+    assert err.count("\n") == 1
 
 
 def test_unwritable_out_folder(tmp_path, monkeypatch):
@@ -166,7 +180,7 @@ def test_help_documents_the_exit_codes():
 
 
 def test_json_outputs_are_strict_json(files):
-    for argv in (["derive", "--format", "json"], ["screen", "--json"],
+    for argv in (["derive", "--json"], ["screen", "--json"], ["cache", "--json"],
                  ["chain", "--input=-f2", "--output", "alpha2", "--json"],
                  ["screen", "--json", "--params", files["coasting"]]):
         code, out, _ = _run(argv)

@@ -1,16 +1,18 @@
 """Command-line interface: ``segrocket <command> ...``.
 
-Every failure is printed as one line on stderr (``segrocket: error: ...``)
-with exit code 2, never as a traceback; warnings (e.g. a corrupt cache file)
-are one line too, silent with ``--quiet``. JSON output is strict JSON. The
-exit codes are in :data:`EXIT_CODES` (and ``segrocket --help``).
+Every subcommand takes the global options ``-q``/``--quiet`` and ``--json``, before or
+after its name (``segrocket -q paper`` = ``segrocket paper -q``). Required options and
+option values are checked before any work starts. Every failure is printed as one line on
+stderr (``segrocket: error: ...``) with exit code 2, never as a traceback; warnings (e.g. a
+corrupt cache file) are one line too, silent with ``--quiet``. Progress goes to stderr on
+one channel: a bar on a terminal (with tqdm), ``[segrocket] ...`` lines otherwise. JSON
+output is strict JSON. The exit codes are in :data:`EXIT_CODES` (and ``segrocket --help``).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import logging
 import os
 import sys
 import tempfile
@@ -21,7 +23,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from .._errors import SegrocketError
-from .._progress import LOGGER_NAME, cli_messages
+from .._progress import cli_messages
 
 __all__ = ["main", "build_parser", "EXIT_CODES"]
 
@@ -93,49 +95,77 @@ def _load_params(path: str | None) -> dict[str, Any] | None:
 
 def _quiet(args: argparse.Namespace) -> bool:
     """No messages and no progress bars: ``--quiet`` or JSON output."""
-    return bool(getattr(args, "quiet", False) or getattr(args, "json", False)
-                or getattr(args, "format", None) == "json")
-
-
-def _progress(args: argparse.Namespace) -> Reporter:
-    """The command's own messages: one line ``[segrocket] ...`` on stderr (via the
-    ``segrocket`` logger, whose handler :func:`main` installs unless quiet)."""
-    quiet = _quiet(args)
-    log = logging.getLogger(LOGGER_NAME)
-
-    def report(message: str) -> None:
-        if not quiet:
-            log.info("%s", message)
-    return report
+    return bool(getattr(args, "quiet", False) or getattr(args, "json", False))
 
 
 def _bars(args: argparse.Namespace) -> bool:
-    """``progress=`` of the library calls: bars on a terminal (with tqdm) unless quiet."""
-    return not _quiet(args)
+    """Whether progress is a bar: not quiet, stderr a terminal (or a Jupyter kernel's
+    stream) and tqdm installed. Else it is one ``[segrocket] ...`` line per step."""
+    from .. import _progress
+    return (not _quiet(args) and _progress._stderr_shows_bars()
+            and _progress._tqdm_class() is not None)
+
+
+def _progress(args: argparse.Namespace) -> Reporter:
+    """The command's own messages: one line ``[segrocket] ...`` on stderr (above the
+    bar when one is drawn); nothing when quiet."""
+    from .._progress import write_line
+    quiet = _quiet(args)
+
+    def report(message: str) -> None:
+        if not quiet:
+            write_line(f"[segrocket] {message}")
+    return report
 
 
 def _add_model_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--segments", "-N", type=int, default=3, metavar="N",
-                   help="number of segments (default 3)")
+                   help="number of segments (default 3); beyond the symbolic derivation's "
+                        "limit (N > 200) the model is built numerically "
+                        "(segrocket.rocket_matrices)")
     p.add_argument("--nonuniform", action="store_true",
                    help="per-segment parameters m_i, I_i, h_i, k_j")
     p.add_argument("--params", metavar="FILE.json",
                    help='JSON object of parameters, e.g. {"m": 5e4, "k": [6e7, 5e7]}; '
                         "missing keys take the Vega values of Table 1")
-    p.add_argument("--quiet", "-q", action="store_true", help="no progress messages on stderr")
+
+
+def _symbolic(args: argparse.Namespace) -> bool:
+    """Whether the model is within the symbolic derivation's limits (checked, cheap)."""
+    from ..model._parameters import check_segments
+    from ..symbolic._limits import check_model_size
+    try:
+        check_model_size(check_segments(args.segments), not args.nonuniform)
+    except SegrocketError:
+        return False
+    return True
 
 
 def _model(args: argparse.Namespace, report: Reporter) -> tuple[Any, Any]:
+    """``(symbolic model or None, numeric model)`` of the model options.
+
+    Within the symbolic limits: :func:`segrocket.derive` (from the model cache when there);
+    beyond them: the SymPy-free :func:`segrocket.rocket_matrices` (``None`` as the symbolic
+    model).
+    """
     from ..model._parameters import check_segments
-    from ..symbolic._derive import derive
-    from ..symbolic._limits import check_model_size
     params = _load_params(args.params)
-    check_model_size(check_segments(args.segments), not args.nonuniform)
+    n = check_segments(args.segments)
     kind = "" if not args.nonuniform else "non-uniform "
-    report(f"deriving the N = {args.segments} {kind}rocket with Kane's method "
-           f"(or loading it from the model cache)")
     start = time.perf_counter()
-    rocket = derive(args.segments, uniform=not args.nonuniform, progress=_bars(args))
+    if not _symbolic(args):
+        from ..model._matrices import rocket_matrices
+        from ..symbolic._limits import MAX_SEGMENTS
+        report(f"N = {n} {kind}segments is beyond the symbolic derivation (N <= "
+               f"{MAX_SEGMENTS}, bounded memory): building the numbers with "
+               f"segrocket.rocket_matrices")
+        numeric = rocket_matrices(n, params)
+        report(f"built in {time.perf_counter() - start:.2f} s")
+        return None, numeric
+    from ..symbolic._derive import derive
+    report(f"deriving the N = {n} {kind}rocket with Kane's method "
+           f"(or loading it from the model cache)")
+    rocket = derive(n, uniform=not args.nonuniform, progress=_bars(args))
     took = time.perf_counter() - start
     if rocket.loaded_from is not None:
         report(f"loaded from the cache {rocket.loaded_from} in {took:.2f} s")
@@ -161,24 +191,57 @@ def _output_folder(out: str) -> Path:
         raise CLIError(f"--out {out!r} is a file, not a folder")
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=folder):
-            pass
     except OSError as exc:
         raise CLIError(f"cannot write into the folder {out!r}: {exc.strerror or exc}") \
             from None
+    _probe_write(folder)
     return folder
 
 
+def _probe_write(folder: Path) -> None:
+    """A CLIError unless a file can be created in ``folder`` (probed with a temporary
+    file, which also works as root, where permission bits do not stop writes)."""
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise CLIError(f"cannot write into the folder {str(folder)!r}: "
+                       f"{exc.strerror or exc}") from None
+
+
+def _output_file(path: str, option: str) -> Path:
+    """``path`` as a file that can be written (its folder exists and is writable, it is not
+    a folder); checked before any work. A CLIError otherwise."""
+    out = Path(path)
+    if out.is_dir():
+        raise CLIError(f"{option} {path!r} is a folder, not a file")
+    folder = out.parent
+    if not folder.is_dir():
+        raise CLIError(f"{option} {path!r}: the folder {str(folder)!r} does not exist")
+    _probe_write(folder)
+    return out
+
+
 def _cmd_derive(args: argparse.Namespace) -> int:
+    if args.latex and args.json:
+        raise CLIError("--latex and --json exclude each other: --latex prints the symbolic "
+                       "equations, --json the numeric matrices")
+    if args.latex and not _symbolic(args):
+        from ..symbolic._limits import check_model_size
+        try:
+            check_model_size(args.segments, not args.nonuniform)
+        except SegrocketError as exc:
+            raise CLIError(f"--latex needs the symbolic model: {exc}") from None
     report = _progress(args)
     rocket, numeric = _model(args, report)
-    if args.format == "json":
+    if args.json:
         _print_json(numeric.to_dict())
-    elif args.format == "latex":
+    elif args.latex:
         print(rocket.latex())
     else:
-        print(repr(rocket))
-        print()
+        if rocket is not None:
+            print(repr(rocket))
+            print()
         print(repr(numeric))
     return 0
 
@@ -190,10 +253,20 @@ def _cmd_cache(args: argparse.Namespace) -> int:
     if args.clear:
         removed = cache.clear()
         n_temp = sum(p.name.endswith(".tmp") for p in removed)
+        if args.json:
+            _print_json({"folder": str(folder),
+                         "removed": [p.name for p in removed if not p.name.endswith(".tmp")],
+                         "removed_temporary": [p.name for p in removed
+                                               if p.name.endswith(".tmp")]})
+            return 0
         extra = f" and {n_temp} orphaned temporary file(s)" if n_temp else ""
         print(f"removed {len(removed) - n_temp} cached model(s){extra} from {folder}")
         return 0
     size = sum(f.lstat().st_size for f in models + temporaries)
+    if args.json:
+        _print_json({"folder": str(folder), "models": [f.name for f in models],
+                     "temporary": [f.name for f in temporaries], "bytes": size})
+        return 0
     print(f"model cache: {folder} ({len(models)} file(s), {size / 1e6:.2f} MB)")
     for f in models:
         print(f"  {f.name}")
@@ -207,8 +280,12 @@ def _cmd_cache(args: argparse.Namespace) -> int:
 
 def _cmd_records(args: argparse.Namespace) -> int:
     from ..symbolic._records import write_records
-    for path in write_records(_output_folder(args.out), progress=_bars(args)):
-        print(path)
+    paths = write_records(_output_folder(args.out), progress=_bars(args))
+    if args.json:
+        _print_json([str(path) for path in paths])
+    else:
+        for path in paths:
+            print(path)
     return 0
 
 
@@ -225,11 +302,11 @@ def _json_safe(value: Any) -> Any:
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
-    from ._paper import format_report, reproduce_paper
     out: Path | str = args.out
     if not args.no_figures:
         _headless_matplotlib()
         out = _output_folder(args.out)
+    from ._paper import format_report, reproduce_paper
     result = reproduce_paper(out, figures=not args.no_figures, progress=_progress(args))
     if args.json:
         _print_json(_json_safe(result))
@@ -239,11 +316,14 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 
 def _cmd_screen(args: argparse.Namespace) -> int:
+    if bool(args.input) != bool(args.output):
+        raise CLIError("--input and --output go together (screen one pair), e.g. --input delta "
+                       "--output alpha1; without both, every pair is screened")
     from ..core._modal import modal_form
     from ..core._screening import screen
+    given = [(args.input, args.output)] if args.input else None
     report = _progress(args)
     _, numeric = _model(args, report)
-    given = [_pair_args(args)] if args.input or args.output else None
     pairs = screen(modal_form(numeric), pairs=given)
     if args.json:
         _print_json([{"input": p.input, "output": p.output, "feasible": p.feasible,
@@ -255,17 +335,11 @@ def _cmd_screen(args: argparse.Namespace) -> int:
     return 0
 
 
-def _pair_args(args: argparse.Namespace) -> tuple[str, str]:
-    if not args.input or not args.output:
-        raise CLIError("--input and --output are required, e.g. --input delta --output alpha1")
-    return args.input, args.output
-
-
 def _cmd_chain(args: argparse.Namespace) -> int:
     from ..core._rocket_chain import rocket_chain
     report = _progress(args)
     _, numeric = _model(args, report)
-    chain = rocket_chain(numeric, *_pair_args(args), certify=args.certify)
+    chain = rocket_chain(numeric, args.input, args.output, certify=args.certify)
     if args.json:
         _print_json({"input": chain.input, "output": chain.output, "sign": chain.sign,
                      "signed_input": chain.signed_input,
@@ -277,59 +351,6 @@ def _cmd_chain(args: argparse.Namespace) -> int:
     else:
         print(repr(chain))
     return 0
-
-
-def _limits(text: str | None) -> dict[str, float] | None:
-    """``"delta=0.1,f3=2e5"`` -> ``{"delta": 0.1, "f3": 2e5}``."""
-    if text is None:
-        return None
-    out = {}
-    for item in text.split(","):
-        name, sep, value = item.partition("=")
-        try:
-            out[name.strip()] = float(value)
-        except ValueError:
-            raise CLIError(f"limits must read NAME=VALUE[,NAME=VALUE], e.g. delta=0.1,f3=2e5; "
-                           f"got {item!r}") from None
-        if not sep:
-            raise CLIError(f"limits must read NAME=VALUE, got {item!r}")
-    return out
-
-
-def _cmd_simulate(args: argparse.Namespace) -> int:
-    from ..wavecontrol._simulation import simulate
-    report = _progress(args)
-    _, numeric = _model(args, report)
-    plant = None
-    if args.nonlinear:
-        report(f"building the nonlinear N = {args.segments} rocket (the multibody engine)")
-        plant = numeric.description.nonlinear()
-    report("closing the WBC loop and simulating the step response")
-    resp = simulate(numeric, *_pair_args(args), omega=args.omega, k0=args.k0,
-                    actuator_lag=args.lag, sensor_delay=args.delay, r=args.step,
-                    t_end=args.t_end, plant=plant, saturation=_limits(args.saturate),
-                    rate_limit=_limits(args.rate_limit))
-    if args.json:  # a settling time that does not exist (inf) is null
-        from ..core._rocket_chain import rocket_chain
-        chain = rocket_chain(numeric, *_pair_args(args))
-        _print_json(_json_safe({"input": chain.signed_input,
-                                "input_weights": dict(chain.input_weights),
-                                "output_weights": dict(chain.output_weights),
-                                "sensor": resp.sensor, "stable": resp.stable,
-                                "at_rest": resp.at_rest, "final": resp.final,
-                                "settling_time": resp.settling_time,
-                                "overshoot": resp.overshoot, "t_end": float(resp.t[-1]),
-                                "plant": resp.plant,
-                                "peak_input": {k: float(abs(v).max()) for k, v in
-                                               resp.actuators.items()}}))
-    else:
-        print(resp.summary())
-        for name, values in resp.actuators.items():
-            print(f"peak |{name}| = {abs(values).max():.4g}")
-    if not resp.stable:
-        report("the closed loop is unstable")
-        return EXIT_UNSTABLE
-    return EXIT_OK
 
 
 # --- segrocket converge (the continuum limit) ----------------------------------------------
@@ -359,12 +380,13 @@ def _segment_list(text: str) -> list[int]:
 
 
 def _cmd_converge(args: argparse.Namespace) -> int:
+    segments = _segment_list(args.segments)
+    pair = (args.input.strip(), args.output.strip())
+    if not all(pair):
+        raise CLIError(f"--input and --output must name an actuator and a sensor such as "
+                       f"delta and alpha1; got {args.input!r} and {args.output!r}")
     from ._convergence import convergence
     report = _progress(args)
-    segments = _segment_list(args.segments)
-    if args.pair.count(",") != 1:
-        raise CLIError(f"--pair must be input,output such as delta,alpha1; got {args.pair!r}")
-    pair = tuple(x.strip() for x in args.pair.split(","))
     report(f"splitting the {args.length:g} m, {args.mass:g} kg rocket (EI = {args.EI:g} N m^2, "
            f"T = {args.thrust:g} N) into N = {', '.join(map(str, segments))} segments")
     study = convergence(length=args.length, mass=args.mass, EI=args.EI, thrust=args.thrust,
@@ -372,7 +394,7 @@ def _cmd_converge(args: argparse.Namespace) -> int:
                         settling=not args.no_settling, reference=not args.no_reference,
                         progress=_bars(args))
     if args.json:
-        print(json.dumps(study.to_dict()))
+        _print_json(_json_safe(study.to_dict()))
         return 0
     print(study.table(markdown=args.markdown))
     print()
@@ -398,34 +420,30 @@ def _add_converge_parser(command: Callable[[str, str], argparse.ArgumentParser])
     p.add_argument("--thrust", type=float, default=2.3e6, help="thrust [N] (default 2.3e6)")
     p.add_argument("--segments", default="2,4,...,64", metavar="N1,N2,...",
                    help="the N, e.g. 2,4,8,16 or 2,4,...,64 (doubling; default)")
-    p.add_argument("--pair", default="delta,alpha1", help="actuator,sensor of the chains")
+    p.add_argument("--input", default="delta", help="actuator of the chains (default delta)")
+    p.add_argument("--output", default="alpha1", help="sensor of the chains (default alpha1)")
     p.add_argument("--no-settling", action="store_true", help="skip the WBC step responses")
     p.add_argument("--no-reference", action="store_true", help="skip the finite-element beam")
     p.add_argument("--markdown", action="store_true", help="the table as Markdown")
-    p.add_argument("--json", action="store_true", help="machine-readable output")
-    p.add_argument("--quiet", "-q", action="store_true", help="no progress messages on stderr")
     p.set_defaults(func=_cmd_converge)
 
 
 EXAMPLES = {
-    "derive": "example:\n  segrocket derive --segments 3 --format json | python -m json.tool",
+    "derive": ("example:\n  segrocket derive --segments 3 --json | python -m json.tool\n"
+               "  segrocket derive -N 2 --latex"),
     "records": "example:\n  segrocket records --out derivation/records",
     "cache": ("the folder is $SEGROCKET_CACHE_DIR if set, else the per-user cache folder\n"
-              "example:\n  segrocket cache\n  segrocket cache --clear"),
+              "example:\n  segrocket cache\n  segrocket cache --clear --json"),
     "paper": ("example:\n  segrocket paper --out segrocket-paper\n"
               "  segrocket paper --json | python -m json.tool"),
     "screen": ("example:\n  segrocket screen --segments 4 --json\n"
-               "  segrocket screen --input f2=1,f3=0.25 --output alpha2"),
+               "  segrocket screen --input f2=1,f3=0.25 --output alpha2\n"
+               "  segrocket screen -N 250   (beyond N = 200: the numeric model)"),
     "chain": ("example:\n  segrocket chain --segments 3 --input=-f2 --output alpha2\n"
               "  segrocket chain --input f2=-1,f3=-0.25 --output alpha2   (a blended actuator)"),
-    "simulate": ("JSON: a settling time that does not exist (no settling) is null; exit code 4\n"
-                 "if the closed loop is unstable\n"
-                 "example:\n"
-                 "  segrocket simulate --segments 3 --input delta --output alpha1 --delay 0.002\n"
-                 "  segrocket simulate --input delta --output alpha1 --nonlinear --step 0.5 "
-                 "--saturate delta=0.1"),
     "converge": ("example:\n  segrocket converge --length 30 --mass 1.5e5 --EI 6e8 --thrust 2.3e6 "
-                 "--segments 2,4,...,64\n  segrocket converge --segments 4,8,16 --json"),
+                 "--segments 2,4,...,64\n  segrocket converge --segments 4,8,16 --input=-f2 "
+                 "--output alpha2 --json"),
 }
 
 
@@ -433,66 +451,62 @@ def _exit_code_help() -> str:
     return "exit codes:\n" + "\n".join(f"  {code:<4} {text}" for code, text in EXIT_CODES.items())
 
 
+def _global_options(parser: argparse.ArgumentParser, *, suppress: bool) -> None:
+    """``-q/--quiet`` and ``--json``, on the main parser (default ``False``) and on every
+    subcommand (default not set, so that ``segrocket -q paper`` keeps the main parser's
+    value)."""
+    default: Any = argparse.SUPPRESS if suppress else False
+    parser.add_argument("-q", "--quiet", action="store_true", default=default,
+                        help="no progress messages on stderr (errors are still shown)")
+    parser.add_argument("--json", action="store_true", default=default,
+                        help="machine-readable output on stdout (strict JSON); no progress")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``segrocket`` argument parser (one sub-command per stage)."""
     from .._version import __version__
     parser = _Parser(
         prog="segrocket",
-        description="Equivalent mass-spring models of multibody spacecraft for wave-based control.",
+        description="Equivalent mass-spring models of multibody spacecraft for wave-based "
+                    "control. -q and --json work before or after the command.",
         epilog=_exit_code_help(), formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"segrocket {__version__}")
+    _global_options(parser, suppress=False)
+    common = _Parser(add_help=False)
+    _global_options(common, suppress=True)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def command(name: str, help_: str) -> argparse.ArgumentParser:
         return sub.add_parser(name, help=help_, description=help_, epilog=EXAMPLES.get(name),
+                              parents=[common],
                               formatter_class=argparse.RawDescriptionHelpFormatter)
 
     p = command("derive", "derive the linearised N-segment rocket (Kane's method)")
     _add_model_options(p)
-    p.add_argument("--format", choices=("text", "latex", "json"), default="text",
-                   help="text (default), latex (symbolic equations) or json (numeric matrices)")
+    p.add_argument("--latex", action="store_true",
+                   help="the symbolic equations as LaTeX (--json: the numeric matrices)")
     p.set_defaults(func=_cmd_derive)
 
     p = command("paper", "reproduce the paper end to end on the Vega defaults (Table 1)")
     p.add_argument("--out", default="segrocket-paper", help="folder for the PNG figures")
-    p.add_argument("--json", action="store_true",
-                   help="print one JSON object instead of the report")
     p.add_argument("--no-figures", action="store_true",
                    help="skip the figures (no matplotlib needed)")
-    p.add_argument("--quiet", "-q", action="store_true", help="no progress messages on stderr")
     p.set_defaults(func=_cmd_paper)
 
-    pipeline = (("screen", "check every actuator/sensor pair (Eq. 30/31)", _cmd_screen),
-                ("chain", "equivalent mass-spring chain of one pair", _cmd_chain),
-                ("simulate", "WBC closed-loop step response of one pair", _cmd_simulate))
-    for name, help_, func in pipeline:
+    for name, help_, func in (("screen", "check every actuator/sensor pair (Eq. 30/31)",
+                               _cmd_screen),
+                              ("chain", "equivalent mass-spring chain of one pair", _cmd_chain)):
         p = command(name, help_)
         _add_model_options(p)
-        p.add_argument("--json", action="store_true", help="machine-readable output")
-        p.add_argument("--input", help="actuator: delta, f1, ... (a leading - negates it), "
-                       "or a blend NAME=WEIGHT[,...] such as delta=1,f3=-0.2"
-                       + (" (with --output: screen this pair only)" if name == "screen" else ""))
-        p.add_argument("--output", help="sensor: alpha1, ..., or a blend such as "
-                       "alpha1=0.5,alpha3=0.5 (weights normalised to sum 1)")
+        _add_pair_options(p, required=name != "screen")
         if name == "chain":
             p.add_argument("--certify", action="store_true",
                            help="the full a-posteriori certificate (every weight of the chain's "
                            "Jacobi matrix and of its dual), not only the default check")
-        if name == "simulate":
-            p.add_argument("--omega", type=float, help="WBC bandwidth (default sqrt(k1/m1))")
-            p.add_argument("--k0", type=float, help="WBC virtual spring (default k1)")
-            p.add_argument("--lag", type=float, default=0.0, help="actuator lag time constant [s]")
-            p.add_argument("--delay", type=float, default=0.0, help="sensor delay [s]")
-            p.add_argument("--step", type=float, default=1.0, help="reference step r [rad]")
-            p.add_argument("--t-end", type=float, help="simulated time [s]")
-            p.add_argument("--nonlinear", action="store_true",
-                           help="close the loop around the nonlinear rocket (exact kinematics)")
-            p.add_argument("--saturate", metavar="NAME=LIMIT[,...]",
-                           help="input limits, e.g. delta=0.1 (rad) or f3=2e5 (N)")
-            p.add_argument("--rate-limit", metavar="NAME=RATE[,...]",
-                           help="input rate limits [units/s] (needs --lag)")
         p.set_defaults(func=func)
 
+    from ._cli_simulate import add_simulate_parser
+    add_simulate_parser(command)
     _add_converge_parser(command)
     from ._cli_optimise import add_optimise_parser
     add_optimise_parser(command)
@@ -503,18 +517,29 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = command("records", "regenerate the Markdown derivation records")
     p.add_argument("--out", default="derivation/records", help="output folder")
-    p.add_argument("--quiet", "-q", action="store_true", help="no progress messages on stderr")
     p.set_defaults(func=_cmd_records)
     return parser
 
 
-def _headless_matplotlib() -> None:
-    """The CLI only writes files: select the non-interactive Agg backend for this process."""
+def _add_pair_options(p: argparse.ArgumentParser, *, required: bool) -> None:
+    """``--input`` and ``--output`` of one actuator/sensor pair (or blend)."""
+    p.add_argument("--input", required=required,
+                   help="actuator: delta, f1, ... (a leading - negates it: --input=-f2), "
+                        "or a blend NAME=WEIGHT[,...] such as delta=1,f3=-0.2"
+                        + ("" if required else " (with --output: screen this pair only)"))
+    p.add_argument("--output", required=required,
+                   help="sensor: alpha1, ..., or a blend such as "
+                        "alpha1=0.5,alpha3=0.5 (weights normalised to sum 1)")
+
+
+def _headless_matplotlib(without: str = "pass --no-figures") -> None:
+    """The CLI only writes files: select the non-interactive Agg backend for this process;
+    a CLIError naming the extra (and ``without``, what to do instead) without matplotlib."""
     try:
         import matplotlib
     except ImportError:
-        raise CLIError("the figures need matplotlib: pip install 'segrocket[plot]', or pass "
-                       "--no-figures") from None
+        raise CLIError(f"the figures need matplotlib: pip install 'segrocket[plot]', or "
+                       f"{without}") from None
     matplotlib.use("Agg")
 
 
@@ -542,8 +567,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     with warnings.catch_warnings():
         warnings.filterwarnings("always", category=CacheWarning)
         warnings.showwarning = _one_line_warnings(bool(getattr(args, "quiet", False)))
-        try:
-            with cli_messages(not _quiet(args)):
+        try:  # one progress channel: the bars, or else one line per step
+            with cli_messages(not _quiet(args) and not _bars(args)):
                 return int(args.func(args))
         except (SegrocketError, CLIError) as exc:
             return _error(str(exc))

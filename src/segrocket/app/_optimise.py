@@ -555,19 +555,22 @@ def _search(problem: _Problem, starts: list[FloatArray], seed: int, maxiter: int
     sample = qmc.LatinHypercube(d=problem.size, seed=seed).random(size)
     population = low + sample * (high - low)
     population[:len(starts)] = np.clip(np.array(starts), low, high)
-    with track(progress, "optimise_blend", maxiter, unit="generation") as bar:
+    # one step per generation, and a last one for the polish: the last message's value is
+    # the result's (the polish improves on the best member of the last generation)
+    with track(progress, "optimise_blend", maxiter + 1, unit="step") as bar:
         def step(xk: FloatArray, convergence: float) -> None:
             # (xk, convergence): the callback signature of every SciPy from 1.10 on
             bar.step(f"best {problem.objective} {_shown(problem, problem.best)}")
         found = scipy.optimize.differential_evolution(
             problem.evaluate, bounds, init=population, seed=seed, maxiter=maxiter, tol=1e-6,
             polish=False, callback=step)
-    best_x, best_f = np.asarray(found.x), float(found.fun)
-    polish = scipy.optimize.minimize(problem.evaluate, best_x, method="Nelder-Mead",
-                                     bounds=bounds, options={"maxfev": 20 * problem.size,
-                                                             "xatol": 1e-6, "fatol": 1e-9})
-    if polish.fun < best_f:
-        best_x = np.asarray(polish.x)
+        best_x, best_f = np.asarray(found.x), float(found.fun)
+        polish = scipy.optimize.minimize(problem.evaluate, best_x, method="Nelder-Mead",
+                                         bounds=bounds, options={"maxfev": 20 * problem.size,
+                                                                 "xatol": 1e-6, "fatol": 1e-9})
+        if polish.fun < best_f:
+            best_x, best_f = np.asarray(polish.x), float(polish.fun)
+        bar.step(f"best {problem.objective} {_shown(problem, best_f)} (polished)")
     return best_x
 
 
