@@ -131,12 +131,13 @@ def _add_model_options(p: argparse.ArgumentParser) -> None:
 
 
 def _symbolic(args: argparse.Namespace) -> bool:
-    """Whether the model is within the symbolic derivation's limits (checked, cheap)."""
-    from ..model._parameters import check_segments
+    """Whether the model is within the symbolic derivation's limits (N and the estimated
+    memory; integer arithmetic only). ``args.segments`` is a checked N >= 1."""
+    from .._errors import SegmentCountError
     from ..symbolic._limits import check_model_size
     try:
-        check_model_size(check_segments(args.segments), not args.nonuniform)
-    except SegrocketError:
+        check_model_size(args.segments, not args.nonuniform)
+    except SegmentCountError:
         return False
     return True
 
@@ -226,7 +227,7 @@ def _cmd_derive(args: argparse.Namespace) -> int:
     if args.latex and args.json:
         raise CLIError("--latex and --json exclude each other: --latex prints the symbolic "
                        "equations, --json the numeric matrices")
-    if args.latex and not _symbolic(args):
+    if args.latex and args.segments >= 1 and not _symbolic(args):
         from ..symbolic._limits import check_model_size
         try:
             check_model_size(args.segments, not args.nonuniform)

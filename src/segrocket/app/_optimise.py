@@ -395,7 +395,9 @@ def optimise_blend(rocket: NumericRocket, *, inputs: Sequence[str] | None = None
         Population size per searched variable (at least the single pairs).
     progress : bool or callable, optional
         ``True``: a progress bar on a terminal (tqdm); a callable gets a
-        message per generation; messages are logged (logger ``"segrocket"``).
+        message per generation and a last one with the value after the
+        Nelder-Mead polish (the result's); messages are logged (logger
+        ``"segrocket"``).
 
     Returns
     -------
