@@ -112,13 +112,10 @@ def test_keywords_start_with_the_papers():
     assert _project()["keywords"][:len(paper)] == paper
 
 
-def test_project_urls_point_at_something_that_ships():
-    """Each Project-URL is an https URL or a documentation path of the sdist (the project has
-    no public host yet)."""
-    urls = _project()["urls"]
-    assert "Documentation" in urls
-    for label, target in urls.items():
-        assert target.startswith("https://") or _in_sdist(target), (label, target)
+def test_project_urls_are_https():
+    """Each Project-URL (none until the project has a public host) is an https URL."""
+    for label, target in _project().get("urls", {}).items():
+        assert target.startswith("https://"), (label, target)
 
 
 def _images(markdown):
@@ -158,7 +155,8 @@ def test_built_wheel_metadata(tmp_path):
     assert "segrocket/py.typed" in names
     assert meta.get_all("Classifier") == project["classifiers"]
     assert meta["Keywords"].split(",") == project["keywords"]
-    assert meta.get_all("Project-URL") == [f"{k}, {v}" for k, v in project["urls"].items()]
+    assert (meta.get_all("Project-URL") or []) == [
+        f"{k}, {v}" for k, v in project.get("urls", {}).items()]
     assert meta["Requires-Python"] == project["requires-python"]
     assert meta["Description-Content-Type"] == "text/markdown"
     body = meta.get_payload()
