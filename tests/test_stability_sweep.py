@@ -9,17 +9,21 @@ Every failure must be a :class:`segrocket.SegrocketError` that is not an interna
 
 The closed formulas of ``tests/rocket_closed_form.py`` in 50 digits give the exact model.
 The assembly (``segrocket.model._engine``) rounds each entry by a few eps of its own size
-(``tests/test_multibody.py``), but on 5 of the 200 rockets a flutter point moves by 5e-10 to
-4e-4 under so small a change (the exact matrices correctly rounded to doubles miss the
-certified bracket as well): the comparison with the exact model is the strict expected
-failure below until the certificate carries the rounding of the matrices' entries.
+(``tests/test_multibody.py``), and on some of these rockets a flutter point moves by 5e-10
+to 4e-4 under so small a change: the certificate holds for every model within
+``DATA_ROUNDING`` eps of each entry, so against the exact model as well, or the critical
+thrust is refused as ill-conditioned with respect to the model's own data.
 """
+
+import itertools
+import re
 
 import mpmath
 import numpy as np
 import pytest
 
 import segrocket
+from segrocket.core._stability import DATA_ROUNDING
 from segrocket.model._matrices import linear_parts
 
 DPS = 50
@@ -77,8 +81,24 @@ def _verdict(M, K1, springs, thrust):
     return True if all(mpmath.re(v) > tol * top for v in values) else None
 
 
-def _check(n, params, exact=False):
-    """``None`` if the certificate holds (or a clear error was raised), else a message."""
+def _perturbed(M, K1, signs):
+    """``M``, ``K1`` (floats) in mpmath with each entry ``x`` moved to ``x (1 + DATA_ROUNDING
+    eps s)``, ``s`` from ``signs(shape)`` in [-1, 1] (mirrored for the symmetric M)."""
+    size = mpmath.mpf(DATA_ROUNDING) * mpmath.mpf(float(np.finfo(float).eps))
+    s_m = np.triu(signs(M.shape))
+    s_m = s_m + np.triu(s_m, 1).T
+    return tuple(mpmath.matrix([[mpmath.mpf(x) * (1 + size * mpmath.mpf(f))
+                                 for x, f in zip(row, row_s, strict=True)]
+                                for row, row_s in zip(A, S, strict=True)])
+                 for A, S in ((M, s_m), (K1, signs(K1.shape))))
+
+
+def _check(n, params, exact=False, perturbations=()):
+    """``None`` if the certificate holds (or a clear error was raised), else a message.
+
+    The certified bracket is decided on the model as assembled, and on the exact model
+    (``exact``) and on the assembled one perturbed by each of ``perturbations`` (sign
+    patterns, :func:`_perturbed`)."""
     try:
         crit = segrocket.critical_thrust(n, params)
     except segrocket.SegrocketError as error:
@@ -87,25 +107,67 @@ def _check(n, params, exact=False):
         if "internal" in str(error) or not isinstance(error, clear):
             return f"N = {n}: {type(error).__name__}: {error}"
         return None
+    parts = linear_parts(n, params)
+    d = crit.accuracy
     with mpmath.workdps(DPS):
+        models = {"assembled": tuple(mpmath.matrix(a.tolist())
+                                     for a in (parts.M, parts.K_thrust))}
         if exact:
-            M, K1 = _closed_form_mp(n, params)
-        else:
-            parts = linear_parts(n, params)
-            M, K1 = (mpmath.matrix(a.tolist()) for a in (parts.M, parts.K_thrust))
-        d = crit.accuracy
-        below = _verdict(M, K1, params["k"], crit.thrust * (1 - d))
-        above = _verdict(M, K1, params["k"], crit.thrust * (1 + d))
-    if below is True and above is False:
-        return None
-    return (f"N = {n}: {crit.kind} at {crit.thrust!r} +- {d:g}: 50 digits say "
-            f"stable below {below}, unstable above {above is False}")
+            models["exact"] = _closed_form_mp(n, params)
+        for i, signs in enumerate(perturbations):
+            models[f"perturbation {i}"] = _perturbed(parts.M, parts.K_thrust, signs)
+        for name, (M, K1) in models.items():
+            below = _verdict(M, K1, params["k"], crit.thrust * (1 - d))
+            above = _verdict(M, K1, params["k"], crit.thrust * (1 + d))
+            if not (below is True and above is False):
+                return (f"N = {n}: {crit.kind} at {crit.thrust!r} +- {d:g}: 50 digits of "
+                        f"the {name} model say stable below {below}, unstable above "
+                        f"{above is False}")
+    return None
 
 
 @pytest.mark.parametrize("n, params", list(_cases(10, seed=7)))
 def test_certificate_holds_in_50_digits(n, params):
-    """Ten random wide-range rockets: the certified bracket holds in 50 digits."""
-    assert _check(n, params) is None
+    """Ten random wide-range rockets: the certified bracket holds in 50 digits, for the
+    model as assembled and for the exact one."""
+    assert _check(n, params, exact=True) is None
+
+
+def _sign_patterns(seed=0):
+    """Sign patterns of a perturbation: all +1, all -1, a checkerboard, uniform in [-1, 1]."""
+    rng = np.random.default_rng(seed)
+    return (np.ones, lambda shape: -np.ones(shape),
+            lambda shape: (-1.0) ** np.add.outer(*map(np.arange, shape)),
+            lambda shape: rng.uniform(-1, 1, shape))
+
+
+# flutter points of the 200-rocket sweep certified in double precision (96, 169) and
+# in the 50-digit refinement (21, 52)
+@pytest.mark.parametrize("case", [96, 169, 21, 52])
+def test_certificate_holds_for_every_rounding_of_the_data(case):
+    """The certified bracket of a flutter holds in 50 digits on the model with every entry
+    of M and K_thrust moved by up to DATA_ROUNDING eps of itself, in four sign patterns."""
+    n, params = next(itertools.islice(_cases(200), case, None))
+    assert segrocket.critical_thrust(n, params).kind == "flutter"
+    assert _check(n, params, perturbations=_sign_patterns()) is None
+
+
+def test_flutter_moved_by_the_rounding_of_its_data_is_refused():
+    """A wide-range rocket whose exact model (closed formulas, 50 digits) is still stable
+    1e-6 above the flutter point of the model as assembled (which flutters there): the
+    critical thrust is refused, naming the model's own data as the cause."""
+    n, params = next(itertools.islice(_cases(200), 61, None))
+    with pytest.raises(segrocket.IllConditionedError,
+                       match="ill-conditioned with respect to the model's own data") as info:
+        segrocket.critical_thrust(n, params)
+    thrust = float(re.search(r"at T = (\S+) N of the model as assembled", str(info.value))[1])
+    parts = linear_parts(n, params)
+    with mpmath.workdps(DPS):
+        exact = _closed_form_mp(n, params)
+        assembled = tuple(mpmath.matrix(a.tolist()) for a in (parts.M, parts.K_thrust))
+        above = thrust * (1 + 1e-6)
+        assert _verdict(*assembled, params["k"], above) is False
+        assert _verdict(*exact, params["k"], above) is True
 
 
 @pytest.mark.slow
@@ -117,11 +179,9 @@ def test_sweep_of_200_wide_range_rockets():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the certificate omits the rounding of the entries "
-                   "of M and K_thrust (a few eps each), which moves 5 of these flutter points "
-                   "by 5e-10..4e-4")
 def test_sweep_against_the_exact_closed_form_model():
-    """The same 200 rockets against the closed formulas in 50 digits (the exact model)."""
+    """The same 200 rockets against the closed formulas in 50 digits (the exact model):
+    no certificate that they contradict."""
     bad = [msg for n, params in _cases(200) if (msg := _check(n, params, exact=True))
            is not None]
     assert bad == []

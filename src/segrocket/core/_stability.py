@@ -58,8 +58,15 @@ Where these bounds do not certify the requested accuracy in double
 precision, the pencil is formed again from the model's matrices in 50-digit
 arithmetic (up to 10 elastic modes) and the loss of stability located and
 decided there; otherwise an :class:`~segrocket.IllConditionedError`. The
-certificate is one of the model as assembled (:func:`linear_parts`): the
-rounding of that assembly is not in it.
+certificate holds for every model within :data:`DATA_ROUNDING` eps of each
+entry of the model's matrices ``M``, ``K_thrust`` and the springs as
+assembled (:func:`linear_parts`), so for the exact model too: that
+perturbation enters the formation bounds of the double-precision route, and
+the 50-digit route decides stability on first-order perturbation discs of
+the critical eigenvalues. A critical thrust that the rounding of the model's
+own data moves by more than the accuracy asked for (a near-double root of
+the flutter function, say) is refused with an IllConditionedError naming
+that cause.
 """
 
 from __future__ import annotations
@@ -102,6 +109,14 @@ _CERTIFY = (1e-10, 1e-9, 3e-9, 1e-8, 3e-8, 1e-7, 1e-6)
 #: The accuracy :func:`critical_thrust` guarantees.
 ACCURACY = 1e-8
 _EPS = float(np.finfo(float).eps)
+#: Componentwise relative rounding, in units of eps, of the rocket's matrices ``M`` and
+#: ``K_thrust`` as assembled (:func:`segrocket.model._engine.linear_parts_of`), taken
+#: for the springs too: the assembly rounds each entry within about 4 eps of the sum of
+#: the magnitudes of its exact terms (the 50-digit oracle of ``tests/test_multibody.py``;
+#: at most 3.2 eps of the entry itself on the 200 wide-range rockets of
+#: ``tests/test_stability_sweep.py``). A critical thrust is certified for every model
+#: within this perturbation of the assembled one, so for the exact model too.
+DATA_ROUNDING = 4.0
 #: Largest elastic pencil whose certificate is refined in :data:`_DPS`-digit arithmetic
 #: when the double-precision one cannot be established.
 _REFINE_SIZE = 10
@@ -205,8 +220,9 @@ class DeflatedPencil:
 
     ``formation`` bounds, componentwise, the rounding of forming the pencil:
     ``(E0, E1, ES)`` with ``|K0 - K0_exact| <= E0`` and so on, where the exact
-    pencil is that of the model's matrices as given (``None``: formed
-    exactly). ``source`` holds those matrices ``(M, K_thrust, springs)`` of a
+    pencil is that of the model's matrices as given, or within
+    :data:`DATA_ROUNDING` eps of them entrywise for a rocket's pencil
+    (``None``: formed exactly). ``source`` holds those matrices ``(M, K_thrust, springs)`` of a
     rocket whose rigid rotation is coordinate 0, from which the pencil is
     formed again in higher precision when a certificate needs it (``None``:
     not available).
@@ -412,13 +428,18 @@ def deflated_pencil(parts: LinearParts) -> DeflatedPencil:
         # componentwise rounding of the Schur complements (a product, a quotient, a
         # difference: gamma_3 of the operands' magnitudes, whatever the cancellation),
         # then of the scaling (a square root, a quotient, two products: gamma_5 relative)
-        ES = (_gamma(3) * (np.abs(M[1:, 1:]) + np.abs(np.outer(m0p, m0p) / m00))
+        # and the data: M, K_thrust and the springs each within DATA_ROUNDING eps of
+        # their exact entries, which moves a Schur complement a - b c / d by at most
+        # that relative size times |a| + 3 |b c / d| (first order)
+        mm, mk = np.abs(np.outer(m0p, m0p) / m00), np.abs(np.outer(m0p, K1[0, 1:]) / m00)
+        data = DATA_ROUNDING * _EPS
+        ES = ((_gamma(3) + data) * np.abs(M[1:, 1:]) + (_gamma(3) + 3 * data) * mm
               + _gamma(5) * np.abs(S)) * scale
-        E1 = (_gamma(3) * (np.abs(K1[1:, 1:]) + np.abs(np.outer(m0p, K1[0, 1:]) / m00))
+        E1 = ((_gamma(3) + data) * np.abs(K1[1:, 1:]) + (_gamma(3) + 3 * data) * mk
               + _gamma(5) * np.abs(G)) * scale
     _check_scaled(springs, (S_scaled, G_scaled, ES, E1))
     return DeflatedPencil(np.eye(M.shape[0] - 1), G_scaled, S_scaled, 1,
-                          formation=(np.zeros_like(S), E1, ES),
+                          formation=(data * np.eye(M.shape[0] - 1), E1, ES),
                           source=(M, K1, np.asarray(parts.springs)))
 
 
@@ -612,7 +633,10 @@ def critical_thrust(n_segments: int | NumericRocket | Multibody,
         model.
     IllConditionedError
         If the result cannot be certified to 1e-8, in double precision nor in
-        the 50-digit refinement (pencils of up to 10 elastic modes).
+        the 50-digit refinement (pencils of up to 10 elastic modes), for
+        every model within the rounding of the model's matrices
+        (:data:`DATA_ROUNDING` eps per entry): the message says when that
+        rounding alone is the cause.
 
     See Also
     --------
@@ -625,7 +649,10 @@ def critical_thrust(n_segments: int | NumericRocket | Multibody,
     force); T. R. Beal, "Dynamic stability of a flexible missile under
     constant and pulsating thrusts", AIAA J. 3 (1965) 486-494 (the free-free
     beam under an end follower thrust); R. P. Brent, "Algorithms for
-    Minimization without Derivatives" (1973), ch. 4 (the root finder).
+    Minimization without Derivatives" (1973), ch. 4 (the root finder);
+    J. H. Wilkinson, "The Algebraic Eigenvalue Problem" (1965), ch. 2, sections
+    5-10 (first-order perturbation of a simple eigenvalue through its left and
+    right vectors: the discs of the data's rounding).
 
     Examples
     --------
@@ -831,9 +858,12 @@ def _refine(pencil: DeflatedPencil, n: int, estimate: float, levels: tuple[float
     largest. A divergence is the exact root ``1 / nu`` of ``det(K_s + T G)`` (``nu``
     an eigenvalue of ``-K_s^-1 G``); a flutter the root of the discriminant
     ``prod (lambda_i - lambda_j)^2`` (analytic in T) by the Illinois method, bisection
-    where it does not change sign. Raises :class:`IllConditionedError` (naming
-    ``why``, the double-precision failure) where the pencil has no source or is larger
-    than :data:`_REFINE_SIZE`, or the estimate does not bracket a loss of stability.
+    where it does not change sign. The bracket is accepted where that verdict holds for
+    every model within the data's rounding too (``robust`` below: first-order discs of
+    the critical eigenvalues). Raises :class:`IllConditionedError` (naming ``why``, the
+    double-precision failure) where the pencil has no source or is larger than
+    :data:`_REFINE_SIZE`, the estimate does not bracket a loss of stability, or the
+    data's rounding may move it by more than the accuracy.
     """
     if pencil.source is None or pencil.size > _REFINE_SIZE:
         raise IllConditionedError(
@@ -859,6 +889,16 @@ def _refine_mp(mp: Any, pencil: DeflatedPencil, n: int, estimate: float,
             G[i, j] = K1[1 + i, 1 + j] - M[1 + i, 0] * K1[0, 1 + j] / M[0, 0]
     S_inv = mp.inverse(S)
     tol = mp.mpf(10) ** (10 - _DPS)
+    # the data's rounding (DATA_ROUNDING eps per entry of M, K_thrust and the springs)
+    # moves S, G and K_s componentwise by at most E_S, E_G, E_s (first order)
+    data = mp.mpf(DATA_ROUNDING) * mp.mpf(_EPS)
+    E_S, E_G, E_s = mp.matrix(p, p), mp.matrix(p, p), mp.matrix(p, p)
+    for i in range(p):
+        E_s[i, i] = data * abs(Ks[i, i])
+        for j in range(p):
+            E_S[i, j] = data * (abs(M[1 + i, 1 + j]) + 3 * abs(M[1 + i, 0] * M[0, 1 + j] / M[0, 0]))
+            E_G[i, j] = data * (abs(K1[1 + i, 1 + j])
+                                + 3 * abs(M[1 + i, 0] * K1[0, 1 + j] / M[0, 0]))
 
     def eig(A: Any) -> list[Any]:
         if A.rows == 1:
@@ -875,6 +915,51 @@ def _refine_mp(mp: Any, pencil: DeflatedPencil, n: int, estimate: float,
             return False
         if all(mp.re(v) > tol * top for v in values):
             return True
+        return None
+
+    def robust(t: Any, kind: str) -> bool | None:
+        """The verdict at ``t`` for every model within the data's rounding of this one.
+
+        The critical eigenvalues (the one nearest 0 for a divergence, the nearest pair
+        for a flutter) move, to first order, within the discs ``|mu' - mu| <= 2 |mu|^2
+        |y^T S^-1| (E_K + |lambda| E_S) |x| / |y^T x|`` of ``mu = 1 / lambda`` (y, x the
+        left and right eigenvectors of ``S^-1 K``; in ``mu`` the high modes, whose
+        ``lambda`` the cancellation in ``S`` leaves loose, stay small discs near 0); a
+        disc disjoint from the others holds one eigenvalue, a real one where it is
+        centred on the real axis. True: the spectrum stable and the critical discs in
+        the right half-plane; False: a critical disc in the left half-plane or off the
+        real axis; None otherwise.
+        """
+        A = S_inv * (Ks + t * G)
+        if p == 1:
+            values, left, right = [A[0, 0]], mp.matrix([[1]]), mp.matrix([[1]])
+        else:
+            values, left, right = mp.eig(A, left=True, right=True)
+        E_K = E_s + t * E_G
+        mu, radius = [], []
+        for i, v in enumerate(values):
+            y = [abs(w) for w in (left[i, :] * S_inv)]
+            x = [abs(right[k, i]) for k in range(p)]
+            dot = abs(sum(left[i, k] * right[k, i] for k in range(p)))
+            size = mp.fsum(y[j] * (E_K[j, k] + abs(v) * E_S[j, k]) * x[k]
+                           for j in range(p) for k in range(p))
+            mu.append(1 / v)
+            radius.append(2 * size / (dot * abs(v) ** 2) if dot > 0 else mp.inf)
+        order = sorted(range(p), key=lambda i: (mp.re(values[i]), mp.im(values[i])))
+        if kind == "divergence":
+            critical = [max(range(p), key=lambda i: abs(mu[i]))]
+        else:
+            j = min(range(p - 1), key=lambda j: abs(values[order[j]] - values[order[j + 1]])
+                    / (abs(values[order[j]]) + abs(values[order[j + 1]])))
+            critical = order[j:j + 2]
+        alone = {i: all(abs(mu[i] - mu[k]) > radius[i] + radius[k] for k in range(p)
+                        if k != i) for i in critical}
+        if verdict(values) is True and all(
+                alone[i] and mp.re(mu[i]) > radius[i] for i in critical):
+            return True
+        if any(alone[i] and (mp.re(mu[i]) < -radius[i] or abs(mp.im(mu[i])) > radius[i])
+               for i in critical):
+            return False
         return None
 
     nu = eig(-(mp.inverse(Ks) * G))
@@ -904,12 +989,23 @@ def _refine_mp(mp: Any, pencil: DeflatedPencil, n: int, estimate: float,
             return mp.re(out)
 
         root = _bracket_root(mp, disc, lambda t: verdict(spectrum(t)) is True, lo, hi)
+    as_assembled = False
     for d in levels:
         below_t, above_t = float(root * (1 - d)), float(root * (1 + d))
         below, above = spectrum(mp.mpf(below_t)), spectrum(mp.mpf(above_t))
         if verdict(below) is True and verdict(above) is False:
-            break
+            as_assembled = True
+            if robust(mp.mpf(below_t), kind) is True \
+                    and robust(mp.mpf(above_t), kind) is False:
+                break
     else:
+        if as_assembled:
+            raise IllConditionedError(
+                f"{why}; in {_DPS}-digit arithmetic the {kind} at T = {float(root):.10g} N "
+                f"of the model as assembled is certified, but it is ill-conditioned with "
+                f"respect to the model's own data: a relative change of {DATA_ROUNDING:g} "
+                f"eps in the entries of M and K (the rounding of their assembly) may move "
+                f"it by more than {levels[-1]:g}")
         raise IllConditionedError(
             f"{why}; and in {_DPS}-digit arithmetic the {kind} at T = {float(root):.10g} N "
             f"could not be certified to {levels[-1]:g} either")
