@@ -72,6 +72,8 @@ _CURVATURE = 0.5
 #: A peak counts as an overshoot only beyond this relative margin over |final| (below it
 #: the largest sample is reported: rounding of a flat tail is not searched).
 _PEAK_FLOOR = 1e-12
+#: Intervals evaluated at once (their states: ``_CHUNK`` times the loop's order doubles).
+_CHUNK = 8192
 
 #: ``nodes(ks, rows)``: the response of row ``rows[p]`` at the NODES equispaced points of
 #: knot interval ``ks[p]`` (ends included), shape (P, NODES).
@@ -188,8 +190,17 @@ def _settling(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValue
         reach = np.maximum(off[:, :-1], off[:, 1:]) + gain > band[pa, None]
         reach &= (kint > last[pa, None]) & (kint >= 0) & (kint < n - 1)
         pp, pj = np.nonzero(reach)
-        ks, rows = _unique_pairs(pa[pp], kint[pp, pj], n)
-        if rows.size:
+        keys, _ = _unique_keys(pa[pp], kint[pp, pj], n, np.zeros(pp.size))
+        # the latest intervals first, in chunks; one before the latest that leaves the
+        # band for its output cannot hold the last crossing (bounded memory, same result)
+        order = np.argsort(-(keys % n), kind="stable")
+        for start in range(0, order.size, _CHUNK):
+            part = order[start:start + _CHUNK]
+            live = part[keys[part] % n > last[keys[part] // n]]
+            if live.size == 0:
+                continue
+            chosen = np.sort(keys[live])
+            ks, rows = chosen % n, chosen // n
             coef = nodes(ks, rows) @ FIT.T
             ones = np.ones(rows.size)
             excess = np.maximum(batch_maximum(coef, ones) - finals[rows],
@@ -235,10 +246,23 @@ def _overshoot(y: FloatArray, finals: FloatArray, nodes: NodeValues,
         reach = np.maximum(s[:, :-1], s[:, 1:]) + gain >= need[pa, None]
         reach &= (kint >= 0) & (kint < n - 1)
         pp, pj = np.nonzero(reach)
-        ks, rows = _unique_pairs(pa[pp], kint[pp, pj], n)
-        if rows.size:
-            peaks = batch_maximum(nodes(ks, rows) @ FIT.T, sign[rows])
-            np.maximum.at(best, rows, peaks)
+        upper = (np.maximum(s[:, :-1], s[:, 1:]) + gain)[pp, pj]
+        keys, upper = _unique_keys(pa[pp], kint[pp, pj], n, upper)
+        # largest bound first, in chunks; an interval whose bound is below the best peak
+        # found so far for its output cannot hold the peak (the same result as evaluating
+        # them all, in bounded memory)
+        order = np.argsort(-upper, kind="stable")
+        for start in range(0, order.size, _CHUNK):
+            part = order[start:start + _CHUNK]
+            rows = keys[part] // n
+            live = part[upper[part] >= np.maximum(best, need)[rows]]
+            if live.size:
+                chosen = np.sort(keys[live])
+                ks, rows = chosen % n, chosen // n
+                peaks = batch_maximum(nodes(ks, rows) @ FIT.T, sign[rows])
+                np.maximum.at(best, rows, peaks)
+            if upper[part[-1]] < np.maximum(best, need).min():
+                break
     return np.asarray(np.maximum(0.0, best - np.abs(finals)) / np.abs(finals) * 100.0)
 
 
@@ -248,10 +272,14 @@ def _last_true(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return has, np.asarray(mask.shape[-1] - 1 - np.argmax(mask[..., ::-1], axis=-1))
 
 
-def _unique_pairs(owner: np.ndarray, k: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """``(k, owner)`` without repeated pairs, sorted by owner then k."""
-    key = np.unique(owner.astype(np.int64) * n + k)
-    return key % n, key // n
+def _unique_keys(owner: np.ndarray, k: np.ndarray, n: int, value: FloatArray
+                 ) -> tuple[np.ndarray, FloatArray]:
+    """The distinct intervals ``owner * n + k`` (sorted) and the largest ``value`` of
+    each."""
+    keys, inverse = np.unique(owner.astype(np.int64) * n + k, return_inverse=True)
+    best = np.full(keys.size, -np.inf)
+    np.maximum.at(best, inverse, value)
+    return keys, best
 
 
 def batch_maximum(coef: FloatArray, sign: FloatArray) -> FloatArray:

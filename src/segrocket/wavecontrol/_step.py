@@ -14,7 +14,9 @@ from .._validation import (
     FloatArray,
     FrozenDict,
     check_type,
+    check_work,
     freeze,
+    integer,
     positive_number,
     readonly,
     real_number,
@@ -30,6 +32,12 @@ _ROWS = 12
 #: Lag and delay poles this many times faster than every other closed-loop mode are
 #: negligible: the ideal loop is propagated (``step_response`` Notes).
 _NEGLIGIBLE = 1e8
+#: The most samples of a step response (by default: four per period of the fastest
+#: resolved closed-loop mode over ``t_end``, from 2001 up to this).
+MAX_SAMPLES = 2_000_001
+#: The most samples chosen by default (a model whose fastest mode needs more is refused
+#: by the sampling rule, naming the n_samples it needs).
+_DEFAULT_SAMPLES = 400_001
 
 
 @dataclass(frozen=True, eq=False)
@@ -172,9 +180,11 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
         Number of samples, 2 .. 2 000 001. By default 4 per period of the
         fastest closed-loop mode of the plant and controller (modes of the
         lag and delay models, which are damped, are not resolved), at least
-        2001, at most 400 001. The sampling must give at least 3 samples per
-        period of that mode (metrics are located between samples, on the
-        analytic response, so they do not depend on the grid).
+        2001, at most 400 001 (a response whose histories would take more than 4 GiB,
+        16 bytes per sample and output, is refused before it starts). The
+        sampling must give at least 3 samples per period of that mode (metrics are
+        located between samples, on the analytic response, so they do not depend
+        on the grid).
 
     Returns
     -------
@@ -242,18 +252,20 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
         raise TuningError("r must be a non-zero step, got 0.0")
     if t_end is not None:
         t_end = positive_number("t_end", t_end, error=TuningError, unit="s")
-    if n_samples is not None and (isinstance(n_samples, bool)
-                                  or not isinstance(n_samples, (int, np.integer))
-                                  or not 2 <= n_samples <= 2_000_001):
-        raise TuningError(f"n_samples must be an integer in 2..2000001, got {n_samples!r}")
+    if n_samples is not None:
+        n_samples = integer("n_samples", n_samples, low=2, high=MAX_SAMPLES, error=TuningError)
     an = analyse(loop, 1.0)
     slow = an.others[np.abs(an.others) < 0.5 * loop.fast_pole]
     if t_end is None:
         t_end = _default_t_end(an)
     fastest = float(np.abs(slow).max()) if slow.size else 1.0
+    # the output histories and their unit-step copy: 16 bytes per sample and output
+    per_sample = 16.0 * loop.Yz.shape[0]
     if n_samples is None:
-        n_samples = int(np.clip(t_end * fastest / (2 * np.pi) * 4, 2001, 400001))
-    n_samples = int(n_samples)
+        n_samples = int(np.clip(t_end * fastest / (2 * np.pi) * 4, 2001, _DEFAULT_SAMPLES))
+    check_work(f"a step response of {n_samples} samples of {loop.Yz.shape[0]} outputs",
+               n_samples * per_sample, error=TuningError,
+               hint="lower t_end, or reduce the model (its fastest mode sets the sampling)")
     dt = t_end / (n_samples - 1)
     if dt * fastest > 2 * np.pi / 3:
         raise TuningError(
