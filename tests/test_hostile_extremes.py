@@ -275,3 +275,19 @@ def test_grids_are_bounded(vega, call, words):
 def test_grids_take_numpy_integers(vega):
     assert sr.stability_map(3, n_thrusts=np.int64(5)).thrusts.size >= 5
     assert sr.blend_map(vega, ["delta", "f3"], n_angles=np.int64(5)).angles.size == 5
+
+
+@pytest.mark.parametrize("delay", [5e-324, 1e-310])
+def test_close_loop_refuses_a_subnormal_delay_as_simulate_does(vega, delay):
+    """One check of the delay (the Padé coefficients ~ 1/delay^2 leave the range), at the
+    loop's entry point: no ZeroDivisionError from the assembly."""
+    chain = sr.rocket_chain(vega, "delta", "alpha1")
+    with pytest.raises(sr.TuningError, match=r"sensor_delay = .* is below 1e-300 s"):
+        sr.close_loop(sr.rocket_plant(vega, chain), sr.wbc(chain), sensor_delay=delay)
+
+
+def test_pade_sections_take_numpy_integers(vega):
+    chain = sr.rocket_chain(vega, "delta", "alpha1")
+    loop = sr.close_loop(sr.rocket_plant(vega, chain), sr.wbc(chain), sensor_delay=1e-3,
+                         pade_sections=np.int64(3))
+    assert loop.delay_margin() > 0

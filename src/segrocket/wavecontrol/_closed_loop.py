@@ -18,12 +18,19 @@ import numpy as np
 
 from .._display import html_table, name_list, short_array
 from .._errors import DataError, TuningError
-from .._validation import FloatArray, check_scales, check_type, freeze, positive_number
+from .._validation import (
+    FloatArray,
+    check_scales,
+    check_type,
+    freeze,
+    integer,
+    positive_number,
+)
 from ._controller import WBCController
 from ._loop_matrices import _assemble
 from ._plant import MechanicalPlant
 
-__all__ = ["ClosedLoop", "close_loop"]
+__all__ = ["ClosedLoop", "close_loop", "check_sensor_delay", "MIN_SENSOR_DELAY"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -350,6 +357,23 @@ class ClosedLoop:
                    if self.plant.n <= 8 else ""))
 
 
+#: Smallest non-zero sensor delay [s]: the Padé sections' coefficients ~ (sections /
+#: delay)^2 exceed the double range below it.
+MIN_SENSOR_DELAY = 1e-300
+
+
+def check_sensor_delay(sensor_delay: object) -> float:
+    """``sensor_delay`` [s]: 0, or a positive number the Padé sections can represent
+    (at least :data:`MIN_SENSOR_DELAY`); otherwise a :class:`TuningError`."""
+    delay = positive_number("sensor_delay", sensor_delay, error=TuningError,
+                            allow_zero=True, unit="s")
+    if 0 < delay < MIN_SENSOR_DELAY:
+        raise TuningError(f"sensor_delay = {delay:g} s is below {MIN_SENSOR_DELAY:g} s: the "
+                          f"Padé sections' coefficients ~ 1/delay^2 leave the double range; "
+                          f"give 0 for no delay")
+    return delay
+
+
 def _check_loop_scales(plant: MechanicalPlant, controller: WBCController, lag: float,
                        delay: float, sections: int) -> None:
     """Entry check of :func:`close_loop`: a TuningError (DataError for the plant) if the
@@ -424,11 +448,8 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
     check_type("controller", controller, WBCController, " (see wbc)")
     actuator_lag = positive_number("actuator_lag", actuator_lag, error=TuningError,
                                    allow_zero=True, unit="s")
-    sensor_delay = positive_number("sensor_delay", sensor_delay, error=TuningError,
-                                   allow_zero=True, unit="s")
-    if isinstance(pade_sections, bool) or not isinstance(pade_sections, int) \
-            or not 1 <= pade_sections <= 50:
-        raise TuningError(f"pade_sections must be an integer in 1..50, got {pade_sections!r}")
+    sensor_delay = check_sensor_delay(sensor_delay)
+    pade_sections = integer("pade_sections", pade_sections, low=1, high=50, error=TuningError)
     _check_loop_scales(plant, controller, actuator_lag, sensor_delay, pade_sections)
 
     F, _fr, Yz, Vz, sensor = _assemble(plant, controller, actuator_lag, sensor_delay,

@@ -22,7 +22,7 @@ from .._validation import (
 from ..core._rocket_chain import rocket_chain
 from ..core._weights import BlendSpec
 from ..model._numeric import NumericRocket
-from ._closed_loop import close_loop
+from ._closed_loop import check_sensor_delay, close_loop
 from ._controller import wbc
 from ._nonlinear_loop import NonlinearPlant, nonlinear_step_response
 from ._plant import rocket_plant
@@ -141,7 +141,7 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     ('nonlinear', (2001,))
     """
     check_type("rocket", rocket, NumericRocket, " (see SymbolicRocket.numeric)")
-    _check_delay(sensor_delay)
+    check_sensor_delay(sensor_delay)
     chain = rocket_chain(rocket, input, output)
     controller = wbc(chain, omega=omega, k0=k0)
     loop = close_loop(rocket_plant(rocket, chain), controller, actuator_lag=actuator_lag,
@@ -165,20 +165,6 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
 #: The simulated (integrated) loop runs for at most this many periods of its fastest
 #: closed-loop mode (an explicit integrator takes at least one step per ~1/|lambda|).
 _MAX_SIMULATED_PERIODS = 20_000
-#: Smallest non-zero sensor delay [s]: the Padé sections' coefficients ~ (sections /
-#: delay)^2 exceed the double range below it.
-_MIN_SENSOR_DELAY = 1e-300
-
-
-def _check_delay(sensor_delay: object) -> None:
-    """A sensor delay that is 0 or a positive number the Padé sections can represent."""
-    delay = real_number("sensor_delay", sensor_delay, error=TuningError)
-    if 0 < delay < _MIN_SENSOR_DELAY:
-        raise TuningError(f"sensor_delay = {delay:g} s is below {_MIN_SENSOR_DELAY:g} s: the "
-                          f"Padé sections' coefficients ~ 1/delay^2 leave the double range; "
-                          f"give 0 for no delay")
-
-
 def _check_work(loop: Any, t_end: float) -> None:
     """Refuse an integration longer than ``_MAX_SIMULATED_PERIODS`` periods of the
     fastest closed-loop mode of the linear loop (actuator lag included), before it starts."""
