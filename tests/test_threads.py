@@ -45,3 +45,21 @@ def test_no_threadpoolctl_means_no_limit(monkeypatch: pytest.MonkeyPatch) -> Non
     before = blas_counts()
     with _threads.blas_threads(500):
         assert blas_counts() == before
+
+
+@pytest.mark.subprocess
+def test_the_limit_reaches_scipys_own_blas_when_it_is_the_first_use() -> None:
+    """SciPy's wheels bundle their own OpenBLAS, loaded with ``scipy.linalg``; threadpoolctl
+    sees only the libraries loaded when its controller is made. Made first, before any
+    SciPy call of the process, the controller still limits SciPy's library."""
+    import subprocess
+    import sys
+    code = (
+        "import threadpoolctl\n"
+        "from segrocket import _threads\n"
+        "with _threads.blas_threads(_threads.THREADED_SIZE):\n"
+        "    libs = [(l['filepath'], l['num_threads']) for l in threadpoolctl.threadpool_info()"
+        " if l['user_api'] == 'blas']\n"
+        "assert any('scipy' in path for path, _ in libs), libs\n"
+        "assert all(n == 1 for _, n in libs), libs\n")
+    subprocess.run([sys.executable, "-c", code], check=True)

@@ -39,6 +39,9 @@ def _get_controller() -> Any:
         except ImportError:
             _controller = False
         else:
+            # the controller sees the libraries loaded when it is made: SciPy's own BLAS
+            # (not NumPy's in SciPy's wheels) must be among them
+            import scipy.linalg  # noqa: F401
             _controller = ThreadpoolController()
     return _controller or None
 

@@ -42,6 +42,7 @@ import scipy.linalg.lapack
 
 from .._display import html_table, indent, name_list, short_array
 from .._errors import ArgumentTypeError, DataError, ShapeError, SpectrumError
+from .._threads import blas_threads
 from .._validation import (
     FloatArray,
     as_finite_matrix,
@@ -608,7 +609,8 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
                          f"{len(names_out)} output names for {Cf.shape[0]} rows of C")
 
     try:
-        with np.errstate(over="raise", invalid="raise", divide="ignore", under="ignore"):
+        with np.errstate(over="raise", invalid="raise", divide="ignore", under="ignore"), \
+                blas_threads(n):
             lam, V, b, c, lam_bound, b_bound, c_bound = _diagonalise(Mf, Kf, Bf, Cf, rtol, L)
     except FloatingPointError as exc:
         raise DataError(f"modal_form: {exc} while diagonalising: the matrices (largest "

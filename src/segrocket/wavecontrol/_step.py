@@ -10,6 +10,7 @@ import scipy.linalg
 
 from .._display import html_table, text_table
 from .._errors import IllConditionedError, TuningError
+from .._threads import blas_threads
 from .._validation import (
     FloatArray,
     FrozenDict,
@@ -279,22 +280,24 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     fast_blocks = (loop.dc_loop is not None and slow.size > 0
                    and loop.fast_pole > _NEGLIGIBLE * float(np.abs(slow).max()))
     run = loop.dc_loop if fast_blocks and loop.dc_loop is not None else loop
-    # the response to a unit step, scaled by r at the end (metrics do not depend on r)
-    prop = propagate(run.A, run.B, run.Yz, t_end, n_samples)
-    unit = prop.y
-    # velocities at every block start and at the end (enough for the at-rest verdict)
-    V = prop.velocities(run.Vz)
-    finals = an.finals
-    settle: dict[str, float] = {}
-    over: dict[str, float] = {}
-    ok = an.stable & np.isfinite(finals) & (finals != 0)
-    if np.any(ok):
-        rows = np.flatnonzero(ok)
-        times, peaks = locate(prop.t, unit if ok.all() else unit[rows], finals[rows],
-                              lambda ks, sel: prop.node_values(ks, rows[sel]), sampled=True)
-        for j, i in enumerate(rows):
-            settle[loop.names[i]] = float(times[j])
-            over[loop.names[i]] = float(peaks[j])
+    # the response to a unit step, scaled by r at the end (metrics do not depend on r);
+    # one BLAS thread for these dense products of moderate order (_threads)
+    with blas_threads(run.A.shape[0]):
+        prop = propagate(run.A, run.B, run.Yz, t_end, n_samples)
+        unit = prop.y
+        # velocities at every block start and at the end (enough for the at-rest verdict)
+        V = prop.velocities(run.Vz)
+        finals = an.finals
+        settle: dict[str, float] = {}
+        over: dict[str, float] = {}
+        ok = an.stable & np.isfinite(finals) & (finals != 0)
+        if np.any(ok):
+            rows = np.flatnonzero(ok)
+            times, peaks = locate(prop.t, unit if ok.all() else unit[rows], finals[rows],
+                                  lambda ks, sel: prop.node_values(ks, rows[sel]), sampled=True)
+            for j, i in enumerate(rows):
+                settle[loop.names[i]] = float(times[j])
+                over[loop.names[i]] = float(peaks[j])
     for name in loop.names:
         if name not in settle:
             settle[name], over[name] = np.inf, np.nan
