@@ -19,7 +19,6 @@ import os
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -36,6 +35,7 @@ from .._errors import (
     ShapeError,
 )
 from .._progress import ProgressArg, check_progress, track
+from .._threads import THREADED_SIZE, blas_threads
 from .._validation import (
     FloatArray,
     FrozenDict,
@@ -356,15 +356,6 @@ def _width(name: str, n_segments: int) -> int:
     return {"masses": n_segments, "springs": max(n_segments - 1, 0)}.get(name, 1)
 
 
-def _blas_one_thread() -> AbstractContextManager[Any]:
-    """One BLAS thread for the block (threadpoolctl), else nothing."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        return nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")  # type: ignore[no-any-return]
-
-
 def _evaluate(campaign: _Campaign, values: Mapping[str, FloatArray]
               ) -> tuple[str, str, FloatArray]:
     """``(status, message, metric values)`` of one vehicle; ``status`` is ``"ok"``, the
@@ -401,7 +392,8 @@ def _run_chunk(campaign: _Campaign, indices: Sequence[int]
     params = np.empty((len(indices), width_p))
     metrics = np.empty((len(indices), sum(campaign.widths)))
     statuses, messages = [], []
-    with _blas_one_thread():
+    # one BLAS thread whatever the model's size: a campaign is many small kernels
+    with blas_threads(THREADED_SIZE):
         for row, index in enumerate(indices):
             values = campaign.draw(index)
             params[row] = np.concatenate([np.ravel(v) for v in values.values()]) \
@@ -721,7 +713,7 @@ class MonteCarloResult:
             raise OptionError("rerun needs the campaign's model: this result was loaded from "
                               "a file; call monte_carlo with the same arguments and path= "
                               "(it loads the file) and rerun on that result")
-        with _blas_one_thread():
+        with blas_threads(THREADED_SIZE):
             values = c.draw(i)
             status, message, flat = _evaluate(c, values)
             sample = _Sample(c, values)
