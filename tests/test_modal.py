@@ -179,11 +179,11 @@ def test_n200_spectrum_distinct_and_chain_by_the_sign_condition():
 
 @pytest.mark.slow
 def test_n1000_modal_form():
-    """N = 1000: one rigid mode, distinct eigenvalues, agreeing with scipy's QZ within
-    the bounds."""
+    """N = 1000: one rigid mode and every neighbouring pair of eigenvalues separated by more
+    than their bounds (so the spectrum is decided distinct by the bounds, not assumed); the
+    agreement of the bounds with refined QZ is checked at N = 200 in the default run."""
     rocket = _beam30(1000)
     modal = modal_form(rocket)
-    qz = _refined_qz(rocket)
     assert np.count_nonzero(modal.eigenvalues == 0) == 1
-    assert np.all(np.abs(modal.eigenvalues[1:] - qz[1:])
-                  <= modal.eigenvalue_bound[1:] + 1e-11 * qz[1:])
+    assert np.all(np.diff(modal.eigenvalues) > modal.eigenvalue_bound[1:]
+                  + modal.eigenvalue_bound[:-1])

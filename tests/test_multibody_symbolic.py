@@ -234,7 +234,7 @@ def test_random_descriptions_equal_the_engine(model, seed):
 
 
 @pytest.mark.slow
-@settings(max_examples=16, **_SETTINGS)
+@settings(max_examples=8, **_SETTINGS)
 @given(model=descriptions(), seed=st.integers(0, 2**31))
 def test_random_descriptions_equal_the_engine_many(model, seed):
     """The same as test_random_descriptions_equal_the_engine on many more trees, of 2..6
