@@ -16,8 +16,11 @@ import numpy as np
 
 from .._errors import ParameterError
 from ._compiled import CompiledMatrices
+from ._damping import damping_matrix
 from ._numeric import NumericRocket, NumericRocketBatch, rocket_names
 from ._parameters import (
+    DAMPING_NAMES,
+    DAMPING_RATIO,
     PARAMETER_NAMES,
     POSITION,
     Resolved,
@@ -26,7 +29,7 @@ from ._parameters import (
     resolve_parameter_batch,
     resolve_parameters,
 )
-from ._presets import segmented_rocket
+from ._presets import rocket_description
 
 __all__ = ["RocketEvaluator"]
 
@@ -67,8 +70,13 @@ class RocketEvaluator:
         resolved = resolve_parameters(params, self.n_segments, uniform=self.uniform,
                                       positions=self.positions)
         M, K, B, C = self._evaluate(resolved)
+        D = None
+        if any(name in resolved for name in DAMPING_NAMES):
+            # the structure's stiffness, K at zero thrust, carries the modes of the damping
+            K0 = self._evaluate({**resolved, "T": 0.0})[1] if DAMPING_RATIO in resolved else K
+            D = damping_matrix(M, K0, resolved)
         return NumericRocket(M, K, B, C, self.coordinates, self.inputs, self.outputs, resolved,
-                             description=segmented_rocket(self.n_segments, resolved))
+                             D=D, description=rocket_description(self.n_segments, resolved))
 
     def numeric_batch(self, params: Any) -> NumericRocketBatch:
         """Many parameter sets -> :class:`NumericRocketBatch` (``SymbolicRocket.numeric_batch``)."""
@@ -118,7 +126,7 @@ class RocketEvaluator:
             return True
         if isinstance(params, Mapping):
             for name, value in params.items():
-                per_segment = not self.uniform and name != "T"
+                per_segment = (not self.uniform and name != "T") or name in DAMPING_NAMES
                 if isinstance(value, np.ndarray) and value.ndim > (1 if per_segment else 0):
                     return True
             return False

@@ -18,11 +18,12 @@ import numpy as np
 
 from .._errors import SegmentCountError
 from .._validation import FloatArray
+from ._damping import modal_damping
 from ._engine import check_model_work, linear_model_bytes, linear_parts_of
 from ._multibody import Multibody
 from ._numeric import NumericRocket, rocket_names
-from ._parameters import Resolved, check_segments, resolve_any
-from ._presets import segmented_rocket
+from ._parameters import DAMPING_RATIO, Resolved, check_segments, resolve_any
+from ._presets import rocket_description
 
 __all__ = ["rocket_matrices", "LinearParts", "linear_parts", "resolve_any"]
 
@@ -31,7 +32,8 @@ __all__ = ["rocket_matrices", "LinearParts", "linear_parts", "resolve_any"]
 class LinearParts:
     """The model split by its dependence on the thrust (plain arrays, for internal use).
 
-    ``K = springs + T * K_thrust`` and ``B = [T * b_thrust, B_thrusters]``.
+    ``K = springs + T * K_thrust`` and ``B = [T * b_thrust, B_thrusters]``; ``D`` the
+    joint dashpots (the modal damping is added by :func:`rocket_matrices`).
     """
 
     M: FloatArray
@@ -41,6 +43,7 @@ class LinearParts:
     B_thrusters: FloatArray
     C: FloatArray
     params: Resolved
+    D: FloatArray | None = None
 
     def matrices(self, thrust: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """``(M, K, B, C)`` at the thrust ``thrust``."""
@@ -61,15 +64,18 @@ def _split(n_segments: int, params: Mapping[str, Any] | None) -> tuple[LinearPar
     n = check_segments(n_segments)
     check_model_work(f"rocket_matrices(N = {n})", linear_model_bytes(n), SegmentCountError)
     resolved = resolve_any(params, n)
-    description = segmented_rocket(n, resolved)
+    description = rocket_description(n, resolved)
     parts = linear_parts_of(description)
     assert parts.b_thrust is not None
     return LinearParts(parts.M, parts.springs, parts.K_thrust, parts.b_thrust, parts.B_rest,
-                       parts.C, resolved), description
+                       parts.C, resolved, parts.D), description
 
 
 def rocket_matrices(n_segments: int, params: Mapping[str, Any] | None = None) -> NumericRocket:
     """The linear rocket model as numbers, without SymPy, in O(N^2) time (any N).
+
+    ``M q'' + D q' + K q = B u``, ``alpha = C q``; ``D = 0`` (the paper's
+    rocket) unless damping is given.
 
     The same model as ``segrocket.derive(N).numeric(params)`` (uniform) or
     ``segrocket.derive(N, uniform=False).numeric(params)`` (per-segment
@@ -95,12 +101,27 @@ def rocket_matrices(n_segments: int, params: Mapping[str, Any] | None = None) ->
         the thruster columns of ``B`` depend on it (affinely). The output of
         :func:`segrocket.beam_parameters` fits here.
 
+        Damping (optional, none by default): ``zeta``, the modal damping
+        ratios of the N - 1 elastic modes (a scalar, or a sequence of
+        length N - 1, the lowest frequency first), and ``c``, the joint
+        dashpots [N m s/rad] (a scalar, or a sequence of length N - 1, the
+        bottom joint first); both >= 0. ``D = D_modal + diag(0, c)``:
+        ``D_modal = M Phi diag(2 zeta_i omega_i) Phi^T M`` over the
+        mass-normalised elastic modes ``Phi`` of the structure, the rocket
+        at zero thrust ``(M, K(0))``, so that each of them has the ratio
+        ``zeta_i`` at ``T = 0``; the rigid mode is not damped. ``D`` is
+        symmetric positive semidefinite and the same at every thrust; under
+        thrust (nonsymmetric ``K``) the damped modes' ratios are near,
+        not equal to, ``zeta_i``. Cost: one symmetric eigensolve, O(N^3),
+        when ``zeta`` is given.
+
     Returns
     -------
     NumericRocket
-        ``M`` (N, N), ``K`` (N, N), ``B`` (N, N + 1), ``C`` (N, N), the
-        resolved parameters (floats, or tuples when any is per-segment) and
-        ``.description``, the :class:`segrocket.Multibody` it was built from.
+        ``M`` (N, N), ``K`` (N, N), ``B`` (N, N + 1), ``C`` (N, N), ``D``
+        (N, N), the resolved parameters (floats, or tuples when any is
+        per-segment) and ``.description``, the :class:`segrocket.Multibody`
+        it was built from (with the dashpots ``c``; it has no modal damping).
 
     Raises
     ------
@@ -108,8 +129,8 @@ def rocket_matrices(n_segments: int, params: Mapping[str, Any] | None = None) ->
         If ``n_segments`` is not an integer >= 1.
     ParameterError
         Unknown keys, values that are not positive finite real numbers
-        (``T``: not >= 0; ``s``: not in [0, 1]), or sequences of the wrong
-        length.
+        (``T``: not >= 0; ``s``: not in [0, 1]; ``zeta``, ``c``: not >= 0),
+        or sequences of the wrong length.
 
     See Also
     --------
@@ -119,7 +140,10 @@ def rocket_matrices(n_segments: int, params: Mapping[str, Any] | None = None) ->
     References
     ----------
     Eq. 32 and 33 of the paper (N = 3); ``derivation/MODEL.md`` for the
-    formulas.
+    formulas. The modal damping matrix: A. K. Chopra, *Dynamics of
+    Structures*, Prentice Hall, ch. 11 ("superposition of modal damping
+    matrices"); R. R. Craig and A. J. Kurdila, *Fundamentals of Structural
+    Dynamics*, 2nd ed., Wiley (2006), the mode-superposition chapter.
 
     Examples
     --------
@@ -138,8 +162,22 @@ def rocket_matrices(n_segments: int, params: Mapping[str, Any] | None = None) ->
     >>> mid = rocket_matrices(3, {"s": 0.5})
     >>> float(mid.B[0, 3]), float(fast.B[0, 3])  # lever about the mass centre at 15 m
     (-10.0, -15.0)
+
+    Two percent of critical damping in every elastic mode; at zero thrust each
+    mode ``eta'' + 2 zeta omega eta' + omega^2 eta = 0`` has ``zeta = 0.02``:
+
+    >>> damped = rocket_matrices(3, {"zeta": 0.02, "T": 0})
+    >>> A = damped.to_control().A
+    >>> lam = np.linalg.eigvals(A)
+    >>> lam = lam[np.abs(lam) > 1e-6]                     # drop the rigid mode
+    >>> np.round(-lam.real / np.abs(lam), 12).tolist()    # the ratios of the damped modes
+    [0.02, 0.02, 0.02, 0.02]
     """
     parts, description = _split(n_segments, params)
     M, K, B, C = parts.matrices(float(parts.params["T"]))
-    return NumericRocket(M, K, B, C, *rocket_names(M.shape[0]), parts.params,
+    assert parts.D is not None
+    D = parts.D
+    if DAMPING_RATIO in parts.params:
+        D = D + modal_damping(M, parts.springs, parts.params[DAMPING_RATIO])
+    return NumericRocket(M, K, B, C, *rocket_names(M.shape[0]), parts.params, D=D,
                          description=description)

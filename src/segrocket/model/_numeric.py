@@ -82,7 +82,7 @@ class _LinearModel:
 
 @dataclass(frozen=True, eq=False)
 class NumericRocket(_LinearModel):
-    """Linear rocket model ``M q'' + K q = B u``, ``alpha = C q`` with numbers.
+    """Linear rocket model ``M q'' + D q' + K q = B u``, ``alpha = C q`` with numbers.
 
     Made by :meth:`segrocket.SymbolicRocket.numeric`. The arrays are
     read-only.
@@ -102,12 +102,16 @@ class NumericRocket(_LinearModel):
         The parameter values the matrices were evaluated at (floats, or
         tuples of floats per segment for a non-uniform model).
     D : ndarray, shape (N, N)
-        Damping matrix of ``M q'' + D q' + K q = B u`` (the dashpots of a
-        :class:`segrocket.Multibody`; zero for the paper's rocket). The modal
-        form and the equivalent chains use the undamped modes.
+        Damping matrix of ``M q'' + D q' + K q = B u``: the dashpots of a
+        :class:`segrocket.Multibody`, or the modal damping ``zeta`` and joint
+        dashpots ``c`` of :func:`segrocket.rocket_matrices` and
+        :meth:`segrocket.SymbolicRocket.numeric`; zero for the paper's
+        rocket. The modal form and the equivalent chains use the undamped
+        modes; closed loops, margins and step responses include ``D``.
     description : Multibody or None
         The description the model was built from (:meth:`segrocket.Multibody.numeric`,
-        :func:`segrocket.rocket_matrices`), to rebuild it at other values.
+        :func:`segrocket.rocket_matrices`), to rebuild it at other values. It
+        carries the joint dashpots, not the modal damping ``zeta``.
 
     See Also
     --------
@@ -140,10 +144,12 @@ class NumericRocket(_LinearModel):
         return int(self.M.shape[0])
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary of the matrices and names."""
+        """JSON-ready dictionary of the matrices and names (``D`` when it is not zero)."""
+        assert self.D is not None
+        damping = {"D": self.D.tolist()} if self.D.any() else {}
         return {
             "M": self.M.tolist(), "K": self.K.tolist(), "B": self.B.tolist(), "C": self.C.tolist(),
-            "coordinates": list(self.coordinates), "inputs": list(self.inputs),
+            **damping, "coordinates": list(self.coordinates), "inputs": list(self.inputs),
             "outputs": list(self.outputs),
         }
 
@@ -187,14 +193,20 @@ class NumericRocket(_LinearModel):
         head = (f"NumericRocket(N={self.n_segments}, q={name_list(self.coordinates)}, "
                 f"u={name_list(self.inputs)}, alpha={name_list(self.outputs)})\n"
                 f"  {self._parameter_text()}")
+        assert self.D is not None
+        damped = ("D",) if self.D.any() else ()
         if self.M.size > SHORT_SIZE:
-            return head + f"\n  M, K: ({self.n_segments}, {self.n_segments}); B: {self.B.shape}"
+            square = ", ".join(("M", "K", *damped))
+            return head + f"\n  {square}: ({self.n_segments}, {self.n_segments}); B: {self.B.shape}"
         body = "\n".join(f"  {k} =\n{indent(array_text(getattr(self, k)))}"
-                         for k in ("M", "K", "B", "C"))
+                         for k in ("M", *damped, "K", "B", "C"))
         return f"{head}\n{body}"
 
     def _repr_html_(self) -> str:
-        caption = (f"NumericRocket: {self.n_segments} segments, M q'' + K q = B u, "
+        assert self.D is not None
+        damped = ("D",) if self.D.any() else ()
+        eom = "M q'' + D q' + K q = B u" if damped else "M q'' + K q = B u"
+        caption = (f"NumericRocket: {self.n_segments} segments, {eom}, "
                    f"alpha = C q (q: {', '.join(self.coordinates[:4])}"
                    f"{', ...' if self.n_segments > 4 else ''} [rad]; u: delta [rad], "
                    f"f_i [N]; alpha [rad])")
@@ -202,8 +214,9 @@ class NumericRocket(_LinearModel):
         rows += [[k, quantity(v, UNITS.get(k, ""))] for k, v in self.params.items()]
         text = html_table(rows, caption)
         if self.M.size <= SHORT_SIZE:
-            for key, cols in (("M", self.coordinates), ("K", self.coordinates),
-                              ("B", self.inputs)):
+            for key, cols in (("M", self.coordinates),
+                              *((key, self.coordinates) for key in damped),
+                              ("K", self.coordinates), ("B", self.inputs)):
                 text += f"<p>{key}</p>" + html_matrix(getattr(self, key), self.coordinates, cols)
         return text
 

@@ -10,6 +10,12 @@ One more, optional parameter places the lateral thrusters: ``s``, the height of 
 ``f_i`` above the base of its segment as a fraction of the segment height (``0 <= s <= 1``;
 1, the segment top, is the paper's model and the default). It is not in :data:`VEGA`, and a
 model derived without thruster positions accepts only ``s = 1``.
+
+Two more, optional parameters damp the linear model ``M q'' + D q' + K q = B u``:
+``zeta``, the modal damping ratios of the elastic modes (one value, or one per elastic mode,
+lowest frequency first; see :func:`segrocket.rocket_matrices`), and ``c``, the joint
+dashpots [N m s/rad] (one value, or one per joint, bottom first). Both are >= 0 and absent
+by default (the paper's undamped rocket).
 """
 
 from __future__ import annotations
@@ -22,8 +28,9 @@ import numpy as np
 from .._errors import ParameterError, SegmentCountError
 from .._validation import FrozenDict, check_work, positive_number, real_number
 
-__all__ = ["VEGA", "PARAMETER_NAMES", "UNITS", "POSITION", "check_segments", "parameter_names",
-           "resolve_parameters", "resolve_parameter_batch", "resolve_position",
+__all__ = ["VEGA", "PARAMETER_NAMES", "UNITS", "POSITION", "DAMPING_RATIO", "DASHPOT",
+           "DAMPING_NAMES", "check_segments", "parameter_names", "resolve_parameters",
+           "resolve_parameter_batch", "resolve_position", "resolve_damping",
            "check_no_positions", "check_matrices", "resolve_any"]
 
 #: A resolved parameter set: floats (uniform) or tuples of floats per segment.
@@ -43,13 +50,22 @@ PARAMETER_NAMES = ("m", "I", "h", "k", "T")
 #: base, in [0, 1]; default 1, the top). Not in :data:`VEGA` or :data:`PARAMETER_NAMES`.
 POSITION = "s"
 
+#: The key of the modal damping ratios of the elastic modes (dimensionless, >= 0).
+DAMPING_RATIO = "zeta"
+
+#: The key of the joint dashpots [N m s/rad] (>= 0).
+DASHPOT = "c"
+
+#: The optional damping keys, in order. Not in :data:`VEGA` or :data:`PARAMETER_NAMES`.
+DAMPING_NAMES = (DAMPING_RATIO, DASHPOT)
+
 #: What a model without thruster positions tells a caller who gives ``s != 1``.
 _POSITIONS_HINT = ("use segrocket.derive(N, thruster_positions=True) or "
                    "segrocket.rocket_matrices(N, params)")
 
 #: Units of the parameters.
 UNITS: Mapping[str, str] = FrozenDict(
-    {"m": "kg", "I": "kg m^2", "h": "m", "k": "N m/rad", "T": "N"})
+    {"m": "kg", "I": "kg m^2", "h": "m", "k": "N m/rad", "T": "N", DASHPOT: "N m s/rad"})
 
 
 def parameter_names(n_segments: int, uniform: bool,
@@ -126,20 +142,23 @@ def resolve_parameters(params: Mapping[str, Any] | None, n_segments: int, *,
     dict
         ``{"m": ..., "I": ..., "h": ..., "k": ..., "T": ...}`` with floats
         (uniform) or tuples of floats of the right lengths (non-uniform);
-        ``"s"`` too when the model has positions or ``s`` was given.
+        ``"s"`` too when the model has positions or ``s`` was given; ``"zeta"``
+        and ``"c"`` (damping, see :func:`resolve_damping`) when given.
 
     Raises
     ------
     ParameterError
         For unknown keys, values that are not finite real numbers, non-positive
         values (negative for ``T``: 0 is allowed), sequences given to a uniform
-        model, sequences of the wrong length, ``s`` outside [0, 1], or
-        ``s != 1`` for a model without positions.
+        model, sequences of the wrong length, ``s`` outside [0, 1],
+        ``s != 1`` for a model without positions, or bad damping
+        (:func:`resolve_damping`).
     """
     n = check_segments(n_segments)
     if params is None:
         params = {}
     _check_keys(params)
+    damping = resolve_damping(params, n)
     lengths = {"m": n, "I": n, "h": n, "k": n - 1}
     out: Resolved = {}
     if positions:
@@ -174,6 +193,61 @@ def resolve_parameters(params: Mapping[str, Any] | None, n_segments: int, *,
         out[name] = tuple(_positive_finite(name, v, f"[{i}]") for i, v in enumerate(value))
     if positions or POSITION in params:
         out[POSITION] = out_s
+    out.update(damping)
+    return out
+
+
+def _damping_value(name: str, value: object, where: str = "") -> float:
+    what = "modal damping ratio" if name == DAMPING_RATIO else "joint dashpot"
+    return positive_number(f"parameter {name + where!r} ({what})", value, error=ParameterError,
+                           allow_zero=True, unit=UNITS.get(name, ""))
+
+
+def resolve_damping(params: Mapping[str, Any], n_segments: int
+                    ) -> dict[str, float | tuple[float, ...]]:
+    """Validate the damping parameters ``zeta`` and ``c`` of a parameter mapping.
+
+    Parameters
+    ----------
+    params : mapping
+        May hold ``"zeta"``, the modal damping ratios of the N - 1 elastic
+        modes (one value for every mode, or a sequence of length N - 1, the
+        lowest frequency first), and ``"c"``, the joint dashpots [N m s/rad]
+        (one value for every joint, or a sequence of length N - 1, bottom
+        joint first). Other keys are ignored here.
+    n_segments : int
+
+    Returns
+    -------
+    dict
+        The given keys only: a float for a scalar, a tuple for a sequence.
+
+    Raises
+    ------
+    ParameterError
+        A value that is not a finite real number >= 0, or a sequence whose
+        length is not N - 1.
+    """
+    n = n_segments
+    out: dict[str, float | tuple[float, ...]] = {}
+    for name in DAMPING_NAMES:
+        if name not in params:
+            continue
+        value = params[name]
+        is_seq = isinstance(value, (Sequence, np.ndarray)) and not isinstance(value, (str, bytes))
+        shape = _shape(value) if is_seq else ()
+        if is_seq and shape == ():
+            value, is_seq = np.asarray(value).item(), False
+        if not is_seq:
+            out[name] = _damping_value(name, value)
+            continue
+        if shape is None or len(shape) != 1 or shape[0] != n - 1:
+            what = "elastic modes" if name == DAMPING_RATIO else "joints"
+            got = "a ragged or too deeply nested sequence" if shape is None else f"shape {shape}"
+            raise ParameterError(f"parameter {name!r} must be a scalar or have length {n - 1} "
+                                 f"(N - 1 {what}, N = {n}), got {got}")
+        items: Sequence[Any] = value
+        out[name] = tuple(_damping_value(name, v, f"[{i}]") for i, v in enumerate(items))
     return out
 
 
@@ -284,6 +358,12 @@ def resolve_parameter_batch(params: Mapping[str, Any], n_segments: int, *, unifo
     """
     n = check_segments(n_segments)
     _check_keys(params)
+    given = [name for name in DAMPING_NAMES if name in params]
+    if given:
+        raise ParameterError(
+            f"parameter(s) {', '.join(map(repr, given))} (damping) are not taken by a batch of "
+            f"parameter sets: a batch holds M, K, B, C only; build the damped models one set "
+            f"at a time with numeric(params) or segrocket.rocket_matrices(N, params)")
     lengths = {"m": n, "I": n, "h": n, "k": n - 1, POSITION: n}
     arrays: dict[str, np.ndarray] = {}
     batch_shapes: list[tuple[int, ...]] = []
@@ -357,12 +437,13 @@ def _check_keys(params: object) -> None:
             f"parameters must be a mapping with keys {', '.join(PARAMETER_NAMES)}, "
             f"got {type(params).__name__}"
         )
-    unknown = sorted(set(params) - {*PARAMETER_NAMES, POSITION}, key=str)
+    unknown = sorted(set(params) - {*PARAMETER_NAMES, POSITION, *DAMPING_NAMES}, key=str)
     if unknown:
         raise ParameterError(
             f"unknown parameter(s) {', '.join(map(repr, unknown))}; "
             f"the parameters are {', '.join(PARAMETER_NAMES)} (and {POSITION}, the "
-            f"thruster position)"
+            f"thruster position; {DAMPING_RATIO}, the modal damping ratios; {DASHPOT}, the "
+            f"joint dashpots)"
         )
 
 
@@ -450,13 +531,15 @@ def resolve_any(params: Mapping[str, Any] | None, n_segments: int) -> Resolved:
     scalar, per-segment (tuples) as soon as one of ``m, I, h, k`` is a sequence. The
     thrust may be 0 here (a rocket without thrust: a free-free chain). The thruster
     position ``s`` (a scalar or one per segment, in [0, 1]) is kept as given (a float or
-    a tuple) and only when given; it does not make the other parameters per-segment."""
+    a tuple) and only when given; it does not make the other parameters per-segment. So are
+    the damping parameters ``zeta`` and ``c`` (:func:`resolve_damping`)."""
     n = check_segments(n_segments)
     params = {} if params is None else params
     if not isinstance(params, Mapping):
         raise ParameterError(f"parameters must be a mapping with keys m, I, h, k, T, got "
                              f"{type(params).__name__}")
-    rest = {key: value for key, value in params.items() if key not in ("T", POSITION)}
+    rest = {key: value for key, value in params.items()
+            if key not in ("T", POSITION, *DAMPING_NAMES)}
     per_segment = any(isinstance(v, (Sequence, np.ndarray)) and not isinstance(v, (str, bytes))
                       and np.ndim(v) > 0 for v in rest.values())
     resolved = resolve_parameters(rest, n, uniform=not per_segment)
@@ -464,4 +547,5 @@ def resolve_any(params: Mapping[str, Any] | None, n_segments: int) -> Resolved:
                                     error=ParameterError, allow_zero=True, unit=UNITS["T"])
     if POSITION in params:
         resolved[POSITION] = resolve_position(params[POSITION], n)
+    resolved.update(resolve_damping(params, n))
     return resolved

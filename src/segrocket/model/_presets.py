@@ -10,9 +10,10 @@ import numpy as np
 from .._errors import ParameterError, SegmentCountError
 from .._validation import check_work, integer, positive_number
 from ._multibody import Multibody
-from ._parameters import POSITION, check_segments, resolve_any
+from ._parameters import DAMPING_RATIO, DASHPOT, POSITION, check_segments, resolve_any
 
-__all__ = ["segmented_rocket", "rocket_with_slosh", "hub_with_appendages"]
+__all__ = ["segmented_rocket", "rocket_with_slosh", "hub_with_appendages",
+           "rocket_description"]
 
 
 def _per(value: Any, count: int) -> list[float]:
@@ -22,6 +23,7 @@ def _per(value: Any, count: int) -> list[float]:
 def _rocket_spec(n: int, resolved: Mapping[str, Any]) -> dict[str, Any]:
     m, inertia, h = (_per(resolved[x], n) for x in ("m", "I", "h"))
     k = _per(resolved["k"], n - 1) if n > 1 else []
+    c = _per(resolved.get(DASHPOT, 0.0), n - 1) if n > 1 else []
     s = _per(resolved.get(POSITION, 1.0), n)
     bodies: list[dict[str, Any]] = [{"name": "segment1", "mass": m[0], "inertia": inertia[0],
                                      "length": h[0]}]
@@ -29,7 +31,8 @@ def _rocket_spec(n: int, resolved: Mapping[str, Any]) -> dict[str, Any]:
         bodies.append({"name": f"segment{i + 1}", "mass": m[i], "inertia": inertia[i],
                        "length": h[i], "parent": f"segment{i}",
                        "joint": {"at_parent": [h[i - 1] / 2, 0.0], "at_child": [-h[i] / 2, 0.0],
-                                 "stiffness": k[i - 1], "name": f"phi{i}"}})
+                                 "stiffness": k[i - 1], "damping": c[i - 1],
+                                 "name": f"phi{i}"}})
     return {
         "bodies": bodies,
         "thrust": {"body": "segment1", "at": [-h[0] / 2, 0.0], "force": float(resolved["T"]),
@@ -47,7 +50,8 @@ def segmented_rocket(n_segments: int, params: Mapping[str, Any] | None = None) -
 
     Segment i (bottom first) is the body ``segment<i>`` of height ``h_i`` with
     its mass centre half-way up, joined to the segment below at their common
-    end by the spring ``k_(i-1)`` (coordinate ``phi<i-1>``); the gimballed
+    end by the spring ``k_(i-1)`` and the dashpot ``c_(i-1)`` (coordinate
+    ``phi<i-1>``); the gimballed
     thrust ``T`` at the base of segment 1 (input ``delta``); the thrusters
     ``f<i>`` at ``s_i h_i`` above the base of segment i, pushing to the right
     of the upright rocket; the sensors ``alpha<i>``, the segments' attitudes.
@@ -58,8 +62,10 @@ def segmented_rocket(n_segments: int, params: Mapping[str, Any] | None = None) -
     n_segments : int
         N >= 1.
     params : mapping, optional
-        As for :func:`segrocket.rocket_matrices` (``m, I, h, k, T, s``; Table 1
-        by default).
+        As for :func:`segrocket.rocket_matrices` (``m, I, h, k, T, s`` and the
+        joint dashpots ``c``; Table 1 and no dashpots by default). The modal
+        damping ratios ``zeta`` are not a property of a description (no
+        element of the multibody carries them): they are refused here.
 
     Returns
     -------
@@ -68,7 +74,7 @@ def segmented_rocket(n_segments: int, params: Mapping[str, Any] | None = None) -
     Raises
     ------
     SegmentCountError, ParameterError
-        As for :func:`segrocket.rocket_matrices`.
+        As for :func:`segrocket.rocket_matrices`; ``zeta`` given.
 
     See Also
     --------
@@ -83,9 +89,30 @@ def segmented_rocket(n_segments: int, params: Mapping[str, Any] | None = None) -
     (['segment1', 'segment2', 'segment3'], 2300000.0)
     >>> bool(np.allclose(rocket.numeric().K, rocket_matrices(3).K, rtol=1e-13, atol=0))
     True
+
+    Joint dashpots of 1e5 N m s/rad: the damping matrix acts on the joint angles.
+
+    >>> segmented_rocket(3, {"c": 1e5}).numeric().D.diagonal().tolist()
+    [0.0, 100000.0, 100000.0]
     """
     n = _segments(n_segments, "segmented_rocket")
-    return Multibody.from_dict(_rocket_spec(n, resolve_any(params, n)))
+    _refuse_modal(params, "segmented_rocket")
+    return rocket_description(n, resolve_any(params, n))
+
+
+def rocket_description(n_segments: int, resolved: Mapping[str, Any]) -> Multibody:
+    """:func:`segmented_rocket` of resolved parameters (:func:`resolve_any`); ``zeta``, a
+    property of the linear model only, is left out (for the models that carry it)."""
+    return Multibody.from_dict(_rocket_spec(n_segments, resolved))
+
+
+def _refuse_modal(params: Mapping[str, Any] | None, what: str) -> None:
+    if params is not None and isinstance(params, Mapping) and DAMPING_RATIO in params:
+        raise ParameterError(
+            f"parameter {DAMPING_RATIO!r} (modal damping ratios) is given to {what}, but a "
+            f"multibody description has no modal damping (its joints take the dashpots "
+            f"{DASHPOT!r}); use segrocket.rocket_matrices(N, params) or "
+            f"segrocket.derive(N).numeric(params) for a modally damped linear model")
 
 
 _TANK_FIELDS = {"segment", "name", "damping", "mass", "at", "length", "stiffness", "radius",
@@ -130,7 +157,7 @@ def rocket_with_slosh(n_segments: int, params: Mapping[str, Any] | None = None, 
     ----------
     n_segments : int
     params : mapping, optional
-        As for :func:`segmented_rocket`.
+        As for :func:`segmented_rocket` (joint dashpots ``c``, no ``zeta``).
     tanks : sequence of mapping
 
     Returns
@@ -164,6 +191,7 @@ def rocket_with_slosh(n_segments: int, params: Mapping[str, Any] | None = None, 
     """
     from ._slosh import slosh_parameters
     n = _segments(n_segments, "rocket_with_slosh")
+    _refuse_modal(params, "rocket_with_slosh")
     resolved = resolve_any(params, n)
     spec = _rocket_spec(n, resolved)
     acceleration = float(resolved["T"]) / sum(b["mass"] for b in spec["bodies"])

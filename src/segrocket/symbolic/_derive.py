@@ -320,19 +320,28 @@ class SymbolicRocket:
             thruster position (a fraction in [0, 1] of the segment height
             from its base, default 1: the top), for a model derived with
             ``thruster_positions=True`` (a sequence of length N if it is
-            also non-uniform); other models accept only ``s = 1``.
+            also non-uniform); other models accept only ``s = 1``. Damping
+            (none by default): ``zeta``, the modal damping ratios of the
+            N - 1 elastic modes, and ``c``, the joint dashpots [N m s/rad],
+            each a scalar or a sequence of length N - 1 (lowest mode, bottom
+            joint first), >= 0; ``D`` is built as by
+            :func:`segrocket.rocket_matrices` (on the modes of this model at
+            zero thrust).
 
         Returns
         -------
         NumericRocket
-            Read-only matrices of shapes (N, N), (N, N), (N, N + 1), (N, N).
+            Read-only matrices of shapes (N, N), (N, N), (N, N + 1), (N, N),
+            and ``D`` (N, N) of ``M q'' + D q' + K q = B u`` (zero without
+            damping).
 
         Raises
         ------
         ParameterError
             Unknown keys, values that are not positive finite real numbers
             (``T`` may be 0: a coasting rocket; ``s`` in [0, 1]), wrong
-            lengths, arrays of parameter sets (use :meth:`numeric_batch`),
+            lengths, damping below 0, arrays of parameter sets (use
+            :meth:`numeric_batch`),
             ``s != 1`` for a model without thruster positions, or values
             whose matrices overflow the double range (the message names the
             entry).
@@ -349,6 +358,8 @@ class SymbolicRocket:
         ((3, 3), 11500000.0)
         >>> float(derive(3, thruster_positions=True).numeric({"s": 0.5}).B[0, 3])
         -10.0
+        >>> derive(3).numeric({"c": 2e5}).D.diagonal().tolist()  # joint dashpots
+        [0.0, 200000.0, 200000.0]
         """
         return self._evaluator().numeric(params)
 
@@ -376,7 +387,9 @@ class SymbolicRocket:
         ParameterError
             Unknown keys, non-finite or non-positive values (``T`` may be 0),
             shapes that do not broadcast, or sets whose matrices overflow the
-            double range; the message names the first offending set.
+            double range; the message names the first offending set. Damping
+            (``zeta``, ``c``): a batch holds no ``D``; build damped models
+            one set at a time with :meth:`numeric`.
 
         See Also
         --------
