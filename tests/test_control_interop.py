@@ -95,7 +95,7 @@ def test_open_loop_closes_to_the_loop_for_every_actuator_and_sensor(vega):
     for options in ({}, {"actuator_lag": 0.004}, {"sensor_delay": 0.003},
                     {"actuator_lag": 0.004, "sensor_delay": 0.003}):
         loop = segrocket.close_loop(plant, ctrl, **options)
-        L = loop.open_loop()
+        L = loop.open_loop(minimal=False)
         assert L.input_labels == ["u"] and L.output_labels == ["y"]
         assert L.state_labels == list(loop.state_names)
         closed = control.feedback(L, 1)
@@ -202,3 +202,194 @@ def test_python_control_is_imported_only_by_the_exports():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "True"
+
+
+# --- end to end: minimal exports, every python-control analysis, segrocket's own metrics ---
+
+#: The loops of the acceptance: the three paper pairs (Fig. 4), a blended sensor
+#: (test_blend) and a loop with a sensor delay and an actuator lag.
+LOOPS = {"delta,alpha1": (("delta", "alpha1"), {}),
+         "-f2,alpha2": (("-f2", "alpha2"), {}),
+         "-f3,alpha3": (("-f3", "alpha3"), {}),
+         "blend": (("delta", {"alpha1": 3.0, "alpha3": 1.0}), {}),
+         "delay+lag": (("delta", "alpha1"), {"sensor_delay": 0.002, "actuator_lag": 0.003})}
+
+
+@pytest.fixture(scope="module", params=list(LOOPS))
+def exported(request):
+    """(name, step response, closed-loop export, open-loop export) of each acceptance loop."""
+    vega = segrocket.derive(3).numeric()
+    pair, options = LOOPS[request.param]
+    resp = segrocket.simulate(vega, *pair, **options)
+    return request.param, resp, resp.loop.to_control(), resp.loop.open_loop()
+
+
+def _tf(A, B, C, D, s):
+    return C @ np.linalg.solve(s * np.eye(A.shape[0]) - A, B) + D
+
+
+def _settling_time(sys_, resp, name):
+    """python-control's settling time of one output on its own step response, with the
+    sample interval that holds segrocket's answer resampled to 5e-7 s (by its
+    ``forced_response`` from the state it reaches there)."""
+    i = sys_.output_labels.index(name)
+    k = int(np.searchsorted(resp.t, resp.settling_time[name]))
+    coarse = control.step_response(sys_, T=resp.t, return_x=True)
+    t0, t1 = resp.t[k - 1], resp.t[k]
+    fine_t = np.linspace(0.0, t1 - t0, int(np.ceil((t1 - t0) / 5e-7)) + 1)
+    states = np.asarray(coarse.states).reshape(sys_.nstates, -1)
+    fine = control.forced_response(sys_, T=fine_t, U=np.ones_like(fine_t), X0=states[:, k - 1])
+    y_coarse = np.asarray(coarse.outputs).reshape(sys_.noutputs, -1)[i]
+    y_fine = np.asarray(fine.outputs).reshape(sys_.noutputs, -1)[i]
+    y = np.concatenate([y_coarse[:k - 1], y_fine, y_coarse[k + 1:]])
+    t = np.concatenate([resp.t[:k - 1], t0 + fine_t, resp.t[k + 1:]])
+    return control.step_info(y, T=t, yfinal=resp.final[name])["SettlingTime"]
+
+
+def test_exports_are_minimal_and_have_the_same_transfer_function(exported):
+    """The removed state is a structural zero mode: its left null vector ``w`` of the full
+    ``A`` (``w^T A = 0``, rebuilt here from the kept and removed states) has ``w^T B = 0``
+    to rounding (PBH test, Chen, Linear System Theory and Design, Thm. 6.01), and the
+    transfer functions of the full and minimal realisations agree to 1e-10 on a grid."""
+    _name, resp, sys_, L = exported
+    loop = resp.loop
+    for full, small in ((loop.to_control(minimal=False), sys_),
+                        (loop.open_loop(minimal=False), L)):
+        assert small.nstates == full.nstates - 1
+        removed = set(full.state_labels) - set(small.state_labels)
+        assert len(removed) == 1
+        # the conserved quantity: in the left null space of A's plant and controller rows
+        # (SVD), the direction B cannot reach
+        n0 = 2 * loop.plant.n + 4
+        u, s, _vt = np.linalg.svd(full.A[:n0])
+        null = u[:, s <= 1e-10 * s[0]]
+        w = null @ np.linalg.svd(null.T @ full.B[:n0])[0][:, -1]
+        assert np.abs(w @ full.A[:n0]).max() <= 1e-12 * np.abs(full.A).max()
+        assert abs(w @ full.B[:n0, 0]) <= 1e-12 * np.abs(full.B).max()
+        assert abs(w[full.state_labels.index(removed.pop())]) > 0.1 * np.abs(w).max()
+        for omega in np.concatenate([np.logspace(-2, 3, 60), [0.37, 11.0]]):
+            if np.min(np.abs(np.linalg.eigvals(full.A) - 1j * omega)) < 1e-6:
+                continue
+            a = _tf(full.A, full.B, full.C, full.D, 1j * omega)
+            b = _tf(small.A, small.B, small.C, small.D, 1j * omega)
+            assert np.abs(a - b).max() <= 1e-10 * np.abs(a).max(), omega
+    # the closed-loop export is stable: nothing left at 0
+    assert np.linalg.eigvals(sys_.A).real.max() < 0
+
+
+def test_python_control_analyses_agree_with_segrocket(exported):
+    """``dcgain``, ``step_info``, ``stability_margins``, ``bode_plot`` on
+    the exports (warnings are errors) against segrocket's final values, settling times
+    (located between samples) and margins (its own crossover search), to 1e-6."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    _name, resp, sys_, L = exported
+    loop = resp.loop
+    dc = np.asarray(control.dcgain(sys_)).ravel()
+    for i, out in enumerate(sys_.output_labels):
+        assert dc[i] == pytest.approx(resp.final[out], abs=1e-6)
+    info = control.step_info(sys_, T=resp.t)
+    for i, out in enumerate(sys_.output_labels):
+        theirs = info[i][0]
+        assert theirs["SteadyStateValue"] == pytest.approx(resp.final[out], abs=1e-6)
+    for out in (resp.sensor, loop.names[-1]):
+        assert _settling_time(sys_, resp, out) == pytest.approx(resp.settling_time[out],
+                                                               abs=1e-6), out
+    with np.errstate(over="ignore"):
+        gm, pm, _sm, wpc, wgc, _wms = control.stability_margins(L)
+    m = loop.margins()
+    assert gm == pytest.approx(m["gain_margin"], rel=1e-6)
+    assert pm == pytest.approx(m["phase_margin"], rel=1e-6)
+    assert wpc == pytest.approx(m["phase_crossover"], rel=1e-6)
+    assert wgc == pytest.approx(m["gain_crossover"], rel=1e-6)
+    control.bode_plot(L, omega=np.logspace(-1, 3, 200))
+    plt.close("all")
+
+
+def test_interconnect_of_the_open_loop_is_the_closed_loop(exported):
+    """``control.interconnect`` of the minimal open loop with a summing junction ``u = d
+    - y`` has the closed-loop poles (the eigenvalues of the full loop but its structural
+    zero) and, from ``d``, the step response python-control's ``feedback`` gives."""
+    _name, resp, sys_, L = exported
+    junction = control.summing_junction(inputs=["d", "-y"], output="u", name="junction")
+    closed = control.interconnect([L, junction], inputs="d", outputs="y")
+    theirs = np.sort_complex(closed.poles())
+    lam = np.asarray(resp.eigenvalues)
+    ours = np.sort_complex(lam[np.argsort(np.abs(lam))][resp.structural_zeros:])
+    assert theirs.shape == ours.shape
+    assert np.abs(theirs - ours).max() <= 1e-6 * np.abs(ours).max()
+    fb = control.feedback(L, 1)
+    t = resp.t[:400]
+    a = control.step_response(closed, T=t).outputs
+    b = control.step_response(fb, T=t).outputs
+    assert np.abs(np.asarray(a) - np.asarray(b)).max() <= 1e-9 * np.abs(b).max()
+    assert np.sort_complex(sys_.poles()) == pytest.approx(ours, rel=1e-6)
+
+
+def test_frequency_response_agrees_with_python_control(exported):
+    """:meth:`ClosedLoop.frequency_response` (Schur form) against python-control's
+    ``frequency_response`` of the exports, closed and open, to 1e-10 relative."""
+    _name, resp, sys_, L = exported
+    omega = np.logspace(-1.5, 3, 80)
+    ours = resp.loop.frequency_response(omega)
+    theirs = control.frequency_response(sys_, omega)
+    values = np.asarray(theirs.complex).reshape(sys_.noutputs, -1)
+    assert ours.values.shape == (len(resp.loop.names), omega.size)
+    assert ours.outputs == resp.loop.names and ours.input == "r"
+    assert np.abs(ours.values - values).max() <= 1e-10 * np.abs(values).max()
+    big = np.abs(values).max()
+    assert np.abs(ours.magnitude - np.abs(values)).max() <= 1e-10 * big
+    assert np.abs(ours.magnitude * np.exp(1j * ours.phase) - values).max() <= 1e-10 * big
+    opened = resp.loop.frequency_response(omega, at="actuator")
+    lvals = np.asarray(control.frequency_response(L, omega).complex).ravel()
+    assert opened.outputs == ("y",) and opened.input == "u"
+    # the delay loop's open loop spans 1e-5..1e4 over the grid; python-control's dense
+    # solve and the balanced Schur form differ by ~1e-8 of the largest value there
+    tol = 1e-10 if resp.loop.sensor_delay == 0 else 1e-7
+    assert np.abs(opened.values[0] - lvals).max() <= tol * np.abs(lvals).max()
+    # DC: the final values
+    dc = resp.loop.frequency_response(0.0)
+    for i, out in enumerate(dc.outputs):
+        assert dc.values[i, 0].real == pytest.approx(resp.final[out], abs=1e-9)
+
+
+def test_frequency_response_result_is_immutable_and_displayed(vega):
+    loop = segrocket.simulate(vega, "delta", "alpha1").loop
+    fr = loop.frequency_response([0.5, 1.0, 2.0])
+    with pytest.raises(ValueError):
+        fr.values[0, 0] = 0
+    with pytest.raises(ValueError):
+        fr.omega[0] = 0
+    with pytest.raises(AttributeError):
+        fr.omega = np.zeros(3)
+    assert "FrequencyResponse(3 frequencies" in repr(fr)
+    assert "<table" in fr._repr_html_()
+    d = fr.to_dict()
+    assert d["omega"] == [0.5, 1.0, 2.0]
+    assert d["real"]["x1"] == fr["x1"].real.tolist()
+    with pytest.raises(segrocket.NameLookupError):
+        fr["alpha9"]
+
+
+@pytest.mark.parametrize(("omega", "error", "match"), [
+    ("fast", segrocket.ArgumentTypeError, "omega"),
+    ([[1.0]], segrocket.ShapeError, "omega must be 1-D"),
+    ([], segrocket.ShapeError, "omega must not be empty"),
+    ([1.0, np.nan], segrocket.DataError, "omega must be finite"),
+])
+def test_frequency_response_refuses_bad_frequencies(vega, omega, error, match):
+    loop = segrocket.simulate(vega, "delta", "alpha1").loop
+    with pytest.raises(error, match=match):
+        loop.frequency_response(omega)
+
+
+def test_frequency_response_refuses_a_pole_on_the_axis(vega):
+    """The open loop has the plant's rigid modes at 0 and undamped flexible modes."""
+    loop = segrocket.simulate(vega, "delta", "alpha1").loop
+    with pytest.raises(segrocket.ParameterError, match="omega = 0 rad/s is a pole"):
+        loop.frequency_response([1.0, 0.0], at="actuator")
+    with pytest.raises(segrocket.OptionError, match="at"):
+        loop.frequency_response(1.0, at="sensor")

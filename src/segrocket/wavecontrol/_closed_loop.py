@@ -135,14 +135,30 @@ class ClosedLoop:
         N = self.n_states
         return F[:, :N], F[:, N + 1:N + 2], -out[None, :N], -out[None, N + 1:N + 2]
 
-    def to_control(self) -> Any:
+    def to_control(self, *, minimal: bool = True) -> Any:
         """The closed loop as a named ``control.StateSpace`` (python-control).
 
         ``z' = A z + B r``, outputs ``Yz z``: input ``r``, outputs :attr:`names`
-        (e.g. ``alpha1..alphaN, x1..xN``), states :attr:`state_names`; system
-        name ``"closed_loop"``. Its step response is :func:`step_response`'s:
-        ``control.step_response(loop.to_control(), T=resp.t)`` reproduces
-        ``resp.y`` (tested to 1e-9).
+        (e.g. ``alpha1..alphaN, x1..xN``); system name ``"closed_loop"``. Its
+        step response is :func:`step_response`'s: ``control.step_response(
+        loop.to_control(), T=resp.t)`` reproduces ``resp.y`` (tested to 1e-9).
+
+        By default the realisation is minimal where the loop's structure
+        makes it not: the rigid drift mode (eigenvalue exactly 0: the plant
+        and the wave state ``b0`` shifted together), which ``r`` never
+        excites, is removed by eliminating one state through the quantity
+        the mode conserves (:mod:`segrocket.wavecontrol._minimal`, no
+        slycot). The transfer function is unchanged (tested to 1e-10 on a
+        frequency grid) and the other states keep their names, so
+        ``control.dcgain``, ``step_info``, ``bode_plot`` and
+        ``nyquist_plot`` see a stable system whose DC gains are the final
+        values of :func:`step_response`.
+
+        Parameters
+        ----------
+        minimal : bool, default True
+            False: every state of :attr:`state_names`, with ``A`` exactly
+            :attr:`A` (the drift mode included).
 
         Returns
         -------
@@ -155,7 +171,12 @@ class ClosedLoop:
 
         See Also
         --------
-        open_loop, segrocket.StepResponse.loop
+        open_loop, frequency_response, segrocket.StepResponse.loop
+
+        References
+        ----------
+        C.-T. Chen, *Linear System Theory and Design*, 3rd ed. (1999), Sec. 6.4
+        and Thm. 6.01 (Kalman decomposition, PBH test of an uncontrollable mode).
 
         Examples
         --------
@@ -163,17 +184,20 @@ class ClosedLoop:
         >>> from segrocket import derive, simulate
         >>> resp = simulate(derive(3).numeric(), "delta", "alpha1")
         >>> sys = resp.loop.to_control()
+        >>> sys.nstates, resp.loop.n_states
+        (9, 10)
         >>> out = control.step_response(sys, T=resp.t)
         >>> y = out.outputs[sys.output_labels.index("alpha3")].ravel()
         >>> bool(abs(y - resp.y["alpha3"]).max() < 1e-9)
         True
         """
         from .._control import statespace
-        return statespace(self.A, self.B[:, None], self.Yz, np.zeros((len(self.names), 1)),
-                          inputs=("r",), outputs=self.names, states=self.state_names,
+        from ._minimal import loop_realisation
+        A, B, C, D, states = loop_realisation(self, "closed", bool(minimal))
+        return statespace(A, B, C, D, inputs=("r",), outputs=self.names, states=states,
                           name="closed_loop")
 
-    def open_loop(self) -> Any:
+    def open_loop(self, *, minimal: bool = True) -> Any:
         """The loop broken at the actuator input, as a ``control.StateSpace`` for margins.
 
         Input ``u``: the command into the actuator (the chain force ``f0`` for
@@ -181,21 +205,32 @@ class ClosedLoop:
         otherwise). Output ``y = -f_r``: minus the force the controller then
         requests, with ``r = 0``. The controller reads the applied force
         ``f0``, the plant is driven by it, and the sensor delay stays in the
-        ``x1`` path, so every state of the closed loop is kept.
+        ``x1`` path.
 
         **Sign convention**: this is the loop gain for *negative* unity
         feedback, ``L(s) = -f_r(s) / u(s)``; the closed loop is ``u = f_r =
-        -y``, i.e. ``control.feedback(L, 1)`` has the poles of this loop, and
-        ``control.margin(L)``, ``control.bode_plot(L)`` and
-        ``control.nyquist_plot(L)`` use it as they expect. A gain margin ``g``
-        means the loop stays stable for an actuator gain below ``g``
-        (:meth:`margins`).
+        -y``, i.e. ``control.feedback(L, 1)`` has the poles of this loop (but
+        the drift mode, see below), and ``control.margin(L)``,
+        ``control.bode_plot(L)`` and ``control.nyquist_plot(L)`` use it as
+        they expect. A gain margin ``g`` means the loop stays stable for an
+        actuator gain below ``g`` (:meth:`margins`).
+
+        By default the realisation is minimal where the structure makes it
+        not: the drift mode, which ``u`` cannot reach, is removed as in
+        :meth:`to_control` (the plant's rigid modes and the wave filters'
+        integrators, which ``L`` does see, stay: ``L`` has poles at 0).
+
+        Parameters
+        ----------
+        minimal : bool, default True
+            False: every state of :attr:`state_names`; then
+            ``control.feedback(L, 1).A`` is :attr:`A`.
 
         Returns
         -------
         control.StateSpace
-            States :attr:`state_names`, input ``u``, output ``y``, system name
-            ``"open_loop"``.
+            Input ``u``, output ``y``, system name ``"open_loop"``; states
+            named after :attr:`state_names` (one fewer when minimal).
 
         Raises
         ------
@@ -204,7 +239,7 @@ class ClosedLoop:
 
         See Also
         --------
-        margins, to_control
+        margins, to_control, frequency_response
 
         Examples
         --------
@@ -212,13 +247,69 @@ class ClosedLoop:
         >>> from segrocket import chain_plant, close_loop, derive, rocket_chain, wbc
         >>> chain = rocket_chain(derive(3).numeric(), "delta", "alpha1")
         >>> loop = close_loop(chain_plant(chain), wbc(chain))
-        >>> closed = control.feedback(loop.open_loop(), 1)
+        >>> closed = control.feedback(loop.open_loop(minimal=False), 1)
         >>> bool(np.allclose(closed.A, loop.A))
         True
+        >>> loop.open_loop().nstates
+        9
         """
         from .._control import statespace
-        return statespace(*self._open_matrices(), inputs=("u",), outputs=("y",),
-                          states=self.state_names, name="open_loop")
+        from ._minimal import loop_realisation
+        A, B, C, D, states = loop_realisation(self, "actuator", bool(minimal))
+        return statespace(A, B, C, D, inputs=("u",), outputs=("y",), states=states,
+                          name="open_loop")
+
+    def frequency_response(self, omega: Any, *, at: str = "closed") -> Any:
+        """``G(j omega)`` of the closed loop (``r`` to each reported position) or of the open loop.
+
+        Computed without python-control on the minimal realisation of
+        :meth:`to_control` (``at="closed"``) or :meth:`open_loop`
+        (``at="actuator"``: ``L = -f_r / u``), balanced and in complex Schur
+        form ``T = U^H A U``, one triangular solve ``(j omega - T) x = U^H B``
+        per frequency.
+
+        Parameters
+        ----------
+        omega : float or array_like of float, shape (n_omega,)
+            Frequencies [rad/s], finite (negative ones give the conjugates).
+        at : {"closed", "actuator"}, default "closed"
+
+        Returns
+        -------
+        FrequencyResponse
+            ``values`` of shape (n_outputs, n_omega): one row per name of
+            :attr:`names` (closed), or the single output ``y`` (open);
+            ``magnitude`` and ``phase`` [rad, unwrapped] of the same shape.
+
+        Raises
+        ------
+        ArgumentTypeError, ShapeError, DataError
+            ``omega`` not real numbers, not 1-D or empty, or not finite.
+        OptionError
+            ``at`` not one of the two.
+        ParameterError
+            A frequency on a pole of the loop on the imaginary axis (the
+            open loop's rigid modes at 0, its undamped flexible modes).
+
+        See Also
+        --------
+        to_control, open_loop, segrocket.plotting.plot_bode
+
+        References
+        ----------
+        G. H. Golub and C. F. Van Loan, *Matrix Computations*, 4th ed. (2013),
+        Sec. 7.6.3 (transfer functions by the Schur/Hessenberg form).
+
+        Examples
+        --------
+        >>> from segrocket import derive, simulate
+        >>> resp = simulate(derive(3).numeric(), "delta", "alpha1")
+        >>> fr = resp.loop.frequency_response([0.0, 2.0])
+        >>> round(float(fr.magnitude[fr.outputs.index("x3"), 0]), 9)  # the final value
+        1.0
+        """
+        from ._frequency import frequency_response
+        return frequency_response(self, omega, at)
 
     def margins(self) -> dict[str, float]:
         """Gain, phase and delay margins of the loop broken at the actuator input.
