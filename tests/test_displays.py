@@ -53,6 +53,8 @@ def examples(vega):
         "WBCController": s.wbc(chain),
         "MechanicalPlant": big_plant,
         "ClosedLoop": s.close_loop(big_plant, s.wbc(big_chain), sensor_delay=1e-4),
+        "FrequencyResponse": s.close_loop(big_plant, s.wbc(big_chain)).frequency_response(
+            np.logspace(-1, 3, 200)),
         "StepResponse": s.simulate(big, "delta", "alpha1"),
         "RobustnessStudy": s.robustness_study(s.derive(3), "delta", "alpha1",
                                               delays=[0.0, 0.002, 0.012],

@@ -116,7 +116,8 @@ _LAZY = {
                      "rocket_chain"], "segrocket.core"),
     **dict.fromkeys(["WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant",
                      "rocket_plant", "close_loop", "StepResponse", "step_response", "simulate",
-                     "RobustnessStudy", "robustness_study"], "segrocket.wavecontrol"),
+                     "RobustnessStudy", "robustness_study", "FrequencyResponse"],
+                    "segrocket.wavecontrol"),
     # continuum rockets and stability boundaries
     **dict.fromkeys(["beam_parameters", "rocket_matrices"], "segrocket.model"),
     **dict.fromkeys(["segment_mass_properties", "piecewise", "Profile"], "segrocket.model"),
@@ -150,7 +151,7 @@ __all__ = [
     # 4. wave-based control
     "WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant", "rocket_plant",
     "close_loop", "StepResponse", "step_response", "simulate", "RobustnessStudy",
-    "robustness_study",
+    "robustness_study", "FrequencyResponse",
     # continuum rockets and stability boundaries
     "beam_parameters", "segment_mass_properties", "piecewise", "Profile", "rocket_matrices",
     "critical_thrust", "CriticalThrust", "stability_map",
