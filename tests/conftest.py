@@ -29,6 +29,7 @@ SLOW_DOCTESTS = frozenset({
     "segrocket.app._optimise.BlendOptimum",
     "segrocket.app._plotting.plot_nonlinear",
     "segrocket.wavecontrol._simulation.simulate",
+    "segrocket.symbolic._multibody.SymbolicMultibody.numeric",
 })
 
 

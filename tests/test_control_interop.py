@@ -215,7 +215,13 @@ LOOPS = {"delta,alpha1": (("delta", "alpha1"), {}),
          "delay+lag": (("delta", "alpha1"), {"sensor_delay": 0.002, "actuator_lag": 0.003})}
 
 
-@pytest.fixture(scope="module", params=list(LOOPS))
+#: The paper's other two pairs run in the slow run (the analyses are the same code).
+_SLOW_LOOPS = {"-f2,alpha2", "-f3,alpha3"}
+
+
+@pytest.fixture(scope="module", params=[
+    pytest.param(name, marks=pytest.mark.slow) if name in _SLOW_LOOPS else name
+    for name in LOOPS])
 def exported(request):
     """(name, step response, closed-loop export, open-loop export) of each acceptance loop."""
     vega = segrocket.derive(3).numeric()

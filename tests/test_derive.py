@@ -49,13 +49,15 @@ def _assert_identical(a, b):
         assert A == B, (name, _is_zero(A - B))
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 8, pytest.param(12, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, pytest.param(8, marks=pytest.mark.slow),
+                               pytest.param(12, marks=pytest.mark.slow)])
 def test_kane_identical_to_closed_form_uniform(n):
     """The closed-form oracle (Lagrange + virtual work): identical matrices, uniform N <= 12."""
     _assert_identical(derive(n, cache=False), oracle_rocket(n, route="closed-form"))
 
 
-@pytest.mark.parametrize("n", [2, 3, 4, pytest.param(5, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("n", [2, 3, pytest.param(4, marks=pytest.mark.slow),
+                               pytest.param(5, marks=pytest.mark.slow)])
 def test_kane_identical_to_closed_form_nonuniform(n):
     """The closed-form oracle, per-segment parameters, N = 2..5: identical matrices."""
     _assert_identical(derive(n, uniform=False, cache=False),

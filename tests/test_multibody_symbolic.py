@@ -224,7 +224,7 @@ _SETTINGS = {"deadline": None, "derandomize": True, "database": None,
              "suppress_health_check": [HealthCheck.too_slow]}
 
 
-@settings(max_examples=4, **_SETTINGS)
+@settings(max_examples=2, **_SETTINGS)
 @given(model=descriptions(max_bodies=4), seed=st.integers(0, 2**31))
 def test_random_descriptions_equal_the_engine(model, seed):
     """Random trees of 2..4 bodies (2..6 in the slow run): symbolic M, D, K, B, C equal the

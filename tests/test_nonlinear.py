@@ -118,7 +118,8 @@ def _coasting(n):
     return derive_nonlinear(n).numeric({"T": 0.0})
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, pytest.param(4, marks=pytest.mark.slow),
+@pytest.mark.parametrize("n", [1, 2, pytest.param(3, marks=pytest.mark.slow),
+                               pytest.param(4, marks=pytest.mark.slow),
                                pytest.param(5, marks=pytest.mark.slow)])
 def test_coasting_conserves_angular_momentum_and_energy(n):
     """With T = 0 and no inputs, the angular momentum about the mass centre and the energy

@@ -265,6 +265,7 @@ def test_rhs_checks_its_arguments():
 
 # -- the WBC loop ---------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_saturated_step_is_the_same_on_the_engine_and_the_kane_plant(kane3):
     """A 0.5 rad step of (delta, alpha1) with the gimbal saturated at 0.1 rad (N = 3, Table
     1; the design model of the description for both): the two nonlinear plants are the same
@@ -297,7 +298,8 @@ def _deviation(resp, linear, names, r):
     return max(np.abs(resp.y[a] - linear.y[a]).max() for a in names) / abs(r)
 
 
-@pytest.mark.parametrize("tanks", [TANKS[:1], TANKS], ids=["pendulum", "pendulum+spring"])
+@pytest.mark.parametrize("tanks", [TANKS[:1], pytest.param(TANKS, marks=pytest.mark.slow)],
+                         ids=["pendulum", "pendulum+spring"])
 def test_rocket_with_slosh_flies_like_its_linear_model_for_a_small_step(tanks):
     """A 1e-4 rad step of (delta, alpha1) on the 3-segment rocket with a slosh pendulum
     (and a spring-mass; undamped, as the linear loop has no dashpots), nonlinear plant:
