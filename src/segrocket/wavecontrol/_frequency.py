@@ -6,13 +6,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.linalg
 
 from .._display import html_table, name_list, text_table
 from .._errors import ParameterError
 from .._validation import FloatArray, as_finite_vector, check_choice, freeze
+from ._margins import StateSpaceResponse
 from ._minimal import loop_realisation
-from ._propagate import balance
 
 if TYPE_CHECKING:
     from ._closed_loop import ClosedLoop
@@ -117,22 +116,16 @@ def frequency_response(loop: ClosedLoop, omega: object, at: str = "closed"
     where = check_choice("at", at, ("closed", "actuator"))
     w = as_finite_vector("omega", [omega] if np.isscalar(omega) else omega)
     A, B, C, D, _names = loop_realisation(loop, where, minimal=True)
-    n = A.shape[0]
-    Ab, t = balance(A)
-    T, U = scipy.linalg.schur(Ab.astype(complex), output="complex")
-    Bs = U.conj().T @ (B / t[:, None])
-    Cs = (C * t[None, :]) @ U
-    diag = np.diag(T)
-    tol = 1e3 * max(n, 1) * float(np.finfo(float).eps) * max(float(np.abs(T).max()), 1.0)
-    values = np.empty((C.shape[0], w.size), dtype=complex)
-    for k, wk in enumerate(w):
-        gap = np.abs(1j * wk - diag)
+    response = StateSpaceResponse(A, B, C, D)
+    poles, n = response.poles, A.shape[0]
+    tol = 1e3 * max(n, 1) * float(np.finfo(float).eps) * max(response.norm, 1.0)
+    for wk in w:
+        gap = np.abs(1j * wk - poles)
         if n and gap.min() <= tol * max(1.0, abs(wk)):
-            pole = diag[int(np.argmin(gap))]
+            pole = poles[int(np.argmin(gap))]
             raise ParameterError(f"omega = {wk:g} rad/s is a pole of the loop on the "
                                  f"imaginary axis ({pole.real:.3g}{pole.imag:+.6g}j): the "
                                  f"response is infinite there; leave it out")
-        X = scipy.linalg.solve_triangular(1j * wk * np.eye(n) - T, Bs) if n else Bs
-        values[:, k] = (Cs @ X + D)[:, 0]
+    values = response.responses(w)
     outputs = loop.names if where == "closed" else ("y",)
     return FrequencyResponse(w, values, tuple(outputs), "r" if where == "closed" else "u")

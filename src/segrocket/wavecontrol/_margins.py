@@ -73,7 +73,7 @@ from .._validation import FloatArray
 from ._closed_loop import ClosedLoop
 from ._propagate import balance
 
-__all__ = ["loop_margins", "margins_of"]
+__all__ = ["loop_margins", "margins_of", "StateSpaceResponse"]
 
 #: A refined crossing must satisfy ``|L| = 1`` or ``Im L = 0`` to this relative accuracy.
 VERIFY = 1e-8
@@ -127,8 +127,11 @@ class _StateSpace:
         if 0 < k < n:  # the poles at 0 last
             T, Z, *_ = scipy.linalg.lapack.ztrsen(select.astype(np.int32), T, Z, job="N")
         self._T = T
+        self.norm = float(np.abs(T).max(initial=0.0))   # max |T|, for pole tolerances
         self._b = Z.conj().T @ (B[:, 0] / t)
-        self._c = (C[0] * t) @ Z
+        self._C = (C * t[None, :]) @ Z          # every output row (``responses``)
+        self._D = np.asarray(D[:, 0], dtype=float)
+        self._c = self._C[0]
         self.at_infinity = float(D[0, 0])
         self.poles = np.diag(T).copy()
         self._M: np.ndarray | None = None  # -T with the diagonal of the last frequency
@@ -167,13 +170,33 @@ class _StateSpace:
                     M[index, index] = 1j * wk - diag
                     out[k] = self._c @ _trsv(M, self._b) + self.at_infinity
                 w = w[:0]
-            for start in range(0, len(w), CHUNK):  # back substitution, all frequencies at once
-                s = 1j * w[start:start + CHUNK]
-                x = np.empty((n, len(s)), dtype=complex)
-                for k in range(n - 1, -1, -1):
-                    x[k] = (self._b[k] + T[k, k + 1:] @ x[k + 1:]) / (s - diag[k])
-                out[start:start + CHUNK] = self._c @ x + self.at_infinity
+            for start in range(0, len(w), CHUNK):
+                out[start:start + CHUNK] = self._c @ self._states(w[start:start + CHUNK]) \
+                    + self.at_infinity
         out[~np.isfinite(out)] = complex(np.inf)  # at a pole
+        return out
+
+    def _states(self, w: FloatArray) -> np.ndarray:
+        """``(j w - T)^-1 b`` for every frequency of ``w`` at once (back substitution),
+        shape ``(n, len(w))``."""
+        T, diag, n = self._T, self.poles, self._T.shape[0]
+        s = 1j * w
+        x = np.empty((n, len(s)), dtype=complex)
+        for k in range(n - 1, -1, -1):
+            x[k] = (self._b[k] + T[k, k + 1:] @ x[k + 1:]) / (s - diag[k])
+        return x
+
+    def responses(self, w: FloatArray) -> np.ndarray:
+        """``C (j w - A)^-1 b + D`` of every output row, shape ``(n_outputs, len(w))``
+        (inf at a pole)."""
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        out = np.empty((self._C.shape[0], len(w)), dtype=complex)
+        with np.errstate(all="ignore"):
+            for start in range(0, len(w), CHUNK):
+                part = w[start:start + CHUNK]
+                out[:, start:start + CHUNK] = (self._C @ self._states(part) if self._T.size
+                                               else 0.0) + self._D[:, None]
+        out[~np.isfinite(out)] = complex(np.inf)
         return out
 
     def sweep(self, w: FloatArray) -> np.ndarray:
@@ -192,6 +215,11 @@ class _StateSpace:
                 out += rest(w)
         out[~np.isfinite(out)] = complex(np.inf)
         return out
+
+
+#: The frequency response of ``(A, B, C, D)`` on its Schur form (one input; also used by
+#: :meth:`ClosedLoop.frequency_response`).
+StateSpaceResponse = _StateSpace
 
 
 class _LoopResponse:
