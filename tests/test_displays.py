@@ -56,6 +56,8 @@ def examples(vega):
         "FrequencyResponse": s.close_loop(big_plant, s.wbc(big_chain)).frequency_response(
             np.logspace(-1, 3, 200)),
         "StepResponse": s.simulate(big, "delta", "alpha1"),
+        "ForcedResponse": s.close_loop(big_plant, s.wbc(big_chain)).forced_response(
+            np.linspace(0.0, 1.0, 101), reference=1.0, disturbances={"torque@alpha40": 1e3}),
         "RobustnessStudy": s.robustness_study(s.derive(3), "delta", "alpha1",
                                               delays=[0.0, 0.002, 0.012],
                                               stiffness_errors=[0.0]),

@@ -311,6 +311,137 @@ class ClosedLoop:
         from ._frequency import frequency_response
         return frequency_response(self, omega, at)
 
+    @property
+    def disturbance_names(self) -> tuple[str, ...]:
+        """The disturbance inputs :meth:`forced_response` takes, in order.
+
+        ``"u"``: added to the command into the actuator (through its lag; the
+        controller reads it in the applied force ``f0``); then the plant's
+        :attr:`~segrocket.MechanicalPlant.inputs`: a rocket's inputs
+        (``delta, f1, ...``: the loop's own single actuator at its command,
+        as ``"u"``; any other only on the structure) and the torques
+        ``torque@alpha_j`` [N m] on the bodies of its attitudes.
+        """
+        from ._forced import disturbance_names
+        return disturbance_names(self)
+
+    def forced_response(self, t: Any, reference: Any = None, *, disturbances: Any = None,
+                        x0: Any = None) -> Any:
+        """The response to a reference signal, disturbances and an initial state.
+
+        ``z' = A z + B r(t) + sum_k B_k d_k(t)``, ``z(t[0]) = x0``, with every
+        signal linear between consecutive times of ``t`` (a first-order hold,
+        as :func:`control.forced_response`): exact at the samples for
+        piecewise-linear signals, one ``expm`` of an augmented matrix per step
+        length of the grid (:mod:`segrocket.wavecontrol._propagate`).
+
+        Parameters
+        ----------
+        t : array_like of float, shape (n_t,)
+            Times [s], strictly increasing (any spacing: steps of one length
+            share their propagator), at least 2; ``x0`` is the state at ``t[0]``.
+        reference : float, array_like or callable, optional
+            The reference ``r`` (the loop's input, in its units: rad for a
+            rocket attitude): a constant (a step at ``t[0]``), samples on ``t``,
+            or a function of t (called with the array ``t``, or with each time
+            if it takes only numbers). Default: no reference.
+        disturbances : mapping of str to signal, optional
+            Disturbance signals (as ``reference``) by the names of
+            :attr:`disturbance_names`: ``"u"`` at the actuator command, a rocket
+            input (``"delta"``, ``"f2"``, ... in its units) or a torque
+            ``"torque@alpha3"`` [N m] on the body of that attitude.
+        x0 : array_like or mapping of str to float, optional
+            Initial state: one value per name of :attr:`state_names`, in that
+            order, or a mapping of some names (the others 0). Default: at rest.
+
+        Returns
+        -------
+        ForcedResponse
+            Every reported position at every time, the input signals on
+            the grid, and peaks and final values.
+
+        Raises
+        ------
+        ArgumentTypeError
+            A signal that is neither a number, samples nor a function, or
+            ``disturbances`` not a mapping.
+        NameLookupError
+            An unknown disturbance or state name (the message lists the valid ones).
+        ShapeError, DataError
+            ``t`` not 1-D, shorter than 2, not finite or not strictly increasing;
+            samples not of the length of ``t``; a signal or ``x0`` that is not
+            finite; a response too large for the work bound.
+
+        See Also
+        --------
+        initial_response, disturbance_names, segrocket.step_response, to_control
+
+        References
+        ----------
+        C. F. Van Loan, IEEE Trans. Autom. Control 23 (1978) 395-404 (integrals
+        of the matrix exponential by an augmented ``expm``); G. F. Franklin,
+        J. D. Powell and M. L. Workman, *Digital Control of Dynamic Systems*,
+        3rd ed. (1998), Sec. 6.3.2 (the triangle-hold equivalent).
+
+        Examples
+        --------
+        A ramp of the reference; then a torque pulse of 10 kN m on the top
+        segment, whose rotation the loop stops at an offset [mrad]:
+
+        >>> import numpy as np
+        >>> from segrocket import derive, simulate
+        >>> loop = simulate(derive(3).numeric(), "delta", "alpha1").loop
+        >>> t = np.linspace(0.0, 30.0, 3001)
+        >>> resp = loop.forced_response(t, reference=np.clip(t, 0.0, 1.0))
+        >>> round(resp.final["alpha3"], 6)
+        1.0
+        >>> pulse = np.interp(t, [0.0, 0.5, 1.0], [1e4, 1e4, 0.0])
+        >>> gust = loop.forced_response(t, disturbances={"torque@alpha3": pulse})
+        >>> round(gust.final["alpha1"] * 1e3, 3), round(gust.final["alpha3"] * 1e3, 3)
+        (0.404, 0.404)
+        """
+        from ._forced import forced_response
+        return forced_response(self, t, reference, disturbances, x0)
+
+    def initial_response(self, t: Any, x0: Any) -> Any:
+        """The free response (no input) from an initial state: ``Yz expm(A (t - t[0])) x0``.
+
+        Parameters
+        ----------
+        t : array_like of float, shape (n_t,)
+            Times [s], strictly increasing, at least 2.
+        x0 : array_like or mapping of str to float
+            The state at ``t[0]``: one value per name of :attr:`state_names`, or a
+            mapping of some names (the others 0).
+
+        Returns
+        -------
+        ForcedResponse
+            With no inputs.
+
+        Raises
+        ------
+        ArgumentTypeError, NameLookupError, ShapeError, DataError
+            As for :meth:`forced_response`; ``x0`` missing.
+
+        See Also
+        --------
+        forced_response, state_names
+
+        Examples
+        --------
+        The rocket released with the top segment bent by 1 mrad:
+
+        >>> import numpy as np
+        >>> from segrocket import derive, simulate
+        >>> loop = simulate(derive(3).numeric(), "delta", "alpha1").loop
+        >>> resp = loop.initial_response(np.linspace(0.0, 20.0, 2001), {"phi2": 1e-3})
+        >>> float(resp.y["alpha3"][0]), bool(abs(resp.final["alpha3"]) < 1e-9)
+        (0.001, True)
+        """
+        from ._forced import initial_response
+        return initial_response(self, t, x0)
+
     def margins(self) -> dict[str, float]:
         """Gain, phase and delay margins of the loop broken at the actuator input.
 

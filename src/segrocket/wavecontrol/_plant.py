@@ -40,6 +40,19 @@ class MechanicalPlant:
         ``theta, phi1, ...`` for a rocket).
     D : ndarray, shape (n, n)
         Damping (the rocket model's dashpots; zero by default and for a chain).
+    inputs : tuple of str
+        Names of the plant's external inputs, the disturbances a loop's
+        :meth:`~segrocket.ClosedLoop.forced_response` takes besides its
+        actuator: for a rocket its inputs (``delta, f1, ...``) and a torque
+        ``torque@alpha_j`` [N m] on the body of every attitude output; empty
+        for a chain.
+    E : ndarray, shape (n, len(inputs))
+        Their generalised forces: ``M q'' + D q' + K q = b f0 + E d``. A torque
+        on the body of attitude ``alpha_j = C_j q`` does the virtual work
+        ``tau C_j dq``: its column is ``C_j^T``.
+    weights : ndarray, shape (len(inputs),)
+        The actuator in these inputs, ``b = E @ weights`` (the chain's input
+        weights times its sign; zero on the torques).
 
     Examples
     --------
@@ -57,13 +70,21 @@ class MechanicalPlant:
     names: tuple[str, ...]
     coordinates: tuple[str, ...] = ()
     D: FloatArray | None = None
+    inputs: tuple[str, ...] = ()
+    E: FloatArray | None = None
+    weights: FloatArray | None = None
 
     def __post_init__(self) -> None:
         n = np.shape(self.M)[0]
         if self.D is None:
             object.__setattr__(self, "D", np.zeros((n, n)))
+        p = len(self.inputs)
+        if self.E is None:
+            object.__setattr__(self, "E", np.zeros((n, p)))
+        if self.weights is None:
+            object.__setattr__(self, "weights", np.zeros(p))
         shapes = {"M": (n, n), "K": (n, n), "b": (n,), "c": (n,), "Y": (len(self.names), n),
-                  "D": (n, n)}
+                  "D": (n, n), "E": (n, p), "weights": (p,)}
         for key, shape in shapes.items():
             if np.shape(getattr(self, key)) != shape:
                 raise ShapeError(f"plant {key} must have shape {shape}, "
@@ -73,7 +94,7 @@ class MechanicalPlant:
         if len(self.coordinates) != n:
             raise ShapeError(f"plant coordinates must name {n} coordinates, got "
                              f"{len(self.coordinates)}")
-        freeze(self, arrays=tuple(shapes), names=("names", "coordinates"))
+        freeze(self, arrays=tuple(shapes), names=("names", "coordinates", "inputs"))
 
     def __repr__(self) -> str:
         return (f"MechanicalPlant(n={self.n}, M q'' + D q' + K q = b f0; "
@@ -219,8 +240,21 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
     w, v = blend_vectors(rocket, chain)
     Y = np.vstack([rocket.C, chain.P])
     names = (*rocket.outputs, *(f"x{k + 1}" for k in range(chain.n)))
+    attitudes = _attitudes(rocket)
+    inputs = (*rocket.inputs, *(f"torque@{rocket.outputs[i]}" for i in attitudes))
+    E = np.hstack([rocket.B, rocket.C[attitudes].T])
+    weights = np.r_[chain.sign * w, np.zeros(len(attitudes))]
     return MechanicalPlant(rocket.M, rocket.K, chain.sign * (rocket.B @ w), v @ rocket.C, Y,
-                           names, rocket.coordinates, rocket.D)
+                           names, rocket.coordinates, rocket.D, inputs, E, weights)
+
+
+def _attitudes(rocket: NumericRocket) -> list[int]:
+    """Indices of the outputs that are a body's absolute attitude (not a slosh sensor)."""
+    sensors = getattr(rocket.description, "sensors", None)
+    if not sensors:
+        return list(range(len(rocket.outputs)))
+    slosh = {sensor.name for sensor in sensors if sensor.slosh is not None}
+    return [i for i, name in enumerate(rocket.outputs) if name not in slosh]
 
 
 def blend_vectors(rocket: NumericRocket, chain: EquivalentChain) -> tuple[FloatArray, FloatArray]:

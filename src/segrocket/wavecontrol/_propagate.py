@@ -23,9 +23,23 @@ the interpolation error is below ~1e-10 of that mode's amplitude (``(w
 dt)^12 / 12!`` times the node polynomial, ``<= 2e-5``), so crossings and
 extrema found as roots of the interpolant are accurate to far better than
 1e-6 s.
+
+Any input signal (:func:`forced_outputs`): with the input linear between two
+consecutive samples (first-order hold), ``z' = A z + B u`` over a step ``h`` is
+exact as ``z_(k+1) = Phi z_k + Gamma_0 u_k + Gamma_1 u_(k+1)`` from one ``expm``
+of the augmented matrix ``[[A h, B h, 0], [0, 0, I], [0, 0, 0]]``, shared by every
+step of the same length (one ``expm`` for a uniform grid; a non-uniform grid's
+steps are grouped by length, equal to the rounding of the time values). The
+recursion runs over ``m`` (at most 64) runs of ``M`` consecutive samples, all runs
+at once: one pass gives each run's forced state from rest, the run starts follow by
+``Phi^M`` (``m`` products), and a second pass from the true starts gives every
+sample: ``2 M`` products of ``(N x N)`` by ``(N x m)``, the cost of the plain
+recursion without its ``n_t`` Python steps.
 """
 
 from __future__ import annotations
+
+import itertools
 
 import numpy as np
 import scipy.linalg
@@ -33,7 +47,7 @@ import scipy.linalg
 from .._validation import FloatArray
 from ._metrics import NODES
 
-__all__ = ["Propagation", "propagate", "balance"]
+__all__ = ["Propagation", "propagate", "balance", "forced_outputs", "step_groups"]
 
 #: Most runs of samples; the stack of their propagators holds at most _STACK numbers.
 _MAX_RUNS = 64
@@ -182,3 +196,113 @@ def propagate(A: FloatArray, B: FloatArray, Y: FloatArray, t_end: float,
               n_samples: int) -> Propagation:
     """The step response ``Y z(t)`` of ``z' = A z + B`` on ``linspace(0, t_end, n_samples)``."""
     return Propagation(A, B, Y, t_end, n_samples)
+
+
+#: Runs of fewer steps than this are propagated one step at a time.
+_SHORT_RUN = 4 * _MAX_RUNS
+
+
+def step_groups(t: FloatArray) -> tuple[FloatArray, np.ndarray]:
+    """``(lengths, label)``: the distinct step lengths of the grid ``t`` and the group
+    of every step (``lengths[label[k]]`` is ``t[k + 1] - t[k]``).
+
+    Steps that differ by less than the rounding of the time values (``8 eps
+    max|t|``) are one length (their mean); a uniform grid has one."""
+    h = np.diff(t)
+    tol = 8.0 * float(np.finfo(float).eps) * float(np.abs(t).max())
+    order = np.argsort(h, kind="stable")
+    hs = h[order]
+    first = np.r_[False, np.diff(hs) > tol]  # a new group at every gap above tol
+    label_sorted = np.cumsum(first)
+    span = np.maximum.reduceat(hs, np.r_[0, np.flatnonzero(first)]) - hs[np.r_[
+        0, np.flatnonzero(first)]]
+    if np.any(span > tol):  # steps creeping up by less than tol: cut by each group's first
+        first[:] = False
+        start = 0
+        for i in range(1, hs.size):
+            if hs[i] - hs[start] > tol:
+                first[i] = True
+                start = i
+        label_sorted = np.cumsum(first)
+    label = np.empty_like(label_sorted)
+    label[order] = label_sorted
+    lengths = np.bincount(label_sorted, weights=hs) / np.bincount(label_sorted)
+    return lengths, label
+
+
+def _hold(Ab: FloatArray, Bb: FloatArray, h: float
+          ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(Phi, Gamma_0, Gamma_1)`` of the first-order hold over a step ``h``."""
+    N, p = Bb.shape
+    aug = np.zeros((N + 2 * p, N + 2 * p))
+    aug[:N, :N] = Ab * h
+    aug[:N, N:N + p] = Bb * h
+    aug[N:N + p, N + p:] = np.eye(p)
+    E = scipy.linalg.expm(aug)
+    G1 = E[:N, N + p:]
+    return E[:N, :N], E[:N, N:N + p] - G1, G1
+
+
+def _recur(Phi: FloatArray, W: FloatArray, z: FloatArray, Y: FloatArray,
+           out: FloatArray) -> FloatArray:
+    """``z_(i+1) = Phi z_i + W[:, i]`` from ``z``: ``out[:, i] = Y z_(i+1)`` for every
+    column of ``W``; returns the last state. Blockwise over runs (module notes)."""
+    L = W.shape[1]
+    if L < _SHORT_RUN:
+        for i in range(L):
+            z = Phi @ z + W[:, i]
+            out[:, i] = Y @ z
+        return z
+    N = Phi.shape[0]
+    m = _MAX_RUNS
+    M = -(-L // m)
+    Wr = np.zeros((N, m * M))
+    Wr[:, :L] = W
+    Wr = Wr.reshape(N, m, M)  # run j holds the steps jM .. jM + M - 1
+    F = np.zeros((N, m))
+    for i in range(M):  # every run's state from rest
+        F = Phi @ F + Wr[:, :, i]
+    PhiM = np.linalg.matrix_power(Phi, M)
+    S = np.empty((N, m))
+    S[:, 0] = z
+    for j in range(m - 1):  # the true run starts
+        S[:, j + 1] = PhiM @ S[:, j] + F[:, j]
+    outs = np.empty((Y.shape[0], m, M))
+    last_run, last_i = divmod(L - 1, M)
+    for i in range(M):  # every sample, from the true starts
+        S = Phi @ S + Wr[:, :, i]
+        outs[:, :, i] = Y @ S
+        if i == last_i:
+            z = S[:, last_run].copy()
+    out[:, :] = outs.reshape(Y.shape[0], m * M)[:, :L]
+    return z
+
+
+def forced_outputs(A: FloatArray, Bu: FloatArray, Y: FloatArray, t: FloatArray,
+                   U: FloatArray, z0: FloatArray) -> FloatArray:
+    """``Y z(t_k)`` of ``z' = A z + Bu u``, ``z(t_0) = z0``, ``u`` linear between the samples
+    ``U[:, k]`` at ``t[k]`` (exact first-order hold, module notes): shape (n_out, n_t).
+
+    ``Bu``: shape (N, p) (p may be 0); ``t`` strictly increasing; ``U``: shape (p, n_t).
+    Computed in balanced coordinates (:func:`balance`)."""
+    Ab, s = balance(A)
+    Bb, Yb, zb = Bu / s[:, None], Y * s[None, :], z0 / s
+    N, p = Bb.shape
+    n_t = t.size
+    out = np.empty((Y.shape[0], n_t))
+    out[:, 0] = Yb @ zb
+    if n_t == 1:
+        return out
+    lengths, label = step_groups(t)
+    holds = [_hold(Ab, Bb, float(h)) for h in lengths]
+    W = np.zeros((N, n_t - 1))
+    if p:
+        for g, sel in _groups(label):
+            _Phi, G0, G1 = holds[g]
+            W[:, sel] = G0 @ U[:, sel] + G1 @ U[:, sel + 1]
+    # runs of consecutive steps of one length share their propagator
+    cuts = np.r_[0, np.flatnonzero(np.diff(label)) + 1, n_t - 1]
+    z = zb
+    for a, b in itertools.pairwise(cuts):
+        z = _recur(holds[int(label[a])][0], W[:, a:b], z, Yb, out[:, a + 1:b + 1])
+    return out
