@@ -191,16 +191,17 @@ def test_initial_state_and_reference_superpose(vega):
 
 
 def test_non_uniform_grid_groups_equal_steps(vega):
-    """A piecewise-linear input on a grid of two step lengths gives, at its points, the
-    same response as on a uniform fine grid holding them (both exact)."""
+    """A piecewise-linear input on a grid of two step lengths (two runs of blocked
+    propagation) gives, at its points, the same response as on a uniform fine grid
+    holding them (both exact)."""
     loop = _loop(vega)
-    coarse = np.unique(np.r_[np.linspace(0.0, 1.0, 101), np.linspace(1.0, 10.0, 181)])
-    fine = np.linspace(0.0, 10.0, 1001)
+    coarse = np.unique(np.r_[np.linspace(0.0, 1.0, 1001), np.linspace(1.0, 8.0, 701)])
+    fine = np.linspace(0.0, 8.0, 8001)
     assert step_groups(coarse)[0].size == 2 and step_groups(fine)[0].size == 1
-    signal = [0.0, 0.5, 1.0, 4.0, 10.0], [0.0, 1.0, -0.5, 0.2, 0.2]
+    signal = [0.0, 0.5, 1.0, 4.0, 8.0], [0.0, 1.0, -0.5, 0.2, 0.2]
     a = loop.forced_response(coarse, reference=np.interp(coarse, *signal))
     b = loop.forced_response(fine, reference=np.interp(fine, *signal))
-    at = np.rint(coarse / 0.01).astype(int)
+    at = np.rint(coarse / 0.001).astype(int)
     assert np.abs(fine[at] - coarse).max() < 1e-12
     for name in loop.names:
         assert np.abs(a.y[name] - b.y[name][at]).max() < 1e-12, name
@@ -290,3 +291,56 @@ def test_entry_validation_names_the_argument(vega, monkeypatch):
     monkeypatch.setattr("segrocket._validation.MAX_WORK_BYTES", 1e3)
     with pytest.raises(DataError, match="forced response of 11 samples"):
         loop.forced_response(t, reference=1.0)
+
+
+def _pl(points, values):
+    """A piecewise-linear signal as a function of t (breakpoints on simulate's grid)."""
+    return lambda t: np.interp(t, points, values)
+
+
+SIGNALS = {"reference": _pl([0.0, 1.0, 5.0], [0.0, 0.02, 0.02]),
+           "disturbances": {"f2": _pl([0.0, 1.0, 2.0], [0.0, 1e3, 0.0]),
+                            "torque@alpha2": 2e3, "u": _pl([0.0, 5.0], [0.0, 5e-3])}}
+
+
+def test_simulated_linear_loop_takes_the_same_signals(vega):
+    """The integrated (saturated, limits never reached) linear loop driven by the signals
+    as functions of t agrees with the exact forced response: DOP853 at rtol 1e-9."""
+    exact = segrocket.simulate(vega, "delta", "alpha1", t_end=5.0, **SIGNALS)
+    sim = segrocket.simulate(vega, "delta", "alpha1", t_end=5.0, saturation={"delta": 10.0},
+                             **SIGNALS)
+    assert exact.plant == "linear" and sim.plant == "linear, saturated"
+    assert list(sim.inputs) == ["r", "f2", "torque@alpha2", "u"]
+    assert all(np.array_equal(sim.inputs[k], exact.inputs[k]) for k in exact.inputs)
+    for name in exact.y:
+        assert np.abs(sim.y[name] - exact.y[name]).max() < 1e-7 * np.abs(exact.y[name]).max()
+    # the actuator's force is the request plus the command disturbance u
+    assert np.abs(sim.actuators["f0"] - sim.actuators["f_r"] - exact.inputs["u"]).max() < 1e-12
+
+
+@pytest.mark.slow
+def test_nonlinear_loop_takes_a_torque_like_the_linear_one(vega):
+    """A small torque pulse on the nonlinear (Kane) rocket: the generalised force C_3^T tau
+    gives the linear response to the integrator's accuracy (the angles stay ~1e-5 rad)."""
+    pulse = {"torque@alpha3": _pl([0.0, 0.5, 1.0], [1e2, 1e2, 0.0])}
+    nonlinear = segrocket.simulate(vega, "delta", "alpha1", plant=segrocket.derive_nonlinear(
+        3).numeric(), disturbances=pulse, t_end=5.0)
+    exact = segrocket.simulate(vega, "delta", "alpha1", disturbances=pulse, t_end=5.0)
+    assert nonlinear.plant == "nonlinear"
+    for name in exact.y:
+        assert np.abs(nonlinear.y[name] - exact.y[name]).max() < 1e-7 * np.abs(
+            exact.y[name]).max()
+
+
+def test_simulated_signals_are_checked_at_the_entry(vega):
+    with pytest.raises(segrocket.TuningError, match="either the step r"):
+        segrocket.simulate(vega, "delta", "alpha1", r=0.5, reference=0.5)
+    with pytest.raises(segrocket.ArgumentTypeError, match="a function of t"):
+        segrocket.simulate(vega, "delta", "alpha1", saturation={"delta": 0.1},
+                           reference=np.ones(2001))
+    with pytest.raises(NameLookupError, match="torque@alpha1"):
+        segrocket.simulate(vega, "delta", "alpha1", saturation={"delta": 0.1},
+                           disturbances={"gust": 1.0})
+    with pytest.raises(DataError, match="finite"):
+        segrocket.simulate(vega, "delta", "alpha1", saturation={"delta": 0.1},
+                           disturbances={"u": lambda t: np.inf})

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -29,6 +29,9 @@ from .._validation import (
 from ._controller import WBCController
 from ._loop_matrices import _assemble
 from ._plant import MechanicalPlant
+
+if TYPE_CHECKING:
+    from ._forced import ForcedResponse
 
 __all__ = ["ClosedLoop", "close_loop", "check_sensor_delay", "MIN_SENSOR_DELAY"]
 
@@ -326,7 +329,7 @@ class ClosedLoop:
         return disturbance_names(self)
 
     def forced_response(self, t: Any, reference: Any = None, *, disturbances: Any = None,
-                        x0: Any = None) -> Any:
+                        x0: Any = None) -> ForcedResponse:
         """The response to a reference signal, disturbances and an initial state.
 
         ``z' = A z + B r(t) + sum_k B_k d_k(t)``, ``z(t[0]) = x0``, with every
@@ -403,7 +406,7 @@ class ClosedLoop:
         from ._forced import forced_response
         return forced_response(self, t, reference, disturbances, x0)
 
-    def initial_response(self, t: Any, x0: Any) -> Any:
+    def initial_response(self, t: Any, x0: Any) -> ForcedResponse:
         """The free response (no input) from an initial state: ``Yz expm(A (t - t[0])) x0``.
 
         Parameters

@@ -24,7 +24,7 @@ Disturbance inputs (:meth:`ClosedLoop.disturbance_names`):
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -80,7 +80,15 @@ class ForcedResponse:
     sensor : str
         The name of the measured output.
     loop : ClosedLoop
-        The loop this is the response of.
+        The linear loop this is the exact response of; for a simulated plant
+        (:func:`segrocket.simulate` with ``plant=`` or limits), the loop the
+        controller was designed on.
+    plant : str
+        ``"linear"`` (exact), ``"nonlinear"`` or ``"linear, saturated"``
+        (integrated numerically by :func:`segrocket.simulate`).
+    actuators : mapping of str to ndarray, shape (n_t,)
+        Actuator histories of a simulated loop (as :attr:`StepResponse.actuators`);
+        empty for the exact linear response.
 
     See Also
     --------
@@ -103,10 +111,12 @@ class ForcedResponse:
     x0: FloatArray
     sensor: str
     loop: ClosedLoop
+    plant: str = "linear"
+    actuators: Mapping[str, FloatArray] = field(default_factory=FrozenDict)
 
     def __post_init__(self) -> None:
         freeze(self, arrays=("t", "x0"))
-        for name in ("y", "inputs"):
+        for name in ("y", "inputs", "actuators"):
             object.__setattr__(self, name, FrozenDict(
                 {k: readonly(v) for k, v in getattr(self, name).items()}))
 
@@ -207,12 +217,14 @@ class ForcedResponse:
                 f"inputs {given}, {start}{more}")
 
     def __repr__(self) -> str:
-        return (f"ForcedResponse({self._title()})\n"
+        plant = "" if self.plant == "linear" else f"{self.plant} plant, "
+        return (f"ForcedResponse({plant}{self._title()})\n"
                 + text_table(self._rows(), "lrrr"))
 
     def _repr_html_(self) -> str:
-        return html_table(self._rows(), f"Forced response (exact for inputs linear between "
-                                        f"the samples): {self._title()}")
+        how = ("exact for inputs linear between the samples" if self.plant == "linear"
+               else f"{self.plant} plant, simulated")
+        return html_table(self._rows(), f"Forced response ({how}): {self._title()}")
 
 
 def disturbance_names(loop: ClosedLoop) -> tuple[str, ...]:
@@ -345,3 +357,100 @@ def initial_response(loop: ClosedLoop, t: object, x0: object) -> ForcedResponse:
     Y = _propagate(loop, grid, [], [], z0)
     return ForcedResponse(grid, {name: Y[i] for i, name in enumerate(loop.names)}, {}, z0,
                           loop.names[loop.sensor_index], loop)
+
+
+def _function(name: str, value: object, t: FloatArray) -> Callable[[float], float]:
+    """A signal of the simulated loop as a function of one time (checked finite on ``t``)."""
+    if callable(value):
+        def f(s: float) -> float:
+            return float(value(s))
+        try:
+            on_grid = np.array([f(float(tk)) for tk in t])
+        except Exception as exc:
+            raise DataError(f"{name}: the function did not give one real number per time "
+                            f"({type(exc).__name__}: {exc}); give f(t) -> float") from exc
+        as_finite_vector(f"{name} (its values on the output grid)", on_grid)
+        return f
+    if np.ndim(value) == 0 and not isinstance(value, (str, bytes)):  # type: ignore[arg-type]
+        constant = real_number(name, value)
+        return lambda s: constant
+    raise ArgumentTypeError(f"{name}: a simulated loop takes a number (a step) or a function "
+                            f"of t, got {type(value).__name__}; for samples on a grid give "
+                            f"lambda t: numpy.interp(t, grid, samples)")
+
+
+@dataclass(frozen=True, eq=False)
+class SimulatedSignals:
+    """The reference and disturbances of a simulated loop (:func:`segrocket.simulate`), as
+    functions of time, split by where they act: the reference, the actuator command
+    (``(f, factor)``), a rocket input (``(f, k)``) and a generalised force (``(f, column)``)."""
+
+    loop: ClosedLoop
+    names: tuple[str, ...]
+    functions: tuple[Callable[[float], float], ...]
+    reference: Callable[[float], float] | None
+    command: tuple[tuple[Callable[[float], float], float], ...]
+    inputs: tuple[tuple[Callable[[float], float], int], ...]
+    forces: tuple[tuple[Callable[[float], float], FloatArray], ...]
+    n_inputs: int
+
+    def reference_at(self, t: float) -> float:
+        return 0.0 if self.reference is None else self.reference(t)
+
+    def command_at(self, t: float) -> float:
+        return sum((factor * f(t) for f, factor in self.command), 0.0)
+
+    def inputs_at(self, t: float) -> FloatArray:
+        u = np.zeros(self.n_inputs)
+        for f, k in self.inputs:
+            u[k] += f(t)
+        return u
+
+    def force_at(self, t: float) -> FloatArray:
+        return np.asarray(sum((column * f(t) for f, column in self.forces),
+                              np.zeros(self.loop.plant.n)))
+
+    def on_grid(self, t: FloatArray) -> dict[str, FloatArray]:
+        return {name: np.array([f(float(tk)) for tk in t])
+                for name, f in zip(self.names, self.functions, strict=True)}
+
+
+def simulated_signals(loop: ClosedLoop, reference: object, disturbances: object,
+                      n_inputs: int, t: FloatArray) -> SimulatedSignals:
+    """The signals of :func:`segrocket.simulate` (numbers or functions of t), checked on the
+    output grid ``t``; ``n_inputs`` rocket inputs come first in the plant's inputs."""
+    names: list[str] = []
+    functions: list[Callable[[float], float]] = []
+    ref = None
+    if reference is not None:
+        ref = _function("reference", reference, t)
+        names.append("r")
+        functions.append(ref)
+    command: list[tuple[Callable[[float], float], float]] = []
+    inputs: list[tuple[Callable[[float], float], int]] = []
+    forces: list[tuple[Callable[[float], float], FloatArray]] = []
+    if disturbances is not None:
+        if not isinstance(disturbances, Mapping):
+            raise ArgumentTypeError(f"disturbances must map input names to signals, e.g. "
+                                    f"{{'torque@alpha3': 1e4}}, got "
+                                    f"{type(disturbances).__name__}")
+        plant = loop.plant
+        weights = np.asarray(plant.weights)
+        for key, value in disturbances.items():
+            lookup_name(key, disturbance_names(loop), "disturbance input")
+            f = _function(f"disturbances[{key!r}]", value, t)
+            names.append(key)
+            functions.append(f)
+            if key == "u":
+                command.append((f, 1.0))
+                continue
+            k = plant.inputs.index(key)
+            if weights[k] != 0 and np.count_nonzero(weights) == 1:
+                command.append((f, 1.0 / float(weights[k])))
+            elif k < n_inputs:
+                inputs.append((f, k))
+            else:
+                assert plant.E is not None
+                forces.append((f, np.array(plant.E[:, k])))
+    return SimulatedSignals(loop, tuple(names), tuple(functions), ref, tuple(command),
+                            tuple(inputs), tuple(forces), n_inputs)

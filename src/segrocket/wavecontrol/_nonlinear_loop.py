@@ -46,11 +46,12 @@ from ..model._engine import NonlinearMultibody
 from ..model._nonlinear import NonlinearNumericRocket
 from ..model._numeric import NumericRocket
 from ._controller import WBCController
+from ._forced import ForcedResponse, SimulatedSignals
 from ._metrics import NODES, locate
 from ._plant import blend_vectors
 from ._step import StepResponse
 
-__all__ = ["nonlinear_step_response", "Limits", "NonlinearPlant"]
+__all__ = ["nonlinear_step_response", "nonlinear_forced_response", "Limits", "NonlinearPlant"]
 
 #: The integrator: explicit Dormand-Prince 8(5,3). The loop is not stiff (its fastest
 #: closed-loop modes are resolved anyway to locate the metrics), and DOP853 needs fewer
@@ -124,6 +125,38 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     See :func:`segrocket.simulate` (``plant=``, ``saturation=``, ``rate_limit=``) for the
     public interface and the module docstring for the model of the loop.
     """
+    resp = _integrate(model, chain, controller, plant, r=r, saturation=saturation,
+                      rate_limit=rate_limit, actuator_lag=actuator_lag, t_end=t_end,
+                      n_samples=n_samples, rtol=rtol, signals=None)
+    assert isinstance(resp, StepResponse)
+    return resp
+
+
+def nonlinear_forced_response(model: NumericRocket, chain: EquivalentChain,
+                              controller: WBCController, plant: NonlinearPlant | None, *,
+                              signals: SimulatedSignals, saturation: Limits | None,
+                              rate_limit: Limits | None, actuator_lag: float, t_end: float,
+                              n_samples: int = 2001, rtol: float = 1e-9) -> ForcedResponse:
+    """The loop of :func:`nonlinear_step_response` driven by ``signals`` from rest.
+
+    The reference is ``signals.reference_at(t)``, the actuator command ``f_r +
+    signals.command_at(t)`` (limited as ``f_r`` is), the plant's inputs gain
+    ``signals.inputs_at(t)`` and its generalised forces ``signals.force_at(t)`` (a torque
+    on a body: exact also for the nonlinear plant, whose attitudes are ``C q``).
+    """
+    resp = _integrate(model, chain, controller, plant, r=1.0, saturation=saturation,
+                      rate_limit=rate_limit, actuator_lag=actuator_lag, t_end=t_end,
+                      n_samples=n_samples, rtol=rtol, signals=signals)
+    assert isinstance(resp, ForcedResponse)
+    return resp
+
+
+def _integrate(model: NumericRocket, chain: EquivalentChain, controller: WBCController,
+               plant: NonlinearPlant | None, *, r: float, saturation: Limits | None,
+               rate_limit: Limits | None, actuator_lag: float, t_end: float,
+               n_samples: int, rtol: float, signals: SimulatedSignals | None
+               ) -> StepResponse | ForcedResponse:
+    """The integrated loop: a step of ``r``, or (``r = 1``) the ``signals``."""
     n = model.n_segments
     if plant is not None:
         _check_plant(plant, model)
@@ -167,24 +200,32 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     drive = sign * w
     # the multibody plant's accelerations without its argument checks
     accelerations = plant._rates if isinstance(plant, NonlinearMultibody) else None
+    hooks = signals
+    forced = hooks is not None and bool(hooks.forces)
 
     def rhs(t: float, z: FloatArray) -> FloatArray:
         v = linear @ z
-        v += offset
+        v += offset if hooks is None else offset * hooks.reference_at(t)
         f_r = float(v[0])
         out = v[1:]
+        command = f_r if hooks is None else f_r + hooks.command_at(t)
         # the applied force never exceeds the limit (the lag state can, by the integrator's
         # tolerance, so it is clipped as well)
-        f0 = min(max(float(z[nx + 4]) if lag else f_r, -limit), limit)
+        f0 = min(max(float(z[nx + 4]) if lag else command, -limit), limit)
         if f0 != f_r:
             out[nx:nx + 4] += wave_force * (f0 - f_r)
+        u = drive * f0 if hooks is None else drive * f0 + hooks.inputs_at(t)
         if accelerations is None:
-            out[:nx] = dynamics.rhs(t, z[:nx], drive * f0)
+            out[:nx] = dynamics.rhs(t, z[:nx], u)
         else:
-            out[n:nx] = accelerations(z[:nx], drive * f0)
+            out[n:nx] = accelerations(z[:nx], u)
+        if forced:
+            assert hooks is not None
+            mass = model.M if plant is None else plant.mass_matrix(z[:n])
+            out[n:nx] += np.linalg.solve(mass, hooks.force_at(t))
         if lag:
-            out[nx + 4] = min(max((min(max(f_r, -limit), limit) - f0) / actuator_lag, -rate),
-                              rate)
+            out[nx + 4] = min(max((min(max(command, -limit), limit) - f0) / actuator_lag,
+                                  -rate), rate)
         return out
 
     from scipy.integrate import solve_ivp  # (loaded only here: 0.15 s at start-up otherwise)
@@ -193,6 +234,14 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     # the states' scale: |r|, or below it the step whose first command just reaches the
     # force limit (a demand far beyond the limit moves the plant at the limit's pace)
     scale = abs(r)
+    if hooks is not None:  # the linear loop's response to the signals sets the scale
+        grid = np.linspace(0.0, t_end, n_samples)
+        on_grid = hooks.on_grid(grid)
+        linear_resp = hooks.loop.forced_response(
+            grid, reference=on_grid.get("r"),
+            disturbances={k: v for k, v in on_grid.items() if k != "r"} or None)
+        scale = max((float(np.abs(y).max()) for y in linear_resp.y.values()), default=0.0)
+        scale = scale if scale > 0 else 1.0
     if np.isfinite(limit) and D_w[2] != 0:
         scale = min(scale, limit / abs(float(D_w[2])))
     sol = solve_ivp(rhs, (0.0, t_end), z0, method=_METHOD, rtol=rtol, atol=0.1 * rtol * scale,
@@ -206,6 +255,16 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     names = [*model.outputs, *(f"x{k + 1}" for k in range(chain.P.shape[0]))]
     outputs = Z[:, :n] @ out_rows.T
     y = {name: outputs[:, k] for k, name in enumerate(names)}
+    if hooks is not None:
+        requested = Z @ request + request_offset * on_grid.get("r", np.zeros(t.size))
+        commanded = requested + np.array([hooks.command_at(float(s)) for s in t])
+        applied = np.clip(Z[:, nx + 4] if lag else commanded, -limit, limit)
+        return ForcedResponse(
+            t, y, on_grid, np.zeros(hooks.loop.n_states), chain.output
+            if len(chain.output_weights) == 1 else "x1", hooks.loop,
+            plant="nonlinear" if plant is not None else "linear, saturated",
+            actuators={**_histories(model, chain, w, sign * applied), "f0": applied,
+                       "f_r": requested})
     requested = Z @ request + request_offset
     applied = np.clip(Z[:, nx + 4] if lag else requested, -limit, limit)
     speeds = Z[:, n:nx]

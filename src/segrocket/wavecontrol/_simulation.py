@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, Protocol, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -22,21 +22,38 @@ from .._validation import (
 from ..core._rocket_chain import rocket_chain
 from ..core._weights import BlendSpec
 from ..model._numeric import NumericRocket
-from ._closed_loop import check_sensor_delay, close_loop
+from ._closed_loop import ClosedLoop, check_sensor_delay, close_loop
 from ._controller import wbc
-from ._nonlinear_loop import NonlinearPlant, nonlinear_step_response
+from ._forced import ForcedResponse
+from ._nonlinear_loop import NonlinearPlant, nonlinear_forced_response, nonlinear_step_response
 from ._plant import rocket_plant
 from ._step import StepResponse, analyse, default_duration, step_response
 
 __all__ = ["simulate", "RobustnessStudy", "robustness_study"]
 
 
+@overload
+def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
+             omega: float | None = ..., k0: float | None = ..., actuator_lag: float = ...,
+             sensor_delay: float = ..., r: float = ..., t_end: float | None = ...,
+             plant: NonlinearPlant | None = ..., saturation: Mapping[str, float] | None = ...,
+             rate_limit: Mapping[str, float] | None = ..., reference: None = None,
+             disturbances: None = None) -> StepResponse: ...
+@overload
+def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
+             omega: float | None = ..., k0: float | None = ..., actuator_lag: float = ...,
+             sensor_delay: float = ..., r: float = ..., t_end: float | None = ...,
+             plant: NonlinearPlant | None = ..., saturation: Mapping[str, float] | None = ...,
+             rate_limit: Mapping[str, float] | None = ..., reference: Any = ...,
+             disturbances: Mapping[str, Any] | None = ...) -> StepResponse | ForcedResponse: ...
 def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              omega: float | None = None, k0: float | None = None, actuator_lag: float = 0.0,
              sensor_delay: float = 0.0, r: float = 1.0, t_end: float | None = None,
              plant: NonlinearPlant | None = None,
              saturation: Mapping[str, float] | None = None,
-             rate_limit: Mapping[str, float] | None = None) -> StepResponse:
+             rate_limit: Mapping[str, float] | None = None, reference: Any = None,
+             disturbances: Mapping[str, Any] | None = None
+             ) -> StepResponse | ForcedResponse:
     """WBC step response of the full rocket for one actuator/sensor pair (Fig. 4).
 
     The chain of ``(input, output)`` (:func:`rocket_chain`) tunes the
@@ -50,6 +67,12 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     :mod:`segrocket.wavecontrol._nonlinear_loop`): ``y`` is in the outputs' units (rad),
     ``final`` is the simulated end value and the settling times and overshoot are relative
     to ``r``; ``actuators`` holds the input histories.
+
+    With a ``reference`` signal or ``disturbances`` the result is the
+    :class:`ForcedResponse` to them on ``linspace(0, t_end, 2001)``, from rest: exact
+    (:meth:`ClosedLoop.forced_response`, the signals linear between the samples) for the
+    linear plant without limits, integrated as above (the functions evaluated at every
+    step of the integrator) otherwise.
 
     Parameters
     ----------
@@ -91,10 +114,21 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         ``limit / |weight|``.
     rate_limit : mapping of str to float, optional
         Rate limits of the inputs [units/s]; needs ``actuator_lag > 0``.
+    reference : float or callable, optional
+        A reference signal instead of the step ``r`` (then leave ``r`` at 1): a
+        number (a step) or a function of t [s] returning a number.
+    disturbances : mapping of str to float or callable, optional
+        Disturbance signals (numbers or functions of t) by the names of
+        :attr:`ClosedLoop.disturbance_names`: ``"u"`` at the actuator command
+        (limited with it), a rocket input (``"f2"``; the loop's own actuator at its
+        command) or a torque ``"torque@alpha3"`` [N m] on that body (in the
+        nonlinear plant the generalised force ``C_j^T tau``, exact since its
+        attitudes are ``C q``).
 
     Returns
     -------
-    StepResponse
+    StepResponse or ForcedResponse
+        A :class:`ForcedResponse` when ``reference`` or ``disturbances`` is given.
 
     Raises
     ------
@@ -139,6 +173,16 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     ...                 t_end=5.0)
     >>> resp.plant, resp.y["alpha1"].shape
     ('nonlinear', (2001,))
+
+    A torque pulse [N m] on the top segment of the nonlinear rocket, whose rotation the
+    loop stops at an offset [mrad]:
+
+    >>> import numpy as np
+    >>> pulse = lambda t: np.interp(t, [0.0, 0.5, 1.0], [1e4, 1e4, 0.0])
+    >>> gust = simulate(vega, "delta", "alpha1", plant=derive_nonlinear(3).numeric(),
+    ...                 disturbances={"torque@alpha3": pulse}, t_end=5.0)
+    >>> gust.plant, list(gust.inputs), round(gust.final["alpha3"] * 1e3, 3)
+    ('nonlinear', ['torque@alpha3'], 0.404)
     """
     check_type("rocket", rocket, NumericRocket, " (see SymbolicRocket.numeric)")
     check_sensor_delay(sensor_delay)
@@ -146,6 +190,10 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     controller = wbc(chain, omega=omega, k0=k0)
     loop = close_loop(rocket_plant(rocket, chain), controller, actuator_lag=actuator_lag,
                       sensor_delay=sensor_delay)
+    forced = reference is not None or disturbances is not None
+    if forced:
+        return _forced(loop, rocket, chain, controller, plant, r, t_end, saturation,
+                       rate_limit, reference, disturbances)
     if plant is None and saturation is None and rate_limit is None:
         return step_response(loop, r, t_end=t_end)
     r = real_number("r", r, error=TuningError)
@@ -160,6 +208,34 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     return nonlinear_step_response(rocket, chain, controller, plant, r=r, saturation=saturation,
                                    rate_limit=rate_limit, actuator_lag=loop.actuator_lag,
                                    t_end=duration)
+
+
+def _forced(loop: ClosedLoop, rocket: NumericRocket, chain: Any, controller: Any,
+            plant: NonlinearPlant | None, r: object, t_end: float | None,
+            saturation: Mapping[str, float] | None, rate_limit: Mapping[str, float] | None,
+            reference: object, disturbances: object) -> ForcedResponse:
+    """:func:`simulate` with signals: the exact linear response, or the integrated loop."""
+    from ._forced import simulated_signals
+    if real_number("r", r, error=TuningError) != 1.0:
+        raise TuningError(f"give either the step r (here {r!r}) or a reference signal or "
+                          f"disturbances, not both: leave r at 1 and give "
+                          f"reference={r!r} for the step")
+    duration = default_duration(loop) if t_end is None else positive_number(
+        "t_end", t_end, error=TuningError, unit="s")
+    grid = np.linspace(0.0, duration, 2001)
+    signals = simulated_signals(loop, reference, disturbances, len(rocket.inputs), grid)
+    if plant is None and saturation is None and rate_limit is None:
+        on_grid = signals.on_grid(grid)
+        return loop.forced_response(
+            grid, reference=on_grid.get("r"),
+            disturbances={k: v for k, v in on_grid.items() if k != "r"} or None)
+    if loop.sensor_delay:
+        raise TuningError("sensor_delay is supported for the exact linear response only; "
+                          "simulate the nonlinear or saturated loop without it")
+    _check_work(loop, duration)
+    return nonlinear_forced_response(rocket, chain, controller, plant, signals=signals,
+                                     saturation=saturation, rate_limit=rate_limit,
+                                     actuator_lag=loop.actuator_lag, t_end=duration)
 
 
 #: The simulated (integrated) loop runs for at most this many periods of its fastest
