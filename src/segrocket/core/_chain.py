@@ -89,14 +89,17 @@ class EquivalentChain:
     a : ndarray, shape (n,)
         Diagonal of the scaling ``A`` (Section 2.1), in the caller's order of
         modes.
-    P : ndarray, shape (n, n)
-        ``x = P q`` for the coordinates named in :attr:`coordinates`.
+    P : ndarray, shape (n, N)
+        ``x = P q`` for the N coordinates named in :attr:`coordinates` (``N = n``
+        unless the chain was built on some of the modes only, see
+        :func:`rocket_chain`'s ``modes``).
     coordinates : tuple of str
         What ``P`` multiplies: modal ``q1..qn`` (from :func:`equivalent_chain`)
         or the rocket's physical ones (from :func:`rocket_chain`).
-    modes : ndarray, shape (n, n), or None
-        The mode shapes V when :attr:`coordinates` are physical (``P = P_modal
-        V^-1``), ``None`` when they are modal.
+    modes : ndarray, shape (N, n), or None
+        The mode shapes V of the chain's modes when :attr:`coordinates` are physical
+        (``P = P_modal`` times the rows of ``V^-1`` of those modes), ``None`` when they
+        are modal.
     residuals : mapping
         ``"spectrum"``: ``max |eig(M^-1 K) - eigenvalues| / max eigenvalue``;
         ``"weights"``: ``max |log w_chain - log w|`` over the modes checked
@@ -123,6 +126,13 @@ class EquivalentChain:
         single pair; empty when built from raw arrays): the rocket is driven
         by ``sign * f * w_k`` on each input ``k`` for the chain force ``f``,
         and the sensor reads ``sum_i v_i alpha_i``.
+    stations : mapping of str to float or None
+        Station [m] along the vehicle of every weighted input and output (None for one
+        without, e.g. the engine), when the model has stations
+        (:mod:`segrocket.model._stations`); empty otherwise. :func:`rocket_plant` moves
+        the pair by these to another model of the vehicle.
+    length : float
+        The vehicle's length [m] when it has stations, else NaN.
 
     See Also
     --------
@@ -155,10 +165,13 @@ class EquivalentChain:
     error_bound: float = float("nan")
     input_weights: Mapping[str, float] = field(default_factory=FrozenDict)
     output_weights: Mapping[str, float] = field(default_factory=FrozenDict)
+    stations: Mapping[str, float | None] = field(default_factory=FrozenDict)
+    length: float = float("nan")
 
     def __post_init__(self) -> None:
         freeze(self, arrays=("eigenvalues", "masses", "springs", "d", "e", "U", "a", "P", "modes"),
-               names=("coordinates",), mappings=("residuals", "input_weights", "output_weights"))
+               names=("coordinates",),
+               mappings=("residuals", "input_weights", "output_weights", "stations"))
 
     @property
     def signed_input(self) -> str:
@@ -177,7 +190,8 @@ class EquivalentChain:
 
     @property
     def P_modal(self) -> FloatArray:
-        """``M^-1/2 U A^-1``: chain positions from modal coordinates (Eq. 29), shape (n, n)."""
+        """``M^-1/2 U A^-1``: chain positions from the chain's modal coordinates (Eq. 29),
+        shape (n, n)."""
         return self.P if self.modes is None else self.P @ self.modes
 
     @property

@@ -51,6 +51,7 @@ from .._validation import (
     positive_number,
 )
 from ..model._numeric import NumericRocket
+from ..model._stations import Stations, stations_of
 from ._spectrum import DEFAULT_RTOL, checked_spectrum
 from ._weights import Blend, BlendSpec, blended_pair, input_blend, output_blend
 
@@ -84,6 +85,10 @@ class ModalSystem:
     b_bound, c_bound : ndarray, shapes of ``b`` and ``c``
         Absolute first-order error bounds of the entries of ``b`` and ``c``
         (zeros when not given).
+    stations : Stations or None
+        Where the inputs and outputs sit along the vehicle, for a model of a stack
+        (a segmented rocket): names such as ``"alpha@4.5"`` are then accepted
+        (see :mod:`segrocket.model._stations`).
 
     See Also
     --------
@@ -110,6 +115,7 @@ class ModalSystem:
     eigenvalue_bound: FloatArray | None = None
     b_bound: FloatArray | None = None
     c_bound: FloatArray | None = None
+    stations: Stations | None = None
 
     def __post_init__(self) -> None:
         for name, like in (("eigenvalue_bound", "eigenvalues"), ("b_bound", "b"),
@@ -182,8 +188,8 @@ class ModalSystem:
         NameLookupError, DataError
             As for :meth:`pair`.
         """
-        sign, w = input_blend(input, self.inputs)
-        return sign, w, output_blend(output, self.outputs)
+        sign, w = input_blend(input, self.inputs, self.stations)
+        return sign, w, output_blend(output, self.outputs, self.stations)
 
     def blend_bound(self, input: Blend, output: Blend) -> FloatArray:
         """Absolute error bound of the products ``b_i c_i`` of a blended pair, per mode.
@@ -580,8 +586,10 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
     array([0., 2.])
     """
     coordinates: tuple[str, ...] = ()
+    stations = None
     if isinstance(M, NumericRocket):
         rocket = M
+        stations = stations_of(rocket.description)
         M, K, B, C = rocket.M, rocket.K, rocket.B, rocket.C
         inputs, outputs, coordinates = rocket.inputs, rocket.outputs, rocket.coordinates
     if K is None or B is None or C is None:
@@ -618,4 +626,4 @@ def modal_form(M: NumericRocket | npt.ArrayLike, K: npt.ArrayLike | None = None,
                         f"reach the limits of double precision; rescale them (e.g. time or "
                         f"length units)") from None
     return ModalSystem(lam, V, b, c, names_in, names_out, coordinates, lam_bound, b_bound,
-                       c_bound)
+                       c_bound, stations)

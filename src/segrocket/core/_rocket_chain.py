@@ -4,17 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._errors import ShapeError, SignConditionError
-from .._validation import check_type
+from .._errors import ParameterError, ShapeError, SignConditionError
+from .._validation import check_type, integer, positive_number
 from ..model._numeric import NumericRocket
 from ._chain import EquivalentChain, equivalent_chain
 from ._modal import ModalSystem, modal_form
 from ._weights import BlendSpec, blend_spec
 
-__all__ = ["rocket_chain"]
+__all__ = ["rocket_chain", "kept_modes"]
 
 
 def rocket_chain(rocket: NumericRocket | ModalSystem, input: BlendSpec, output: BlendSpec, *,
+                 modes: int | None = None, max_frequency: float | None = None,
                  method: str = "rkpw", modal: ModalSystem | None = None,
                  certify: bool = False) -> EquivalentChain:
     """Equivalent chain of one actuator/sensor pair of a rocket model (Table 2, Eq. 36).
@@ -31,7 +32,17 @@ def rocket_chain(rocket: NumericRocket | ModalSystem, input: BlendSpec, output: 
         weights, normalised so that the largest is +1.
     output : str or mapping of str to float
         ``"alpha1"``, ..., or a blend ``{"alpha1": 0.5, "alpha3": 0.5}``
-        (weights normalised to sum 1: a weighted mean of the attitudes).
+        (weights normalised to sum 1: a weighted mean of the attitudes). On a
+        segmented rocket a signal may be named by its station, ``"alpha@4.5"``
+        (the attitude of the segment that holds 4.5 m from the base; see
+        :mod:`segrocket.model._stations`).
+    modes : int, optional
+        Build the chain on a reduced model: the rigid mode(s) and the first
+        ``modes`` elastic modes (at least 1) only; by default every mode.
+        The sign condition is then checked on those modes only.
+    max_frequency : float, optional
+        Instead of ``modes``: keep the modes with ``omega_i = sqrt(lambda_i) <=
+        max_frequency`` [rad/s] (at least one elastic mode).
     method : {"rkpw", "lanczos", "dense"}, default "rkpw"
         Inverse-eigenvalue solver (see :func:`jacobi_from_spectrum`).
     modal : ModalSystem, optional
@@ -45,7 +56,11 @@ def rocket_chain(rocket: NumericRocket | ModalSystem, input: BlendSpec, output: 
     EquivalentChain
         ``P`` maps the rocket's physical coordinates (``theta, phi1, ...``)
         to chain positions: ``P = M^-1/2 U A^-1 V^-1`` (Eq. 36); its first
-        row is the sensor row of C.
+        row is the sensor row of C. On a reduced model (``modes`` or
+        ``max_frequency``) the chain has one mass per kept mode and ``P`` maps
+        to the positions of the kept modes' motion (the rows of ``V^-1`` of
+        those modes); its first row is then the sensor's reading of the kept
+        modes only.
 
     Raises
     ------
@@ -59,6 +74,10 @@ def rocket_chain(rocket: NumericRocket | ModalSystem, input: BlendSpec, output: 
     ArgumentTypeError, ShapeError
         ``rocket`` or ``modal`` of the wrong kind, or a ``modal`` of another
         size than ``rocket``.
+    ParameterError
+        ``modes`` not an integer from 1 to the number of elastic modes,
+        ``max_frequency`` not a positive number or below the first elastic
+        mode, or both given.
 
     See Also
     --------
@@ -77,6 +96,12 @@ def rocket_chain(rocket: NumericRocket | ModalSystem, input: BlendSpec, output: 
     >>> blend = rocket_chain(derive(3).numeric(), {"f2": -2.0, "f3": -0.5}, "alpha2")
     >>> blend.input, blend.sign, blend.signed_input
     ('f2=1,f3=0.25', -1, 'f2=-1,f3=-0.25')
+
+    A reduced model (the rigid mode and the first elastic mode), sensed at a station:
+
+    >>> small = rocket_chain(derive(3).numeric(), "delta", "alpha@5", modes=1)
+    >>> small.n, small.P.shape, small.output, small.stations["alpha1"]
+    (2, (2, 3), 'alpha1', 5.0)
     """
     check_type("rocket", rocket, (NumericRocket, ModalSystem))
     if isinstance(rocket, NumericRocket):
@@ -93,20 +118,67 @@ def rocket_chain(rocket: NumericRocket | ModalSystem, input: BlendSpec, output: 
         if modal is not None:
             check_type("modal", modal, ModalSystem)
         modal = rocket
+    keep = kept_modes(modal, modes, max_frequency)
     explicit, w, v = modal.blends(input, output)
+    assert modal.eigenvalue_bound is not None  # filled in by ModalSystem
     b, c = explicit * (modal.b @ w.vector), np.asarray(v.vector @ modal.c)
     try:
-        chain = equivalent_chain(modal.eigenvalues, b, c, method=method, allow_sign_flip=True,
-                                 eigenvalue_bound=modal.eigenvalue_bound,
-                                 product_bound=modal.blend_bound(w, v), certify=certify)
+        chain = equivalent_chain(modal.eigenvalues[keep], b[keep], c[keep], method=method,
+                                 allow_sign_flip=True,
+                                 eigenvalue_bound=modal.eigenvalue_bound[keep],
+                                 product_bound=modal.blend_bound(w, v)[keep], certify=certify)
     except SignConditionError as exc:
         raise SignConditionError(f"pair ({blend_spec(w.weights, explicit)}, {v.label}): "
                                  f"{exc}") from None
-    P_phys = np.asarray(np.linalg.solve(modal.modes.T, chain.P.T).T, dtype=float)  # P_modal V^-1
+    # P_modal times the kept rows of V^-1 (P_modal V^-1 when every mode is kept)
+    rows = np.linalg.solve(modal.modes.T, np.eye(modal.n_modes)[:, keep]).T
+    P_phys = np.asarray(chain.P @ rows, dtype=float)
+    stations = {**w.stations, **v.stations}
+    length = modal.stations.length if modal.stations is not None else float("nan")
     return EquivalentChain(
         eigenvalues=chain.eigenvalues, masses=chain.masses, springs=chain.springs,
         ground_spring=chain.ground_spring, sign=explicit * chain.sign, d=chain.d, e=chain.e,
         U=chain.U, a=chain.a, P=P_phys, coordinates=modal.coordinates,
-        residuals=chain.residuals, input=w.label, output=v.label, modes=modal.modes,
+        residuals=chain.residuals, input=w.label, output=v.label,
+        modes=modal.modes[:, keep],
         condition=chain.condition, error_bound=chain.error_bound,
-        input_weights=w.weights, output_weights=v.weights)
+        input_weights=w.weights, output_weights=v.weights, stations=stations, length=length)
+
+
+def kept_modes(modal: ModalSystem, modes: int | None, max_frequency: float | None
+               ) -> np.ndarray:
+    """Indices of the modes a reduced model keeps: every rigid mode and the first ``modes``
+    elastic ones, or those with ``sqrt(lambda) <= max_frequency`` (all by default).
+
+    Rigid modes are the eigenvalues within their error bound of 0 (as the chain decides).
+
+    Raises
+    ------
+    ParameterError
+        ``modes`` not an integer from 1 to the number of elastic modes, ``max_frequency``
+        not a positive number or below the first elastic mode, or both given.
+    """
+    lam = np.asarray(modal.eigenvalues)
+    n = lam.size
+    if modes is None and max_frequency is None:
+        return np.arange(n)
+    if modes is not None and max_frequency is not None:
+        raise ParameterError("give modes or max_frequency, not both")
+    rigid = np.abs(lam) <= np.asarray(modal.eigenvalue_bound)
+    elastic = np.flatnonzero(~rigid)
+    if elastic.size == 0:
+        raise ParameterError("the model has no elastic mode to keep")
+    if modes is not None:
+        count = integer("modes", modes, low=1, high=int(elastic.size), error=ParameterError,
+                        rule=" (the elastic modes kept; the model has "
+                             f"{elastic.size})")
+        kept = elastic[:count]
+    else:
+        limit = positive_number("max_frequency", max_frequency, error=ParameterError,
+                                unit="rad/s")
+        omega = np.sqrt(lam[elastic])
+        kept = elastic[omega <= limit]
+        if kept.size == 0:
+            raise ParameterError(f"max_frequency = {limit:g} rad/s is below the first elastic "
+                                 f"mode ({omega[0]:.6g} rad/s): keep at least one")
+    return np.sort(np.concatenate([np.flatnonzero(rigid), kept]))

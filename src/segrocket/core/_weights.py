@@ -10,7 +10,12 @@ How blends are written (everywhere a pair is accepted: :func:`rocket_chain`,
 
 * a name, ``"-name"`` (inputs only), a mapping ``{"delta": 1.0, "f3": -0.2}``, or the same
   as text, ``"delta=1,f3=-0.2"`` (the CLI's ``--input``);
-* names are the model's; weights are finite real numbers, not all zero.
+* names are the model's; weights are finite real numbers, not all zero;
+* on a model with stations (a stack, see :mod:`segrocket.model._stations`) a name may
+  also be written ``"<stem>@<station>"`` (``"alpha@4.5"``: the attitude sensor of the body
+  that holds 4.5 m from the base): it names the model's signal there, and the blend keeps
+  the station (:attr:`Blend.stations`), so that its chain can be flown on another model
+  of the vehicle.
 
 How blends are normalised (so that one blend has one spelling, and its chain one label):
 
@@ -36,13 +41,14 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from .._errors import DataError, NameLookupError
 from .._validation import FloatArray, FrozenDict, lookup_name, parse_signed_name, readonly
+from ..model._stations import Stations, is_station_name
 
 __all__ = ["Blend", "BlendSpec", "input_blend", "output_blend", "blend_label", "blend_spec",
            "blended_pair"]
@@ -65,11 +71,17 @@ class Blend:
         The same weights over every name of the model (zeros elsewhere).
     label : str
         The name for a single signal, else ``"delta=1,f3=-0.2"`` (12 significant digits).
+    stations : FrozenDict of str to float or None
+        Station [m] of each weighted signal when the model has stations: the one written
+        (``"alpha@4.5"``; the weighted mean when several written stations name one
+        signal), else the signal's own; None for a signal without one (the engine,
+        a slosh sensor). Empty on a model without stations.
     """
 
     weights: FrozenDict[float]
     vector: FloatArray
     label: str
+    stations: FrozenDict[float | None] = field(default_factory=FrozenDict)
 
     @property
     def single(self) -> str:
@@ -91,9 +103,25 @@ def blend_spec(weights: Mapping[str, float], sign: int = 1) -> str:
     return blend_label({name: sign * value for name, value in weights.items()})
 
 
-def _parse(spec: object, names: Sequence[str], kind: str) -> tuple[int, FloatArray]:
-    """``(explicit sign, raw weight vector)`` of a name, ``"-name"``, mapping or text."""
+def _parse(spec: object, names: Sequence[str], kind: str, stations: Stations | None = None
+           ) -> tuple[int, FloatArray, dict[str, float]]:
+    """``(explicit sign, raw weight vector, stations written)`` of a name, ``"-name"``,
+    mapping or text; the stations are the weighted means of the written ones per name."""
     items: list[tuple[Any, Any]]
+    written: dict[str, list[tuple[float, float]]] = {}
+
+    def index(name: object) -> int:
+        if is_station_name(name) and not (isinstance(name, str) and name in names):
+            if stations is None:
+                raise NameLookupError(f"{kind} {name!r}: station names (<stem>@<station>) "
+                                      f"need a model with stations (a stack of bodies along "
+                                      f"one axis, such as a segmented rocket)")
+            assert isinstance(name, str)
+            resolved, s = stations.resolve(name, tuple(names), kind)
+            written.setdefault(resolved, []).append((s, float("nan")))
+            return lookup_name(resolved, names, kind)
+        return lookup_name(name, names, kind)
+
     if isinstance(spec, Mapping):
         items = list(spec.items())
     elif isinstance(spec, str) and "=" in spec:
@@ -115,33 +143,48 @@ def _parse(spec: object, names: Sequence[str], kind: str) -> tuple[int, FloatArr
                                   f"such as {{{name!r}: -1, ...}} (its weights are normalised "
                                   f"to sum 1)")
         vector = np.zeros(len(names))
-        vector[lookup_name(name, names, kind)] = 1.0
-        return sign, vector
+        vector[index(name)] = 1.0
+        return sign, vector, {n: v[0][0] for n, v in written.items()}
     if not items:
         raise DataError(f"{kind} blend is empty: give at least one {kind} name and weight")
     vector = np.zeros(len(names))
-    seen: set[int] = set()
+    seen: dict[int, bool] = {}
     for name, value in items:
-        j = lookup_name(name, names, kind)
-        if j in seen:
+        j = index(name)
+        by_station = is_station_name(name) and names[j] != name
+        if j in seen and not (by_station and seen[j]):
             raise DataError(f"{kind} {name!r} appears twice in the blend {spec!r}")
-        seen.add(j)
+        seen[j] = by_station
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) \
                 or not math.isfinite(float(value)):
             raise DataError(f"the weight of {kind} {name!r} must be a finite real number, "
                             f"got {value!r}")
-        vector[j] = float(value)
+        vector[j] += float(value)
+        if by_station:
+            station = written[names[j]][-1][0]
+            written[names[j]][-1] = (station, float(value))
     if not np.any(vector):
         raise DataError(f"{kind} blend {spec!r}: every weight is zero")
-    return 1, vector
+    means: dict[str, float] = {}
+    for n, pairs in written.items():
+        total = sum(abs(w) for _, w in pairs)
+        means[n] = (sum(s * abs(w) for s, w in pairs) / total if total
+                    else float(np.mean([s for s, _ in pairs])))
+    return 1, vector, means
 
 
-def _make(vector: FloatArray, names: Sequence[str]) -> Blend:
+def _make(vector: FloatArray, names: Sequence[str], stations: Stations | None = None,
+          written: Mapping[str, float] | None = None) -> Blend:
     weights = FrozenDict({name: float(v) for name, v in zip(names, vector, strict=True) if v})
-    return Blend(weights, readonly(vector), blend_label(weights))
+    where: FrozenDict[float | None] = FrozenDict()
+    if stations is not None:
+        written = written or {}
+        where = FrozenDict({n: written.get(n, stations.station(n)) for n in weights})
+    return Blend(weights, readonly(vector), blend_label(weights), where)
 
 
-def input_blend(spec: object, names: Sequence[str]) -> tuple[int, Blend]:
+def input_blend(spec: object, names: Sequence[str], stations: Stations | None = None
+                ) -> tuple[int, Blend]:
     """``(explicit sign, normalised blend)`` of an input spec (largest weight ``+1``).
 
     Raises
@@ -151,13 +194,14 @@ def input_blend(spec: object, names: Sequence[str]) -> tuple[int, Blend]:
     DataError
         Malformed text, repeated names, non-finite or all-zero weights.
     """
-    sign, vector = _parse(spec, names, "input")
+    sign, vector, written = _parse(spec, names, "input", stations)
     lead = int(np.argmax(np.abs(vector)))
     scale = vector[lead]
-    return sign * (1 if scale > 0 else -1), _make(vector / scale, names)
+    return sign * (1 if scale > 0 else -1), _make(vector / scale, names, stations, written)
 
 
-def output_blend(spec: object, names: Sequence[str]) -> Blend:
+def output_blend(spec: object, names: Sequence[str], stations: Stations | None = None
+                 ) -> Blend:
     """The normalised blend of an output spec (weights summing to 1).
 
     Raises
@@ -168,14 +212,14 @@ def output_blend(spec: object, names: Sequence[str]) -> Blend:
         Malformed text, repeated names, non-finite or all-zero weights, or weights that
         sum to zero within rounding (the sensor would not see a rigid rotation).
     """
-    _, vector = _parse(spec, names, "output")
+    _, vector, written = _parse(spec, names, "output", stations)
     total = float(vector.sum())
     if abs(total) <= 4 * vector.size * _EPS * float(np.abs(vector).sum()):
         raise DataError(f"output weights {blend_label(_make(vector, names).weights)} sum to "
                         f"{total:.3g}, i.e. zero within rounding: such a sensor does not see a "
                         f"rigid rotation of the rocket, and cannot be normalised to a weighted "
                         f"mean (weights summing to 1)")
-    return _make(_unit_sum(vector), names)
+    return _make(_unit_sum(vector), names, stations, written)
 
 
 def _unit_sum(vector: FloatArray) -> FloatArray:

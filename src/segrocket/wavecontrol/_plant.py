@@ -6,6 +6,7 @@ driven on the chain's input (a single input or a blend) and sensed by its output
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -16,6 +17,7 @@ from .._errors import ShapeError
 from .._validation import FloatArray, check_type, freeze
 from ..core._chain import EquivalentChain
 from ..model._numeric import NumericRocket
+from ..model._stations import Stations, stations_of
 
 __all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors"]
 
@@ -180,22 +182,33 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
     Parameters
     ----------
     rocket : NumericRocket
+        The model the loop is closed around: the chain's own model, or any other
+        model of the same vehicle (another number of segments, another distribution,
+        with damping) when both are segmented rockets (models with stations, see
+        :mod:`segrocket.model._stations`).
     chain : EquivalentChain
-        The chain of one of the rocket's pairs or blends (from :func:`rocket_chain`):
-        the plant input is ``sign * sum_k w_k B[:, k]``, the sensor ``sum_i v_i C[i]``.
+        The chain of one of a rocket's pairs or blends (from :func:`rocket_chain`, on
+        every mode or a reduced model): the plant input is ``sign * sum_k w_k B[:, k]``,
+        the sensor ``sum_i v_i C[i]``. On another model each of the chain's inputs and
+        outputs is moved to its station there (``chain.stations``): an attitude sensor
+        to the segment that holds its station, a thruster to the thruster nearest its
+        station, the engine's gimbal to the gimbal.
 
     Returns
     -------
     MechanicalPlant
-        Reported positions: every segment attitude ``alpha1..alphaN`` and
-        the chain positions ``x = P q`` (named ``x1..xN``).
+        Reported positions: every segment attitude ``alpha1..alphaN`` and, on the
+        chain's own model, the chain positions ``x = P q`` (named ``x1..xn``).
 
     Raises
     ------
     ArgumentTypeError
         Arguments of the wrong kind, or a chain not built from a rocket pair.
     ShapeError
-        A chain of another size than the rocket.
+        A chain of another model than ``rocket`` without stations to move it by, or of a
+        vehicle of another length.
+    NameLookupError
+        A signal of the chain that ``rocket`` has no counterpart of.
 
     See Also
     --------
@@ -208,19 +221,58 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
     >>> plant = rocket_plant(vega, rocket_chain(vega, "-f3", "alpha3"))
     >>> plant.names
     ('alpha1', 'alpha2', 'alpha3', 'x1', 'x2', 'x3')
+
+    The 3-segment design flown on a 6-segment model of the same vehicle:
+
+    >>> from segrocket import rocket_matrices
+    >>> fine = rocket_matrices(6, {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8, "T": 2.3e6})
+    >>> plant = rocket_plant(fine, rocket_chain(vega, "-f3", "alpha3"))
+    >>> plant.names  # alpha3 (20..30 m) reads segment 5 of 6 (20..25 m), f3 moves to f6
+    ('alpha1', 'alpha2', 'alpha3', 'alpha4', 'alpha5', 'alpha6')
+    >>> plant.c.tolist() == fine.C[4].tolist(), plant.b.tolist() == (-fine.B[:, 6]).tolist()
+    (True, True)
     """
     check_type("rocket", rocket, NumericRocket)
     check_type("chain", chain, EquivalentChain, " (see rocket_chain)")
     if not chain.input:
         raise ShapeError("rocket_plant needs the chain of a rocket pair (see rocket_chain); "
                          "this chain was built from raw modal data")
-    if chain.P.shape != rocket.M.shape:
-        raise ShapeError(f"chain of size {chain.n} for a rocket of {rocket.n_segments} segments")
-    w, v = blend_vectors(rocket, chain)
-    Y = np.vstack([rocket.C, chain.P])
-    names = (*rocket.outputs, *(f"x{k + 1}" for k in range(chain.n)))
+    own = chain.P.shape[1] == rocket.n_segments and chain.coordinates == rocket.coordinates
+    stations = stations_of(rocket.description) if chain.stations else None
+    if stations is not None:
+        if not math.isclose(stations.length, chain.length, rel_tol=1e-9):
+            raise ShapeError(f"the chain is of a {chain.length:g} m vehicle and the rocket is "
+                             f"{stations.length:g} m long: a design moves by station only to "
+                             f"a model of the same vehicle")
+        w, v = _moved(rocket, chain, stations)
+    elif own:
+        w, v = blend_vectors(rocket, chain)
+    else:
+        raise ShapeError(f"chain of a model with {chain.P.shape[1]} coordinates "
+                         f"({name_list(chain.coordinates)}) for a rocket of "
+                         f"{rocket.n_segments} ({name_list(rocket.coordinates)}): a design "
+                         f"moves to another model by the stations of its signals, which only "
+                         f"segmented rockets have")
+    if own:
+        Y = np.vstack([rocket.C, chain.P])
+        names = (*rocket.outputs, *(f"x{k + 1}" for k in range(chain.n)))
+    else:
+        Y, names = np.array(rocket.C, dtype=float), tuple(rocket.outputs)
     return MechanicalPlant(rocket.M, rocket.K, chain.sign * (rocket.B @ w), v @ rocket.C, Y,
                            names, rocket.coordinates, rocket.D)
+
+
+def _moved(rocket: NumericRocket, chain: EquivalentChain, stations: Stations
+           ) -> tuple[FloatArray, FloatArray]:
+    """The chain's input and output weights moved by station onto ``rocket``."""
+    w, v = np.zeros(len(rocket.inputs)), np.zeros(len(rocket.outputs))
+    for name, value in chain.input_weights.items():
+        here = stations.move(name, chain.stations.get(name), rocket.inputs, "input")
+        w[rocket.input_index(here)] += value
+    for name, value in chain.output_weights.items():
+        here = stations.move(name, chain.stations.get(name), rocket.outputs, "output")
+        v[rocket.output_index(here)] += value
+    return w, v
 
 
 def blend_vectors(rocket: NumericRocket, chain: EquivalentChain) -> tuple[FloatArray, FloatArray]:

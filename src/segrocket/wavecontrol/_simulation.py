@@ -34,16 +34,18 @@ __all__ = ["simulate", "RobustnessStudy", "robustness_study"]
 def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              omega: float | None = None, k0: float | None = None, actuator_lag: float = 0.0,
              sensor_delay: float = 0.0, r: float = 1.0, t_end: float | None = None,
-             plant: NonlinearPlant | None = None,
+             plant: NumericRocket | NonlinearPlant | None = None,
              saturation: Mapping[str, float] | None = None,
-             rate_limit: Mapping[str, float] | None = None) -> StepResponse:
+             rate_limit: Mapping[str, float] | None = None, modes: int | None = None,
+             max_frequency: float | None = None) -> StepResponse:
     """WBC step response of the full rocket for one actuator/sensor pair (Fig. 4).
 
-    The chain of ``(input, output)`` (:func:`rocket_chain`) tunes the
-    controller (:func:`wbc`, ``omega = sqrt(k1/m1)``, ``k0 = k1`` unless
-    given); the loop is closed around the rocket in physical coordinates with
-    the input sign of Eq. 31. Reported: every segment attitude and the chain
-    positions ``x = P q``.
+    The chain of ``(input, output)`` (:func:`rocket_chain`, on every mode of
+    ``rocket`` or a reduced model of it) tunes the controller (:func:`wbc`,
+    ``omega = sqrt(k1/m1)``, ``k0 = k1`` unless given); the loop is closed
+    around the rocket, or the truth model ``plant``, in physical coordinates
+    with the input sign of Eq. 31. Reported: every segment attitude and, on the
+    design model, the chain positions ``x = P q``.
 
     With a nonlinear ``plant`` or actuator limits the same controller (designed on the
     linear ``rocket``) drives the plant in a numerical integration (DOP853, rtol 1e-9;
@@ -77,8 +79,12 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         Simulated time [s] (default: from the slowest closed-loop mode of the linear loop).
         A simulated loop is integrated over at most 20 000 periods
         of its fastest closed-loop mode.
-    plant : NonlinearNumericRocket or NonlinearMultibody, optional
-        The nonlinear plant to close the loop around, default the linear ``rocket``: the
+    plant : NumericRocket, NonlinearNumericRocket or NonlinearMultibody, optional
+        The truth model to close the loop around, default the linear ``rocket``. A linear
+        model of the same vehicle with any number of segments (or damping, or other
+        numbers): the design's actuator and sensor move to it by station (see
+        :func:`rocket_plant`), and the response is exact as for the design model. Or a
+        nonlinear plant: the
         Kane rocket (:func:`derive_nonlinear`, ``.numeric(params)``) or any description's
         :meth:`Multibody.nonlinear` (slosh masses, trees of bodies, torques). Its
         coordinates and inputs must be the design model's, by name and in order (e.g.
@@ -91,6 +97,9 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         ``limit / |weight|``.
     rate_limit : mapping of str to float, optional
         Rate limits of the inputs [units/s]; needs ``actuator_lag > 0``.
+    modes, max_frequency : optional
+        Design on a reduced model: the rigid mode and the first ``modes`` elastic modes,
+        or those up to ``max_frequency`` [rad/s] (see :func:`rocket_chain`).
 
     Returns
     -------
@@ -129,6 +138,17 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     >>> bool(abs(big.actuators["delta"]).max() <= 0.1)
     True
 
+    A design on the rigid mode and two elastic modes of a 10-segment model, flown on
+    a damped 40-segment model of the same 30 m vehicle:
+
+    >>> from segrocket import beam_parameters, rocket_matrices
+    >>> beam = {"length": 30.0, "mass": 1.5e5, "EI": 6e8, "thrust": 2.3e6}
+    >>> design = rocket_matrices(10, beam_parameters(10, **beam))
+    >>> truth = rocket_matrices(40, {**beam_parameters(40, **beam), "zeta": 0.005})
+    >>> resp = simulate(design, "delta", "alpha1", modes=2, plant=truth)
+    >>> resp.stable, len(resp.y), round(resp.final["alpha40"], 9)
+    (True, 40, 1.0)
+
     A description flown nonlinearly (here with a slosh pendulum), designed on its own
     linear model:
 
@@ -142,11 +162,17 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     """
     check_type("rocket", rocket, NumericRocket, " (see SymbolicRocket.numeric)")
     check_sensor_delay(sensor_delay)
-    chain = rocket_chain(rocket, input, output)
+    chain = rocket_chain(rocket, input, output, modes=modes, max_frequency=max_frequency)
     controller = wbc(chain, omega=omega, k0=k0)
-    loop = close_loop(rocket_plant(rocket, chain), controller, actuator_lag=actuator_lag,
+    linear_truth = isinstance(plant, NumericRocket)
+    if linear_truth and (saturation is not None or rate_limit is not None):
+        raise TuningError("saturation and rate_limit are simulated on a nonlinear plant or "
+                          "on the design model; a linear truth model of another size "
+                          "takes the exact linear response only")
+    loop = close_loop(rocket_plant(plant if isinstance(plant, NumericRocket) else rocket,
+                                   chain), controller, actuator_lag=actuator_lag,
                       sensor_delay=sensor_delay)
-    if plant is None and saturation is None and rate_limit is None:
+    if (plant is None or linear_truth) and saturation is None and rate_limit is None:
         return step_response(loop, r, t_end=t_end)
     r = real_number("r", r, error=TuningError)
     if r == 0:
@@ -157,6 +183,7 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     duration = default_duration(loop) if t_end is None else positive_number(
         "t_end", t_end, error=TuningError, unit="s")
     _check_work(loop, duration)
+    assert not isinstance(plant, NumericRocket)  # a linear truth model returned above
     return nonlinear_step_response(rocket, chain, controller, plant, r=r, saturation=saturation,
                                    rate_limit=rate_limit, actuator_lag=loop.actuator_lag,
                                    t_end=duration)
