@@ -121,7 +121,7 @@ def test_plant_of_another_size_is_refused(models):
     with pytest.raises(segrocket.ShapeError, match="plant has 2 segments"):
         simulate(vega, "delta", "alpha1", plant=derive_nonlinear(2).numeric())
     with pytest.raises(segrocket.ArgumentTypeError, match="plant must be a"):
-        simulate(vega, "delta", "alpha1", plant=vega)
+        simulate(vega, "delta", "alpha1", plant=segrocket.modal_form(vega))
 
 
 @pytest.mark.slow

@@ -19,6 +19,7 @@ from segrocket import (
     rocket_chain,
     rocket_matrices,
     rocket_plant,
+    segmented_rocket,
     simulate,
     step_response,
     wbc,
@@ -229,3 +230,23 @@ def test_ten_segment_design_on_the_damped_eighty_segment_model(modes):
     slow_own = max(own.settling_time[k] for k in design.outputs)
     slow_truth = max(flown.settling_time[k] for k in truth.outputs)
     assert abs(slow_truth / slow_own - 1) < 0.10
+
+
+@pytest.mark.slow
+def test_design_flown_on_the_nonlinear_model_of_a_finer_vehicle():
+    """The 3-segment design on the nonlinear 6-segment description of the same vehicle: for
+    a 1e-3 rad step the nonlinear response equals the linear truth model's to 1e-6 of the
+    step (the nonlinear terms are second order in the attitudes), and the gimbal history is
+    named by the plant's input."""
+    design = segmented_rocket(3)
+    fine = segmented_rocket(6, {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8})
+    r = 1e-3
+    nonlinear = simulate(design.numeric(), "delta", "alpha1", plant=fine.nonlinear(),
+                         t_end=3.0, r=r)
+    assert nonlinear.plant == "nonlinear" and set(nonlinear.y) == set(fine.numeric().outputs)
+    assert "delta" in nonlinear.actuators
+    chain = rocket_chain(design.numeric(), "delta", "alpha1")
+    flown = step_response(close_loop(rocket_plant(fine.numeric(), chain), wbc(chain)), r,
+                          t_end=3.0, n_samples=nonlinear.t.size)
+    for name in fine.numeric().outputs:
+        assert np.abs(nonlinear.y[name] - flown.y[name]).max() <= 1e-6 * r

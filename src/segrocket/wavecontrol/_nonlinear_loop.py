@@ -47,7 +47,7 @@ from ..model._nonlinear import NonlinearNumericRocket
 from ..model._numeric import NumericRocket
 from ._controller import WBCController
 from ._metrics import NODES, locate
-from ._plant import blend_vectors
+from ._plant import chain_vectors
 from ._step import StepResponse
 
 __all__ = ["nonlinear_step_response", "Limits", "NonlinearPlant"]
@@ -132,7 +132,7 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     if rates and actuator_lag <= 0:
         raise TuningError("rate_limit needs an actuator with dynamics: give actuator_lag > 0 "
                           "(its time constant in s)")
-    w, v = blend_vectors(model, chain)
+    w, v, own = chain_vectors(model, chain)
     sign = float(chain.sign)
     # the command's limits: every blended input k carries |w_k f0| (module notes)
     used = [(name, abs(float(w[k]))) for k, name in enumerate(model.inputs) if w[k]]
@@ -202,8 +202,9 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
                           f"{sol.message}")
     t = np.linspace(0.0, t_end, n_samples)
     Z = sol.sol(t).T
-    out_rows = np.vstack([model.C, chain.P])  # the sensors, then the chain positions
-    names = [*model.outputs, *(f"x{k + 1}" for k in range(chain.P.shape[0]))]
+    # the sensors, then (on the chain's own model) the chain positions
+    out_rows = np.vstack([model.C, chain.P]) if own else np.array(model.C, dtype=float)
+    names = [*model.outputs, *(f"x{k + 1}" for k in range(chain.P.shape[0]) if own)]
     outputs = Z[:, :n] @ out_rows.T
     y = {name: outputs[:, k] for k, name in enumerate(names)}
     requested = Z @ request + request_offset
@@ -219,16 +220,17 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     return StepResponse(t, y, final, settle, over, at_rest, finite and at_rest, 0, False,
                         np.zeros(0, dtype=complex), chain.output if len(chain.output_weights)
                         == 1 else "x1", float(r),
-                        actuators={**_histories(model, chain, w, sign * applied),
+                        actuators={**_histories(model, chain, w, sign * applied, own),
                                    "f0": applied, "f_r": requested},
                         plant="nonlinear" if plant is not None else "linear, saturated")
 
 
 def _histories(model: NumericRocket, chain: EquivalentChain, w: FloatArray,
-               command: FloatArray) -> dict[str, FloatArray]:
-    """The physical input histories: ``"-f2"`` (the signed name) for a single input, each
-    blended input's name for a blend."""
-    if len(chain.input_weights) == 1:
+               command: FloatArray, own: bool) -> dict[str, FloatArray]:
+    """The physical input histories: ``"-f2"`` (the signed name) for a single input of the
+    chain's own model, else each driven input's name (a blend, or the inputs a design
+    moved to on another model)."""
+    if len(chain.input_weights) == 1 and own:
         return {chain.signed_input: command}
     return {name: w[k] * command for k, name in enumerate(model.inputs) if w[k]}
 

@@ -19,7 +19,7 @@ from ..core._chain import EquivalentChain
 from ..model._numeric import NumericRocket
 from ..model._stations import Stations, stations_of
 
-__all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors"]
+__all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors", "chain_vectors"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,22 +237,7 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
     if not chain.input:
         raise ShapeError("rocket_plant needs the chain of a rocket pair (see rocket_chain); "
                          "this chain was built from raw modal data")
-    own = chain.P.shape[1] == rocket.n_segments and chain.coordinates == rocket.coordinates
-    stations = stations_of(rocket.description) if chain.stations else None
-    if stations is not None:
-        if not math.isclose(stations.length, chain.length, rel_tol=1e-9):
-            raise ShapeError(f"the chain is of a {chain.length:g} m vehicle and the rocket is "
-                             f"{stations.length:g} m long: a design moves by station only to "
-                             f"a model of the same vehicle")
-        w, v = _moved(rocket, chain, stations)
-    elif own:
-        w, v = blend_vectors(rocket, chain)
-    else:
-        raise ShapeError(f"chain of a model with {chain.P.shape[1]} coordinates "
-                         f"({name_list(chain.coordinates)}) for a rocket of "
-                         f"{rocket.n_segments} ({name_list(rocket.coordinates)}): a design "
-                         f"moves to another model by the stations of its signals, which only "
-                         f"segmented rockets have")
+    w, v, own = chain_vectors(rocket, chain)
     if own:
         Y = np.vstack([rocket.C, chain.P])
         names = (*rocket.outputs, *(f"x{k + 1}" for k in range(chain.n)))
@@ -260,6 +245,34 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
         Y, names = np.array(rocket.C, dtype=float), tuple(rocket.outputs)
     return MechanicalPlant(rocket.M, rocket.K, chain.sign * (rocket.B @ w), v @ rocket.C, Y,
                            names, rocket.coordinates, rocket.D)
+
+
+def chain_vectors(rocket: NumericRocket, chain: EquivalentChain
+                  ) -> tuple[FloatArray, FloatArray, bool]:
+    """``(w, v, own)``: the chain's input and output weights over ``rocket``'s inputs and
+    outputs, moved by station when ``rocket`` is another model of the vehicle, and whether
+    ``rocket`` is the chain's own model (its coordinates, so that ``x = P q`` applies).
+
+    Raises
+    ------
+    ShapeError, NameLookupError
+        As for :func:`rocket_plant`.
+    """
+    own = chain.P.shape[1] == rocket.n_segments and chain.coordinates == rocket.coordinates
+    stations = stations_of(rocket.description) if chain.stations else None
+    if stations is not None:
+        if not math.isclose(stations.length, chain.length, rel_tol=1e-9):
+            raise ShapeError(f"the chain is of a {chain.length:g} m vehicle and the rocket is "
+                             f"{stations.length:g} m long: a design moves by station only to "
+                             f"a model of the same vehicle")
+        return (*_moved(rocket, chain, stations), own)
+    if own:
+        return (*blend_vectors(rocket, chain), own)
+    raise ShapeError(f"chain of a model with {chain.P.shape[1]} coordinates "
+                     f"({name_list(chain.coordinates)}) for a rocket of "
+                     f"{rocket.n_segments} ({name_list(rocket.coordinates)}): a design "
+                     f"moves to another model by the stations of its signals, which only "
+                     f"segmented rockets have")
 
 
 def _moved(rocket: NumericRocket, chain: EquivalentChain, stations: Stations

@@ -21,6 +21,7 @@ from .._validation import (
 )
 from ..core._rocket_chain import rocket_chain
 from ..core._weights import BlendSpec
+from ..model._engine import NonlinearMultibody
 from ..model._numeric import NumericRocket
 from ._closed_loop import check_sensor_delay, close_loop
 from ._controller import wbc
@@ -87,10 +88,14 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         nonlinear plant: the
         Kane rocket (:func:`derive_nonlinear`, ``.numeric(params)``) or any description's
         :meth:`Multibody.nonlinear` (slosh masses, trees of bodies, torques). Its
-        coordinates and inputs must be the design model's, by name and in order (e.g.
+        coordinates and inputs are the design model's, by name and in order (e.g.
         ``rocket = description.numeric()``, ``plant = description.nonlinear()``; the
-        plant may differ in its numbers, to test robustness). The outputs reported are
-        the design model's sensors ``C q`` at the plant's state.
+        plant may differ in its numbers, to test robustness), or it is the
+        :meth:`Multibody.nonlinear` of another segmented model of the vehicle, which
+        the design drives and reads by station as a linear truth model. The outputs
+        reported are the plant's sensors ``C q`` at its state (the design model's
+        when they share coordinates); ``saturation`` and ``rate_limit`` name the plant's
+        inputs.
     saturation : mapping of str to float, optional
         Magnitude limits of the physical inputs, e.g. ``{"delta": 0.1}`` (rad) or
         ``{"f3": 2e5}`` (N). For a blend, each input's limit bounds the command by
@@ -184,6 +189,12 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         "t_end", t_end, error=TuningError, unit="s")
     _check_work(loop, duration)
     assert not isinstance(plant, NumericRocket)  # a linear truth model returned above
+    if isinstance(plant, NonlinearMultibody) and plant.coordinates != rocket.coordinates:
+        # another model of the vehicle: the loop reads and drives it by station, through
+        # the names and rows of its own linear model
+        rocket = plant.model.numeric()
+        _check_work(close_loop(rocket_plant(rocket, chain), controller,
+                               actuator_lag=actuator_lag), duration)
     return nonlinear_step_response(rocket, chain, controller, plant, r=r, saturation=saturation,
                                    rate_limit=rate_limit, actuator_lag=loop.actuator_lag,
                                    t_end=duration)
