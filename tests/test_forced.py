@@ -94,7 +94,7 @@ def test_piecewise_linear_torque_agrees_with_python_control(vega):
     (virtual work) built here from the rocket's M and C, on the full exported loop."""
     loop = _loop(vega)
     tau = np.interp(T, [0.0, 0.5, 1.0, 2.0, 2.5], [0.0, 0.0, 2e4, 2e4, 0.0])
-    ours = loop.forced_response(T, disturbances={"torque@alpha3": tau})
+    ours = loop.forced_response(T, disturbances={"torque_alpha3": tau})
     column = np.zeros(loop.n_states)
     column[3:6] = np.linalg.solve(vega.M, vega.C[2])
     sys_ = _with_inputs(loop.to_control(minimal=False), [column], ["tau"])
@@ -224,7 +224,7 @@ def test_result_is_immutable_and_round_trips(vega):
     pd = pytest.importorskip("pandas")
     loop = _loop(vega)
     t = np.linspace(0.0, 2.0, 51)
-    resp = loop.forced_response(t, reference=1.0, disturbances={"torque@alpha2": 1e3},
+    resp = loop.forced_response(t, reference=1.0, disturbances={"torque_alpha2": 1e3},
                                 x0={"phi1": 1e-4})
     with pytest.raises(ValueError):
         resp.y["alpha1"][0] = 1.0
@@ -236,15 +236,15 @@ def test_result_is_immutable_and_round_trips(vega):
     assert isinstance(frame, pd.DataFrame)
     assert np.array_equal(frame.index.to_numpy(), t)
     assert all(np.array_equal(frame[k].to_numpy(), v) for k, v in resp.y.items())
-    assert np.array_equal(frame["input:torque@alpha2"].to_numpy(),
-                          resp.inputs["torque@alpha2"])
+    assert np.array_equal(frame["input:torque_alpha2"].to_numpy(),
+                          resp.inputs["torque_alpha2"])
     data = json.loads(json.dumps(resp.to_dict()))
     assert data["y"]["alpha3"] == resp.y["alpha3"].tolist()
     assert data["x0"]["phi1"] == 1e-4 and data["sensor"] == "alpha1"
     peak = resp.peak["alpha3"]
     assert peak == np.abs(resp.y["alpha3"]).max()
     assert abs(resp.y["alpha3"][list(t).index(resp.peak_time["alpha3"])]) == peak
-    assert "ForcedResponse(" in repr(resp) and "torque@alpha2" in resp._repr_html_()
+    assert "ForcedResponse(" in repr(resp) and "torque_alpha2" in resp._repr_html_()
 
 
 def test_plant_inputs_are_the_rocket_columns(vega):
@@ -252,8 +252,8 @@ def test_plant_inputs_are_the_rocket_columns(vega):
     actuator as their combination (b = E @ weights)."""
     chain = segrocket.rocket_chain(vega, "-f3", "alpha3")
     plant = segrocket.rocket_plant(vega, chain)
-    assert plant.inputs == ("delta", "f1", "f2", "f3", "torque@alpha1", "torque@alpha2",
-                            "torque@alpha3")
+    assert plant.inputs == ("delta", "f1", "f2", "f3", "torque_alpha1", "torque_alpha2",
+                            "torque_alpha3")
     assert np.array_equal(plant.E[:, :4], vega.B) and np.array_equal(plant.E[:, 4:], vega.C.T)
     assert np.array_equal(plant.E @ plant.weights, plant.b)
     assert segrocket.chain_plant(chain).inputs == ()
@@ -264,8 +264,8 @@ def test_plant_inputs_are_the_rocket_columns(vega):
 def test_entry_validation_names_the_argument(vega, monkeypatch):
     loop = _loop(vega)
     t = np.linspace(0.0, 1.0, 11)
-    with pytest.raises(NameLookupError, match="torque@alpha3"):  # lists the valid names
-        loop.forced_response(t, disturbances={"torque@alpha9": 1.0})
+    with pytest.raises(NameLookupError, match="torque_alpha3"):  # lists the valid names
+        loop.forced_response(t, disturbances={"torque_alpha9": 1.0})
     with pytest.raises(NameLookupError, match="unknown state 'psi'"):
         loop.initial_response(t, {"psi": 1.0})
     with pytest.raises(DataError, match=r"strictly increasing; t\[1\]"):
@@ -300,7 +300,7 @@ def _pl(points, values):
 
 SIGNALS = {"reference": _pl([0.0, 1.0, 5.0], [0.0, 0.02, 0.02]),
            "disturbances": {"f2": _pl([0.0, 1.0, 2.0], [0.0, 1e3, 0.0]),
-                            "torque@alpha2": 2e3, "u": _pl([0.0, 5.0], [0.0, 5e-3])}}
+                            "torque_alpha2": 2e3, "u": _pl([0.0, 5.0], [0.0, 5e-3])}}
 
 
 def test_simulated_linear_loop_takes_the_same_signals(vega):
@@ -310,7 +310,7 @@ def test_simulated_linear_loop_takes_the_same_signals(vega):
     sim = segrocket.simulate(vega, "delta", "alpha1", t_end=5.0, saturation={"delta": 10.0},
                              **SIGNALS)
     assert exact.plant == "linear" and sim.plant == "linear, saturated"
-    assert list(sim.inputs) == ["r", "f2", "torque@alpha2", "u"]
+    assert list(sim.inputs) == ["r", "f2", "torque_alpha2", "u"]
     assert all(np.array_equal(sim.inputs[k], exact.inputs[k]) for k in exact.inputs)
     for name in exact.y:
         assert np.abs(sim.y[name] - exact.y[name]).max() < 1e-7 * np.abs(exact.y[name]).max()
@@ -322,7 +322,7 @@ def test_simulated_linear_loop_takes_the_same_signals(vega):
 def test_nonlinear_loop_takes_a_torque_like_the_linear_one(vega):
     """A small torque pulse on the nonlinear (Kane) rocket: the generalised force C_3^T tau
     gives the linear response to the integrator's accuracy (the angles stay ~1e-5 rad)."""
-    pulse = {"torque@alpha3": _pl([0.0, 0.5, 1.0], [1e2, 1e2, 0.0])}
+    pulse = {"torque_alpha3": _pl([0.0, 0.5, 1.0], [1e2, 1e2, 0.0])}
     nonlinear = segrocket.simulate(vega, "delta", "alpha1", plant=segrocket.derive_nonlinear(
         3).numeric(), disturbances=pulse, t_end=5.0)
     exact = segrocket.simulate(vega, "delta", "alpha1", disturbances=pulse, t_end=5.0)
@@ -338,7 +338,7 @@ def test_simulated_signals_are_checked_at_the_entry(vega):
     with pytest.raises(segrocket.ArgumentTypeError, match="a function of t"):
         segrocket.simulate(vega, "delta", "alpha1", saturation={"delta": 0.1},
                            reference=np.ones(2001))
-    with pytest.raises(NameLookupError, match="torque@alpha1"):
+    with pytest.raises(NameLookupError, match="torque_alpha1"):
         segrocket.simulate(vega, "delta", "alpha1", saturation={"delta": 0.1},
                            disturbances={"gust": 1.0})
     with pytest.raises(DataError, match="finite"):

@@ -323,7 +323,7 @@ class ClosedLoop:
         :attr:`~segrocket.MechanicalPlant.inputs`: a rocket's inputs
         (``delta, f1, ...``: the loop's own single actuator at its command,
         as ``"u"``; any other only on the structure) and the torques
-        ``torque@alpha_j`` [N m] on the bodies of its attitudes.
+        ``torque_<attitude>`` [N m] on the bodies of its attitudes.
         """
         from ._forced import disturbance_names
         return disturbance_names(self)
@@ -352,7 +352,7 @@ class ClosedLoop:
             Disturbance signals (as ``reference``) by the names of
             :attr:`disturbance_names`: ``"u"`` at the actuator command, a rocket
             input (``"delta"``, ``"f2"``, ... in its units) or a torque
-            ``"torque@alpha3"`` [N m] on the body of that attitude.
+            ``"torque_alpha3"`` [N m] on the body of that attitude.
         x0 : array_like or mapping of str to float, optional
             Initial state: one value per name of :attr:`state_names`, in that
             order, or a mapping of some names (the others 0). Default: at rest.
@@ -399,7 +399,7 @@ class ClosedLoop:
         >>> round(resp.final["alpha3"], 6)
         1.0
         >>> pulse = np.interp(t, [0.0, 0.5, 1.0], [1e4, 1e4, 0.0])
-        >>> gust = loop.forced_response(t, disturbances={"torque@alpha3": pulse})
+        >>> gust = loop.forced_response(t, disturbances={"torque_alpha3": pulse})
         >>> round(gust.final["alpha1"] * 1e3, 3), round(gust.final["alpha3"] * 1e3, 3)
         (0.404, 0.404)
         """

@@ -17,8 +17,9 @@ Disturbance inputs (:meth:`ClosedLoop.disturbance_names`):
   units]: the loop's own actuator (a single-input pair) takes it at its command,
   as ``"u"`` in chain units (``u = d / (sign w)``); any other input, and every input of
   a blend, acts on the structure alone, ``M q'' + ... = b f0 + E_k d``;
-* ``"torque@alpha_j"`` [N m]: a torque on the body of attitude ``alpha_j``, the
-  generalised force ``C_j^T tau`` (virtual work ``tau d alpha_j``).
+* ``"torque_<attitude>"`` (``"torque_alpha3"``) [N m]: a torque on the body of an
+  attitude ``alpha_j``, the generalised force ``C_j^T tau`` (virtual work
+  ``tau d alpha_j``).
 """
 
 from __future__ import annotations
@@ -333,7 +334,7 @@ def forced_response(loop: ClosedLoop, t: object, reference: object = None,
     if disturbances is not None:
         if not isinstance(disturbances, Mapping):
             raise ArgumentTypeError(f"disturbances must map input names to signals, e.g. "
-                                    f"{{'torque@alpha3': 1e4}}, got "
+                                    f"{{'torque_alpha3': 1e4}}, got "
                                     f"{type(disturbances).__name__}")
         valid = disturbance_names(loop)
         for key, value in disturbances.items():
@@ -432,7 +433,7 @@ def simulated_signals(loop: ClosedLoop, reference: object, disturbances: object,
     if disturbances is not None:
         if not isinstance(disturbances, Mapping):
             raise ArgumentTypeError(f"disturbances must map input names to signals, e.g. "
-                                    f"{{'torque@alpha3': 1e4}}, got "
+                                    f"{{'torque_alpha3': 1e4}}, got "
                                     f"{type(disturbances).__name__}")
         plant = loop.plant
         weights = np.asarray(plant.weights)
