@@ -344,3 +344,37 @@ def test_simulated_signals_are_checked_at_the_entry(vega):
     with pytest.raises(DataError, match="finite"):
         segrocket.simulate(vega, "delta", "alpha1", saturation={"delta": 0.1},
                            disturbances={"u": lambda t: np.inf})
+
+
+@pytest.mark.slow
+def test_signals_act_on_the_plant_of_a_finer_vehicle():
+    """A 3-segment design flown on the nonlinear 6-segment description of the same vehicle:
+    a torque on its top body and its thruster f4 (names of the plant, not of the design)
+    give the exact response of its linear model to 1e-6 (the breakpoints on the grid; the
+    attitudes stay ~1e-6 rad, so the nonlinear terms are far smaller)."""
+    design = segrocket.segmented_rocket(3)
+    fine = segrocket.segmented_rocket(6, {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8})
+    signals = {"torque_alpha6": _pl([0.0, 0.6], [1e2, 0.0]),
+               "f4": _pl([0.0, 1.2, 2.4], [0.0, 10.0, 0.0])}
+    nonlinear = segrocket.simulate(design.numeric(), "delta", "alpha1", plant=fine.nonlinear(),
+                                   disturbances=signals, t_end=3.0)
+    exact = segrocket.simulate(design.numeric(), "delta", "alpha1", plant=fine.numeric(),
+                               disturbances=signals, t_end=3.0)
+    assert nonlinear.plant == "nonlinear" and exact.plant == "linear"
+    assert set(exact.y) == set(fine.numeric().outputs)
+    for name in exact.y:
+        assert np.abs(nonlinear.y[name] - exact.y[name]).max() < 1e-6 * np.abs(
+            exact.y[name]).max()
+
+
+def test_a_slosh_sensor_takes_no_torque():
+    """Torques act on bodies: a slosh sensor (a pendulum angle) has none."""
+    wet = segrocket.rocket_with_slosh(3, tanks=[{"segment": 1, "mass": 5e3, "at": 2.0,
+                                                 "length": 1.2}])
+    spec = wet.to_dict()
+    spec["sensors"].append({"name": "s1", "slosh": "slosh1"})
+    model = segrocket.Multibody.from_dict(spec).numeric()
+    plant = segrocket.rocket_plant(model, segrocket.rocket_chain(model, "delta", "alpha1"))
+    torques = [name for name in plant.inputs if name.startswith("torque_")]
+    assert torques == ["torque_alpha1", "torque_alpha2", "torque_alpha3"]
+    assert "s1" in model.outputs
