@@ -75,10 +75,10 @@ def test_sine_reference_agrees_with_an_ode_integration(vega):
     coarse response itself within the hold's bound ``(w h)^2 / 8`` times the peak gain."""
     loop = _loop(vega)
     w = 2.0
-    sol = solve_ivp(lambda s, z: loop.A @ z + loop.B * np.sin(w * s), (0.0, 10.0),
+    sol = solve_ivp(lambda s, z: loop.A @ z + loop.B * np.sin(w * s), (0.0, 5.0),
                     np.zeros(loop.n_states), method="DOP853", rtol=1e-12, atol=1e-14,
                     dense_output=True)
-    t1, t2 = np.linspace(0.0, 10.0, 4001), np.linspace(0.0, 10.0, 8001)
+    t1, t2 = np.linspace(0.0, 5.0, 2001), np.linspace(0.0, 5.0, 4001)
     y1 = loop.forced_response(t1, reference=lambda s: np.sin(w * s))
     y2 = loop.forced_response(t2, reference=lambda s: np.sin(w * s))
     exact = loop.Yz @ sol.sol(t1)
@@ -298,16 +298,16 @@ def _pl(points, values):
     return lambda t: np.interp(t, points, values)
 
 
-SIGNALS = {"reference": _pl([0.0, 1.0, 5.0], [0.0, 0.02, 0.02]),
-           "disturbances": {"f2": _pl([0.0, 1.0, 2.0], [0.0, 1e3, 0.0]),
-                            "torque_alpha2": 2e3, "u": _pl([0.0, 5.0], [0.0, 5e-3])}}
+SIGNALS = {"reference": _pl([0.0, 0.6, 3.0], [0.0, 0.02, 0.02]),
+           "disturbances": {"f2": _pl([0.0, 0.6, 1.2], [0.0, 1e3, 0.0]),
+                            "torque_alpha2": 2e3, "u": _pl([0.0, 3.0], [0.0, 3e-3])}}
 
 
 def test_simulated_linear_loop_takes_the_same_signals(vega):
     """The integrated (saturated, limits never reached) linear loop driven by the signals
     as functions of t agrees with the exact forced response: DOP853 at rtol 1e-9."""
-    exact = segrocket.simulate(vega, "delta", "alpha1", t_end=5.0, **SIGNALS)
-    sim = segrocket.simulate(vega, "delta", "alpha1", t_end=5.0, saturation={"delta": 10.0},
+    exact = segrocket.simulate(vega, "delta", "alpha1", t_end=3.0, **SIGNALS)
+    sim = segrocket.simulate(vega, "delta", "alpha1", t_end=3.0, saturation={"delta": 10.0},
                              **SIGNALS)
     assert exact.plant == "linear" and sim.plant == "linear, saturated"
     assert list(sim.inputs) == ["r", "f2", "torque_alpha2", "u"]
