@@ -378,3 +378,25 @@ def test_a_slosh_sensor_takes_no_torque():
     torques = [name for name in plant.inputs if name.startswith("torque_")]
     assert torques == ["torque_alpha1", "torque_alpha2", "torque_alpha3"]
     assert "s1" in model.outputs
+
+
+def test_negligible_lag_and_delay_give_the_ideal_loop(vega):
+    """A 1e-12 s lag and delay: their poles are ~1e12 times faster than the loop, so the
+    response is the ideal loop's (within their O(|lambda| tau) effect); a 1 ms delay is not
+    negligible, and a start on a delay state keeps the full loop."""
+    t = np.linspace(0.0, 5.0, 501)
+    signals = {"reference": np.sin(t), "disturbances": {"torque_alpha3": 1e3, "u": 1.0}}
+    ideal = _loop(vega).forced_response(t, **signals)
+    tiny = _loop(vega, actuator_lag=1e-12, sensor_delay=1e-12)
+    fast = tiny.forced_response(t, **signals)
+    for name in ideal.y:
+        assert np.abs(fast.y[name] - ideal.y[name]).max() <= 1e-9 * np.abs(
+            ideal.y[name]).max()
+    slow = _loop(vega, sensor_delay=1e-3).forced_response(t, **signals)
+    assert np.abs(slow.y["alpha1"] - ideal.y["alpha1"]).max() > 1e-4 * np.abs(
+        ideal.y["alpha1"]).max()
+    from segrocket.wavecontrol._forced import _propagated_loop
+    assert _propagated_loop(tiny, np.zeros(tiny.n_states)) is tiny.dc_loop
+    bent = np.zeros(tiny.n_states)
+    bent[tiny.state_names.index("delay1")] = 1e-3
+    assert _propagated_loop(tiny, bent) is tiny

@@ -336,7 +336,10 @@ class ClosedLoop:
         signal linear between consecutive times of ``t`` (a first-order hold,
         as :func:`control.forced_response`): exact at the samples for
         piecewise-linear signals, one ``expm`` of an augmented matrix per step
-        length of the grid (:mod:`segrocket.wavecontrol._propagate`).
+        length of the grid (:mod:`segrocket.wavecontrol._propagate`). As in
+        :func:`segrocket.step_response`, lag and delay poles more than 1e8
+        times faster than every mode of the ideal loop (and starting at rest)
+        are negligible, and the ideal loop :attr:`dc_loop` is propagated.
 
         Parameters
         ----------

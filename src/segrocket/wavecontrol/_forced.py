@@ -44,7 +44,7 @@ from .._validation import (
     readonly,
     real_number,
 )
-from ._propagate import forced_outputs, step_groups
+from ._propagate import balance, forced_outputs, step_groups
 
 if TYPE_CHECKING:
     from ._closed_loop import ClosedLoop
@@ -306,18 +306,39 @@ def _initial_state(loop: ClosedLoop, x0: object) -> FloatArray:
                             f"{name_list(names, 6, quoted=False)})", x0, length=len(names))
 
 
-def _propagate(loop: ClosedLoop, t: FloatArray, columns: list[FloatArray],
+#: Lag and delay poles this many times faster than every mode of the ideal loop are
+#: negligible (the rule of :func:`segrocket.step_response`): the ideal loop is propagated.
+_NEGLIGIBLE = 1e8
+
+
+def _propagated_loop(loop: ClosedLoop, z0: FloatArray) -> ClosedLoop:
+    """``loop``, or its ideal :attr:`ClosedLoop.dc_loop` when the lag and delay poles are
+    more than ``_NEGLIGIBLE`` times faster than every mode of it and start at rest: they
+    then move the responses by ``O(|lambda| / fast pole) <= 1e-8``, less than the rounding
+    they cause in the full matrix (entries ~1e24 for a 1e-12 s delay)."""
+    ideal = loop.dc_loop
+    if ideal is None or np.any(z0[ideal.n_states:]):
+        return loop
+    slowest = float(np.abs(np.linalg.eigvals(balance(ideal.A)[0])).max())
+    return ideal if loop.fast_pole > _NEGLIGIBLE * slowest else loop
+
+
+def _propagate(loop: ClosedLoop, t: FloatArray, keys: list[str],
                signals: list[FloatArray], z0: FloatArray) -> FloatArray:
-    N, n_out, p = loop.n_states, loop.Yz.shape[0], len(columns)
+    """The outputs of ``loop`` driven by the inputs ``keys`` (``"r"`` or a disturbance)."""
+    run = _propagated_loop(loop, z0)
+    N, n_out, p = run.n_states, run.Yz.shape[0], len(keys)
     groups = step_groups(t)[0].size
     check_work(f"a forced response of {t.size} samples of {n_out} outputs ({N} states, "
                f"{groups} step lengths)",
                8.0 * (t.size * (2 * N + 2 * n_out + p + 1) + groups * N * (N + 2 * p)),
                error=DataError, hint="use fewer samples")
+    columns = [np.asarray(run.B, dtype=float) if key == "r" else _disturbance_column(run, key)
+               for key in keys]
     Bu = np.column_stack(columns) if columns else np.zeros((N, 0))
     U = np.vstack(signals) if signals else np.zeros((0, t.size))
     with blas_threads(N):
-        return forced_outputs(loop.A, Bu, loop.Yz, t, U, z0)
+        return forced_outputs(run.A, Bu, run.Yz, t, U, z0[:N])
 
 
 def forced_response(loop: ClosedLoop, t: object, reference: object = None,
@@ -325,12 +346,9 @@ def forced_response(loop: ClosedLoop, t: object, reference: object = None,
     """The loop's response to a reference, disturbances and an initial state (see
     :meth:`ClosedLoop.forced_response`)."""
     grid = _grid(t)
-    columns: list[FloatArray] = []
-    signals: list[FloatArray] = []
     inputs: dict[str, FloatArray] = {}
     if reference is not None:
         inputs["r"] = _signal("reference", reference, grid)
-        columns.append(np.asarray(loop.B, dtype=float))
     if disturbances is not None:
         if not isinstance(disturbances, Mapping):
             raise ArgumentTypeError(f"disturbances must map input names to signals, e.g. "
@@ -340,10 +358,8 @@ def forced_response(loop: ClosedLoop, t: object, reference: object = None,
         for key, value in disturbances.items():
             lookup_name(key, valid, "disturbance input")
             inputs[key] = _signal(f"disturbances[{key!r}]", value, grid)
-            columns.append(_disturbance_column(loop, key))
-    signals = list(inputs.values())
     z0 = _initial_state(loop, x0)
-    Y = _propagate(loop, grid, columns, signals, z0)
+    Y = _propagate(loop, grid, list(inputs), list(inputs.values()), z0)
     return ForcedResponse(grid, {name: Y[i] for i, name in enumerate(loop.names)}, inputs, z0,
                           loop.names[loop.sensor_index], loop)
 
