@@ -400,3 +400,24 @@ def test_negligible_lag_and_delay_give_the_ideal_loop(vega):
     bent = np.zeros(tiny.n_states)
     bent[tiny.state_names.index("delay1")] = 1e-3
     assert _propagated_loop(tiny, bent) is tiny
+
+
+def test_disturbances_by_station():
+    """On a stacked rocket (6 segments of 5 m) an input can be named by station, as every
+    signal can: the thruster nearest 21 m is f4 (at the top of segment 4, 20 m), the body
+    holding 12.5 m is segment 3; the same signals by name give the same response."""
+    fine = segrocket.segmented_rocket(6, {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8})
+    model = fine.numeric()
+    chain = segrocket.rocket_chain(model, "delta", "alpha1")
+    loop = segrocket.close_loop(segrocket.rocket_plant(model, chain), segrocket.wbc(chain))
+    t = np.linspace(0.0, 2.0, 201)
+    by_station = loop.forced_response(t, disturbances={"f@21": 1e3, "torque@12.5": 1e2})
+    by_name = loop.forced_response(t, disturbances={"f4": 1e3, "torque_alpha3": 1e2})
+    assert list(by_station.inputs) == ["f4", "torque_alpha3"]
+    assert all(np.array_equal(by_station.y[k], by_name.y[k]) for k in by_name.y)
+    with pytest.raises(NameLookupError, match="length 30 m"):
+        loop.forced_response(t, disturbances={"f@99": 1.0})
+    with pytest.raises(NameLookupError, match="torque@<station in m>"):
+        loop.forced_response(t, disturbances={"torque@top": 1.0})
+    with pytest.raises(DataError, match="'f4' twice"):
+        loop.forced_response(t, disturbances={"f4": 1.0, "f@20": 2.0})

@@ -355,7 +355,9 @@ class ClosedLoop:
             Disturbance signals (as ``reference``) by the names of
             :attr:`disturbance_names`: ``"u"`` at the actuator command, a rocket
             input (``"delta"``, ``"f2"``, ... in its units) or a torque
-            ``"torque_alpha3"`` [N m] on the body of that attitude.
+            ``"torque_alpha3"`` [N m] on the body of that attitude; on a stacked
+            rocket also by station (``"f@20"``, ``"torque@4.5"``, see
+            :attr:`~segrocket.MechanicalPlant.stations`).
         x0 : array_like or mapping of str to float, optional
             Initial state: one value per name of :attr:`state_names`, in that
             order, or a mapping of some names (the others 0). Default: at rest.

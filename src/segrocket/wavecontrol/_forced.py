@@ -233,6 +233,26 @@ def disturbance_names(loop: ClosedLoop) -> tuple[str, ...]:
     return ("u", *loop.plant.inputs)
 
 
+def _resolve(loop: ClosedLoop, key: object, seen: Mapping[str, object]) -> str:
+    """The disturbance input ``key`` names (a name by station resolved on the plant)."""
+    from .._errors import NameLookupError
+    from ._plant import input_name
+    if key == "u":
+        name = "u"
+    else:
+        try:
+            name = input_name(loop.plant, key)
+        except NameLookupError:
+            if isinstance(key, str) and "@" in key and loop.plant.stations is not None:
+                raise
+            lookup_name(key, disturbance_names(loop), "disturbance input")
+            raise
+    if name in seen:
+        raise DataError(f"disturbances name the input {name!r} twice (as {seen[name]!r} and "
+                        f"{key!r}); give one signal per input")
+    return name
+
+
 def _actuator_column(loop: ClosedLoop) -> FloatArray:
     """The input column of the actuator command ``u`` (the loop broken at the actuator)."""
     _A, B, _C, _D = loop._open_matrices("actuator")
@@ -354,10 +374,11 @@ def forced_response(loop: ClosedLoop, t: object, reference: object = None,
             raise ArgumentTypeError(f"disturbances must map input names to signals, e.g. "
                                     f"{{'torque_alpha3': 1e4}}, got "
                                     f"{type(disturbances).__name__}")
-        valid = disturbance_names(loop)
+        given: dict[str, object] = {}
         for key, value in disturbances.items():
-            lookup_name(key, valid, "disturbance input")
-            inputs[key] = _signal(f"disturbances[{key!r}]", value, grid)
+            name = _resolve(loop, key, given)
+            given[name] = key
+            inputs[name] = _signal(f"disturbances[{key!r}]", value, grid)
     z0 = _initial_state(loop, x0)
     Y = _propagate(loop, grid, list(inputs), list(inputs.values()), z0)
     return ForcedResponse(grid, {name: Y[i] for i, name in enumerate(loop.names)}, inputs, z0,
@@ -453,15 +474,17 @@ def simulated_signals(loop: ClosedLoop, reference: object, disturbances: object,
                                     f"{type(disturbances).__name__}")
         plant = loop.plant
         weights = np.asarray(plant.weights)
+        given: dict[str, object] = {}
         for key, value in disturbances.items():
-            lookup_name(key, disturbance_names(loop), "disturbance input")
+            name = _resolve(loop, key, given)
+            given[name] = key
             f = _function(f"disturbances[{key!r}]", value, t)
-            names.append(key)
+            names.append(name)
             functions.append(f)
-            if key == "u":
+            if name == "u":
                 command.append((f, 1.0))
                 continue
-            k = plant.inputs.index(key)
+            k = plant.inputs.index(name)
             if weights[k] != 0 and np.count_nonzero(weights) == 1:
                 command.append((f, 1.0 / float(weights[k])))
             elif k < n_inputs:

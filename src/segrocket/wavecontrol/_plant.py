@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .._display import html_table, name_list
-from .._errors import ShapeError
+from .._errors import NameLookupError, ShapeError
 from .._validation import FloatArray, check_type, freeze
 from ..core._chain import EquivalentChain
 from ..model._numeric import NumericRocket
@@ -55,6 +55,11 @@ class MechanicalPlant:
     weights : ndarray, shape (len(inputs),)
         The actuator in these inputs, ``b = E @ weights`` (the chain's input
         weights times its sign; zero on the torques).
+    stations : object or None
+        Where a stacked rocket's signals sit along it (from its description),
+        so that inputs can be named by station (``"f@20"``: the thruster
+        nearest 20 m; ``"torque@4.5"``: the torque on the body holding 4.5 m);
+        ``None`` for other plants.
 
     Examples
     --------
@@ -75,6 +80,7 @@ class MechanicalPlant:
     inputs: tuple[str, ...] = ()
     E: FloatArray | None = None
     weights: FloatArray | None = None
+    stations: Stations | None = None
 
     def __post_init__(self) -> None:
         n = np.shape(self.M)[0]
@@ -269,7 +275,41 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
     E = np.hstack([rocket.B, rocket.C[attitudes].T])
     weights = np.r_[chain.sign * w, np.zeros(len(attitudes))]
     return MechanicalPlant(rocket.M, rocket.K, chain.sign * (rocket.B @ w), v @ rocket.C, Y,
-                           names, rocket.coordinates, rocket.D, inputs, E, weights)
+                           names, rocket.coordinates, rocket.D, inputs, E, weights,
+                           stations_of(rocket.description))
+
+
+def input_name(plant: MechanicalPlant, name: object) -> str:
+    """The plant input ``name`` names: itself, or for a name by station (``"f@20"``,
+    ``"torque@4.5"``) the input there; a NameLookupError listing the inputs otherwise."""
+    from .._validation import lookup_name
+    from ..model._stations import is_station_name
+    if isinstance(name, str) and name in plant.inputs:
+        return name
+    if plant.stations is not None and is_station_name(name):
+        assert isinstance(name, str)
+        stem, _, where = name.partition("@")
+        if stem.strip() == "torque":
+            try:
+                float(where)
+            except ValueError:
+                raise NameLookupError(f"input {name!r}: a torque by station reads "
+                                      f"torque@<station in m>, e.g. 'torque@4.5'") from None
+            bodies = tuple(k[len("torque_"):] for k in plant.inputs if k.startswith("torque_"))
+            stems = {_stem(b) for b in bodies if plant.stations.station(b) is not None}
+            if len(stems) == 1:
+                body, _s = plant.stations.resolve(f"{stems.pop()}@{where}", bodies, "output")
+                return f"torque_{body}"
+        else:
+            rocket_inputs = tuple(k for k in plant.inputs if not k.startswith("torque_"))
+            return plant.stations.resolve(name, rocket_inputs, "input")[0]
+    lookup_name(name, plant.inputs, "input")
+    raise AssertionError  # (lookup_name raised)
+
+
+def _stem(name: str) -> str:
+    """``name`` without its trailing digits (``alpha`` of ``alpha3``)."""
+    return name.rstrip("0123456789")
 
 
 def _attitudes(rocket: NumericRocket) -> list[int]:
