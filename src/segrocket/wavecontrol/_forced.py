@@ -8,7 +8,8 @@ linear between the points of the time grid (a first-order hold, as
 exact: one ``expm`` of an augmented matrix per step length
 (:func:`._propagate.forced_outputs`).
 
-Disturbance inputs (:meth:`ClosedLoop.disturbance_names`):
+Disturbance inputs (:attr:`ClosedLoop.disturbance_names`; on a stacked rocket also by
+station, ``"f@20"``, ``"torque@4.5"``):
 
 * ``"u"``: added to the command into the actuator (where :meth:`ClosedLoop.open_loop`
   breaks the loop): through the actuator's lag, if any, and read by the controller
@@ -50,7 +51,7 @@ if TYPE_CHECKING:
     from ._closed_loop import ClosedLoop
 
 __all__ = ["ForcedResponse", "forced_response", "initial_response", "disturbance_names",
-           "Signal"]
+           "Signal", "SimulatedSignals", "simulated_signals"]
 
 #: A signal: a constant (a step from ``t[0]``), samples on the grid, or a function of t.
 Signal = float | npt.ArrayLike | Callable[[Any], Any]

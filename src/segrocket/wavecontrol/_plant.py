@@ -19,7 +19,8 @@ from ..core._chain import EquivalentChain
 from ..model._numeric import NumericRocket
 from ..model._stations import Stations, stations_of
 
-__all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors", "chain_vectors"]
+__all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors", "chain_vectors",
+           "input_name"]
 
 
 @dataclass(frozen=True, eq=False)
