@@ -29,6 +29,8 @@ SLOW_DOCTESTS = frozenset({
     "segrocket.app._optimise.BlendOptimum",
     "segrocket.app._plotting.plot_nonlinear",
     "segrocket.wavecontrol._simulation.simulate",
+    "segrocket.wavecontrol._tuning.tune_wbc",
+    "segrocket.wavecontrol._tuning.WBCDesign",
     "segrocket.symbolic._multibody.SymbolicMultibody.numeric",
 })
 

@@ -38,6 +38,9 @@ def examples(vega):
     big_chain = s.rocket_chain(big, "delta", "alpha1")
     big_plant = s.rocket_plant(big, big_chain)
     nonlinear = s.derive_nonlinear(3)
+    pair = s.rocket_chain(vega, "delta", "alpha1")
+    tuned = s.close_loop(s.rocket_plant(vega, pair), s.wbc(pair))
+    response = s.step_response(tuned)
     return {
         "SymbolicRocket": s.derive(8),
         "NonlinearRocket": nonlinear,
@@ -82,6 +85,11 @@ def examples(vega):
         "Uniform": s.Uniform(0.0, 0.005),
         "LogNormal": s.LogNormal([1.0] * 40, 0.1),
         "Fixed": s.Fixed(),
+        "WBCDesign": s.WBCDesign(tuned.controller, pair, tuned, response, tuned.margins(),
+                                 max(response.settling_time.values()),
+                                 {"omega": 1.0, "k0": 1.0},
+                                 {"gain_margin": 1.0, "phase_margin": 0.0,
+                                  "delay_margin": 0.0}, 1),
     }
 
 

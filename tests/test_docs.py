@@ -68,6 +68,7 @@ STATED = {
     "guide/stability.md": {"2.3", "10", "16", "30", "109.69", "1965", "1979"},
     "guide/blends.md": {"30"},                # the 30 m vehicle of numeric.md
     "guide/nonlinear.md": {"0.1"},            # the saturation of the example
+    "guide/control.md": {"16", "4"},          # the range of tune_wbc's grid
     "guide/python-control.md": {"0.10"},      # the python-control floor of pyproject.toml
     "index.md": {"3.11"},                     # requires-python
     "paper.md": {"50"},                       # the tolerance of "0.0965e6"
@@ -103,6 +104,10 @@ def test_docs_stated_numbers_are_checked(page):
         from segrocket.core._continuum import BEAL_FLUTTER
 
         assert BEAL_FLUTTER == 109.69
+    if rel == "guide/control.md":
+        from segrocket.wavecontrol._tuning import _GRID
+
+        assert 2.0 ** -_GRID[0] == 16 and 2.0 ** _GRID[-1] == 4
     if rel == "paper.md":
         import segrocket.paper
 

@@ -96,12 +96,14 @@ if TYPE_CHECKING:  # the real signatures, for type checkers (the runtime import 
         RobustnessStudy,
         StepResponse,
         WBCController,
+        WBCDesign,
         chain_plant,
         close_loop,
         robustness_study,
         rocket_plant,
         simulate,
         step_response,
+        tune_wbc,
         wbc,
     )
 
@@ -116,7 +118,8 @@ _LAZY = {
                      "rocket_chain"], "segrocket.core"),
     **dict.fromkeys(["WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant",
                      "rocket_plant", "close_loop", "StepResponse", "step_response", "simulate",
-                     "RobustnessStudy", "robustness_study", "FrequencyResponse"],
+                     "RobustnessStudy", "robustness_study", "FrequencyResponse", "WBCDesign",
+                     "tune_wbc"],
                     "segrocket.wavecontrol"),
     # continuum rockets and stability boundaries
     **dict.fromkeys(["beam_parameters", "rocket_matrices"], "segrocket.model"),
@@ -151,7 +154,7 @@ __all__ = [
     # 4. wave-based control
     "WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant", "rocket_plant",
     "close_loop", "StepResponse", "step_response", "simulate", "RobustnessStudy",
-    "robustness_study", "FrequencyResponse",
+    "robustness_study", "FrequencyResponse", "WBCDesign", "tune_wbc",
     # continuum rockets and stability boundaries
     "beam_parameters", "segment_mass_properties", "piecewise", "Profile", "rocket_matrices",
     "critical_thrust", "CriticalThrust", "stability_map",

@@ -1,0 +1,94 @@
+"""WBC tuned on margins (tune_wbc): requirements met on the truth model, the search's
+result checked by independent closed loops, refusals that state the best reachable."""
+
+import math
+
+import numpy as np
+import pytest
+
+from segrocket import (
+    TuningError,
+    WBCDesign,
+    close_loop,
+    derive,
+    rocket_chain,
+    rocket_plant,
+    simulate,
+    tune_wbc,
+    wbc,
+)
+
+
+@pytest.fixture(scope="module")
+def vega():
+    return derive(3).numeric()
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"gain_margin": 0.5}, "gain_margin must be a factor >= 1"),
+    ({"gain_margin": math.nan}, "gain_margin must be finite"),
+    ({"phase_margin": 180.0}, r"phase_margin must be in \[0, 180\)"),
+    ({"phase_margin": -1.0}, r"phase_margin must be in \[0, 180\)"),
+    ({"delay_margin": -1e-3}, "delay_margin must be >= 0"),
+    ({"actuator": -0.1}, "actuator must be >= 0"),
+])
+def test_requirements_are_checked_before_the_search(vega, kwargs, match):
+    with pytest.raises(TuningError, match=match):
+        tune_wbc(vega, "delta", "alpha1", **kwargs)
+
+
+@pytest.mark.slow
+def test_vega_design_meets_the_margins_it_was_asked_for(vega):
+    """The paper's tuning of (delta, alpha1) keeps about 12 deg of phase (the issue's
+    measurement); asked for 20 deg and a gain margin of 2, tune_wbc returns a tuning that
+    keeps them, and its loop, margins and settling time are those of an independent
+    closed loop at that tuning."""
+    chain = rocket_chain(vega, "delta", "alpha1")
+    paper = close_loop(rocket_plant(vega, chain), wbc(chain)).margins()
+    assert paper["phase_margin"] < 20.0
+    design = tune_wbc(vega, "delta", "alpha1", phase_margin=20.0)
+    assert isinstance(design, WBCDesign)
+    assert design.margins["gain_margin"] >= 2.0 and design.margins["phase_margin"] >= 20.0
+    again = close_loop(rocket_plant(vega, chain), wbc(chain, omega=design.omega,
+                                                       k0=design.k0)).margins()
+    for key in ("gain_margin", "phase_margin", "delay_margin"):
+        assert again[key] == pytest.approx(design.margins[key], rel=1e-9)
+    flown = simulate(vega, "delta", "alpha1", omega=design.omega, k0=design.k0)
+    slowest = max(flown.settling_time[name] for name in vega.outputs)
+    assert slowest == pytest.approx(design.settling_time, rel=1e-9)
+    # the search's neighbours of the result are slower or miss a margin
+    for factor in (2 ** (1 / 32), 2 ** (-1 / 32)):
+        loop = close_loop(rocket_plant(vega, chain), wbc(chain, omega=design.omega * factor,
+                                                          k0=design.k0))
+        m = loop.margins()
+        meets = m["gain_margin"] >= 2.0 and m["phase_margin"] >= 20.0
+        settle = max(simulate(vega, "delta", "alpha1", omega=design.omega * factor,
+                              k0=design.k0).settling_time[name] for name in vega.outputs)
+        assert not meets or settle >= design.settling_time * (1 - 1e-9)
+    assert "WBCDesign" in repr(design) and "<table" in design._repr_html_()
+
+
+@pytest.mark.slow
+def test_unreachable_margins_are_refused_with_the_best_reached(vega):
+    with pytest.raises(TuningError, match=r"no tuning visited meets the margins; the best "
+                                          r"reached .* delay_margin 0\.0\d+ s "
+                                          r"\(required 1; at omega = "):
+        tune_wbc(vega, "delta", "alpha1", delay_margin=1.0)
+
+
+@pytest.mark.slow
+def test_surrogate_search_is_verified_on_the_truth_model():
+    """On a 16-segment truth model the search runs on its low modes; the returned design's
+    margins are the truth model's own (recomputed here) and meet the requirements."""
+    from segrocket import beam_parameters, rocket_matrices
+    beam = {"length": 30.0, "mass": 1.5e5, "EI": 6e8, "thrust": 2.3e6}
+    design_model = rocket_matrices(6, {**beam_parameters(6, **beam), "zeta": 0.005})
+    truth = rocket_matrices(16, {**beam_parameters(16, **beam), "zeta": 0.005})
+    design = tune_wbc(design_model, "delta", "alpha1", plant=truth, modes=2,
+                      phase_margin=30.0)
+    chain = rocket_chain(design_model, "delta", "alpha1", modes=2)
+    loop = close_loop(rocket_plant(truth, chain), wbc(chain, omega=design.omega, k0=design.k0))
+    m = loop.margins()
+    assert m["phase_margin"] >= 30.0 and m["gain_margin"] >= 2.0
+    np.testing.assert_allclose(m["phase_margin"], design.margins["phase_margin"], rtol=1e-9)
+    assert design.loop.plant.n == truth.n_segments
