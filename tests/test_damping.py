@@ -17,6 +17,7 @@ from scipy.integrate import solve_ivp
 
 import segrocket
 from segrocket import ParameterError
+from segrocket.model._matrices import linear_parts
 
 BEAM = {"length": 30.0, "mass": 1.5e5, "EI": 6e8, "thrust": 2.3e6}  # the Table 1 vehicle
 
@@ -270,3 +271,107 @@ def test_no_damping_leaves_the_paper_model_undamped():
     assert not segrocket.derive(3).numeric().D.any()
     one = segrocket.rocket_matrices(1, {"zeta": 0.1, "c": 1.0})   # no elastic mode, no joint
     assert one.D.shape == (1, 1) and not one.D.any()
+
+
+def _scan_abscissa(n, params, thrust):
+    """The largest real part of the elastic eigenvalues of the full damped model at
+    ``thrust``: QZ on the companion pencil (``_pencil_eigenvalues``), the rigid rotation's
+    double 0 (the two eigenvalues nearest 0) dropped."""
+    model = segrocket.rocket_matrices(n, {**params, "T": thrust})
+    lam = _pencil_eigenvalues(model.M, model.D, model.K)
+    lam = lam[np.argsort(np.abs(lam))[2:]]
+    return lam.real.max()
+
+
+@pytest.mark.parametrize("n, params", [
+    (3, {"zeta": 0.01}),                                   # divergence at 6 k / h
+    (6, {"c": 1e5}),
+    (8, {**segrocket.beam_parameters(8, **BEAM), "zeta": 0.02, "c": 1e4}),
+])
+def test_critical_thrust_with_damping_agrees_with_a_dense_scan(n, params):
+    """The damped critical thrust against a dense scan in T of the spectral abscissa of the
+    companion linearisation (Tisseur & Meerbergen 2001, sec. 3.4), refined by bisection on
+    the scan's own verdict: the first sign change, to 1e-7 relative."""
+    crit = segrocket.critical_thrust(n, params)
+    assert crit.damped and crit.accuracy <= 1e-6
+    grid = np.linspace(0.0, 1.2 * crit.thrust, 241)[1:]
+    signs = np.array([_scan_abscissa(n, params, t) for t in grid]) > 0
+    first = int(np.argmax(signs))
+    assert signs[first] and not signs[:first].any()
+    lo, hi = grid[first - 1], grid[first]
+    for _ in range(40):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if _scan_abscissa(n, params, mid) < 0 else (lo, mid)
+    assert abs((lo + hi) / 2 - crit.thrust) <= 1e-7 * crit.thrust
+    assert crit.path_eigenvalues.shape == (crit.path_thrusts.size, 2 * n)
+
+
+def _first_order_limit(n, D1):
+    """The vanishing-damping limit of the critical thrust for ``D = eps D1``, eps -> 0: the
+    least T at which the first-order decay rate ``-y^T D1 x / (2 y^T M x)`` of an undamped
+    mode (right and left modes of ``K(T) x = omega^2 M x``) reaches 0 (Kirillov 2013, ch. 1:
+    the perturbation of a simple imaginary eigenvalue), by bisection."""
+    parts = linear_parts(n)
+
+    def stable(t):
+        w2, left, right = scipy.linalg.eig(parts.springs + t * parts.K_thrust, parts.M,
+                                           left=True, right=True)
+        keep = np.abs(w2) > 1e-9 * np.abs(w2).max()
+        w2, left, right = w2[keep], left[:, keep].real, right[:, keep].real
+        if np.any(np.abs(w2.imag) > 1e-9 * np.abs(w2)):
+            return False
+        rate = -np.einsum("ij,ik,kj->j", left, D1, right) / np.einsum(
+            "ij,ik,kj->j", left, parts.M, right)
+        return bool(np.all(rate < 0))
+
+    grid = np.linspace(0.0, segrocket.critical_thrust(n).thrust, 201)[1:]
+    first = next(i for i, t in enumerate(grid) if not stable(t))
+    lo, hi = grid[first - 1], grid[first]
+    for _ in range(50):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return (lo + hi) / 2
+
+
+@pytest.mark.parametrize("kind", ["zeta", "c"])
+def test_vanishing_damping_lowers_the_flutter_thrust(kind):
+    """The destabilisation paradox (Ziegler 1952; Bolotin 1963; Kirillov 2013): for N = 10
+    (Table 1 values per segment) the critical thrust with vanishing damping tends to the
+    first-order limit computed from the undamped modes, well below the undamped flutter
+    thrust; the limit depends on the kind of damping, not its amount."""
+    n = 10
+    parts = linear_parts(n)
+    D1 = (_independent_damping(parts.M, parts.springs, 1.0, 0.0) if kind == "zeta"
+          else np.diag(np.concatenate([[0.0], np.ones(n - 1)])))
+    limit = _first_order_limit(n, D1)
+    small = segrocket.critical_thrust(n, {kind: 1e-4 if kind == "zeta" else 1e4})
+    assert abs(small.thrust - limit) <= 1e-6 * limit
+    undamped = segrocket.critical_thrust(n)
+    assert small.thrust < 0.96 * undamped.thrust
+
+
+def test_zero_damping_keeps_the_undamped_search():
+    """``zeta = 0`` and ``c = 0`` give D = 0: the undamped result, bit for bit; a damped
+    numeric model gives the damped result of its parameters."""
+    bare = segrocket.critical_thrust(4)
+    zero = segrocket.critical_thrust(4, {"zeta": 0.0, "c": 0.0})
+    assert not zero.damped and zero.thrust == bare.thrust and zero.modes == bare.modes
+    params = {"zeta": 0.01, "c": 1e4}
+    model = segrocket.rocket_matrices(5, params)
+    assert segrocket.critical_thrust(model).thrust == segrocket.critical_thrust(5, params).thrust
+
+
+def test_damping_that_leaves_a_mode_free_is_refused():
+    """A mode with zeta = 0 and no dashpot does not decay at T = 0: no margin to lose."""
+    with pytest.raises(ParameterError, match="without decay at zero thrust"):
+        segrocket.critical_thrust(4, {"zeta": [0.01, 0.0, 0.02]})
+
+
+def test_damped_stability_map_changes_sign_at_the_critical_thrust():
+    """The map of a damped rocket holds the 2 N eigenvalues lambda: every elastic one in the
+    left half-plane below the critical thrust, one in the right half-plane above."""
+    smap = segrocket.stability_map(5, {"zeta": 0.02}, n_thrusts=21)
+    assert smap.eigenvalues.shape == (smap.thrusts.size, 10) and smap.critical.damped
+    abscissa = smap.eigenvalues[:, 2:].real.max(axis=1)
+    inside = smap.thrusts != smap.critical.thrust
+    assert np.array_equal((abscissa < 0)[inside], smap.stable[inside])

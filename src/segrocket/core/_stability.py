@@ -473,23 +473,33 @@ class CriticalThrust:
         The critical thrust [N].
     kind : str
         ``"divergence"`` (an elastic eigenvalue through zero: static
-        buckling) or ``"flutter"`` (two eigenvalues meet and become a
-        complex pair: a growing oscillation).
+        buckling) or ``"flutter"`` (a growing oscillation: without damping
+        two eigenvalues meet and become a complex pair; with damping a
+        complex pair crosses the imaginary axis).
     modes : tuple of int
         The modes involved, numbered 1..N in ascending eigenvalue order below
         the critical thrust (mode 1 is the rigid rotation): one mode for
-        divergence, the two that meet for flutter.
+        divergence, the two that meet for flutter without damping, the one
+        whose pair crosses for flutter with damping (numbered by frequency).
     eigenvalue : float
         The eigenvalue ``omega^2`` [1/s^2] at the critical thrust: 0 for
-        divergence, the double eigenvalue for flutter.
+        divergence, the double eigenvalue for flutter (with damping: the
+        square of the crossing frequency, ``lambda = +- i omega``).
     accuracy : float
         Certified relative accuracy: the spectrum is stable at ``thrust * (1
         - accuracy)`` and unstable at ``thrust * (1 + accuracy)``.
     path_thrusts : ndarray, shape (k,)
         The thrusts at which the search evaluated the spectrum, ascending.
-    path_eigenvalues : ndarray, shape (k, N), complex
-        The eigenvalues there (the rigid 0 first, then sorted by real part).
+    path_eigenvalues : ndarray, shape (k, N) or (k, 2 N), complex
+        The eigenvalues there (the rigid 0 first, then sorted by real part):
+        ``omega^2`` [1/s^2] without damping; with damping the 2 N eigenvalues
+        ``lambda`` [1/s] of ``lambda^2 M + lambda D + K`` (the rigid double 0
+        first).
     n_segments : int
+    damped : bool
+        Whether the model has damping (``D`` not zero): then the stability
+        is that of ``M q'' + D q' + K q = 0``, all eigenvalues ``lambda`` in
+        the open left half-plane below ``thrust``.
 
     See Also
     --------
@@ -511,6 +521,7 @@ class CriticalThrust:
     path_thrusts: FloatArray
     path_eigenvalues: npt.NDArray[np.complex128]
     n_segments: int
+    damped: bool = False
 
     def __post_init__(self) -> None:
         freeze(self, arrays=("path_thrusts",), names=("modes",))
@@ -522,14 +533,20 @@ class CriticalThrust:
         """JSON-ready summary (no path)."""
         return {"thrust": self.thrust, "kind": self.kind, "modes": list(self.modes),
                 "eigenvalue": self.eigenvalue, "accuracy": self.accuracy,
-                "n_segments": self.n_segments}
+                "n_segments": self.n_segments, "damped": self.damped}
 
     def __repr__(self) -> str:
-        which = (f"mode {self.modes[0]}" if self.kind == "divergence"
-                 else f"modes {self.modes[0]} and {self.modes[1]} meet at "
-                      f"lambda = {self.eigenvalue:.6g} 1/s^2")
-        return (f"CriticalThrust(N={self.n_segments}: {self.kind} at T = {self.thrust:.10g} N "
-                f"(relative accuracy {self.accuracy:.1g}), {which})")
+        if self.kind == "divergence":
+            which = f"mode {self.modes[0]}"
+        elif self.damped:
+            which = (f"mode {self.modes[0]} crosses at omega = "
+                     f"{math.sqrt(self.eigenvalue):.6g} rad/s")
+        else:
+            which = (f"modes {self.modes[0]} and {self.modes[1]} meet at "
+                     f"lambda = {self.eigenvalue:.6g} 1/s^2")
+        damped = ", damped" if self.damped else ""
+        return (f"CriticalThrust(N={self.n_segments}{damped}: {self.kind} at T = "
+                f"{self.thrust:.10g} N (relative accuracy {self.accuracy:.1g}), {which})")
 
     def _repr_html_(self) -> str:
         from .._display import html_table
@@ -539,6 +556,7 @@ class CriticalThrust:
             ["certified relative accuracy", f"{self.accuracy:.1g}"],
             ["modes (1 = rigid rotation)", ", ".join(map(str, self.modes))],
             ["eigenvalue ω² at T [1/s²]", f"{self.eigenvalue:.6g}"],
+            ["damped", "yes" if self.damped else "no"],
             ["thrusts evaluated by the search", self.path_thrusts.size]]
         return html_table(rows, f"CriticalThrust of the {self.n_segments}-segment rocket")
 
@@ -609,13 +627,33 @@ def critical_thrust(n_segments: int | NumericRocket | Multibody,
         example from :func:`segrocket.beam_parameters`); default Table 1.
         For a description, values as for :meth:`segrocket.Multibody.with_values`.
         The thrust ``T`` in it is ignored: the thrust is what is searched.
+        Damping (``zeta``, ``c`` here, the dashpots of a description, the
+        ``D`` of a numeric model) routes to the damped search below.
 
     Returns
     -------
     CriticalThrust
         ``.thrust`` [N], ``.kind`` (``"divergence"`` or ``"flutter"``),
-        ``.modes``, the certified ``.accuracy`` (at most 1e-8) and the
-        eigenvalue path of the search.
+        ``.modes``, the certified ``.accuracy`` (at most 1e-8; with damping
+        at most 1e-6) and the eigenvalue path of the search.
+
+    Notes
+    -----
+    With damping ``D`` (``M q'' + D q' + K(T) q = 0``) the rocket loses
+    stability where an eigenvalue of ``lambda^2 M + lambda D + K(T)``
+    crosses the imaginary axis: through 0 at a root of ``det K(T)`` (the
+    divergence, where it is without damping) or as a complex pair (flutter).
+    The search (:mod:`segrocket.core._damped`) marches in T on the spectrum
+    of a first-order linearisation, locates the root of the spectral
+    abscissa ``max Re lambda(T)`` and certifies it: every eigenvalue's
+    first-order error disc in the left half-plane at ``T (1 - d)``, one in
+    the right half-plane at ``T (1 + d)``. Light damping makes the crossing
+    slow (the real part moves with T at a rate about the damping), so the
+    data's rounding limits the accuracy: 1e-8 where it allows, down to 1e-6,
+    else an :class:`~segrocket.IllConditionedError`. Small damping can lower
+    the flutter thrust well below the undamped one, by an amount that depends
+    on how the damping is distributed, not on its size (the destabilisation
+    paradox; see the stability guide).
 
     Raises
     ------
@@ -631,6 +669,9 @@ def critical_thrust(n_segments: int | NumericRocket | Multibody,
     SpectrumError
         If no instability is found up to 1e4 times the thrust scale of the
         model.
+    ParameterError
+        Damping that leaves an elastic mode without decay at zero thrust, or
+        that damps the rigid rotation.
     IllConditionedError
         If the result cannot be certified to 1e-8, in double precision nor in
         the 50-digit refinement (pencils of up to 10 elastic modes), for
@@ -652,7 +693,14 @@ def critical_thrust(n_segments: int | NumericRocket | Multibody,
     Minimization without Derivatives" (1973), ch. 4 (the root finder);
     J. H. Wilkinson, "The Algebraic Eigenvalue Problem" (1965), ch. 2, sections
     5-10 (first-order perturbation of a simple eigenvalue through its left and
-    right vectors: the discs of the data's rounding).
+    right vectors: the discs of the data's rounding). With damping:
+    F. Tisseur and K. Meerbergen, "The quadratic eigenvalue problem", SIAM
+    Rev. 43 (2001) 235-286 (linearisation); F. Tisseur, "Backward error and
+    condition of polynomial eigenvalue problems", Linear Algebra Appl. 309
+    (2000) 339-361 (the quadratic eigenvalue's condition); H. Ziegler, "Die
+    Stabilitätskriterien der Elastomechanik", Ing.-Arch. 20 (1952) 49-56;
+    O. N. Kirillov, "Nonconservative Stability Problems of Modern Physics",
+    De Gruyter (2013) (the destabilisation paradox).
 
     Examples
     --------
@@ -660,21 +708,49 @@ def critical_thrust(n_segments: int | NumericRocket | Multibody,
     >>> crit = critical_thrust(4)  # Table 1 values per segment: flutter near 2.45e7 N
     >>> crit.kind, crit.modes, f"{crit.thrust:.4e}"
     ('flutter', (2, 3), '2.4520e+07')
+
+    One percent of modal damping lowers the flutter thrust:
+
+    >>> damped = critical_thrust(4, {"zeta": 0.01})
+    >>> damped.kind, damped.damped, damped.thrust < crit.thrust
+    ('flutter', True, True)
     """
     pencil, n = _pencil(n_segments, params, "a critical thrust")
     return search_critical(pencil, n)
 
 
 def _pencil(model: Any, params: Mapping[str, Any] | None, what: str
-            ) -> tuple[DeflatedPencil, int]:
+            ) -> tuple[Any, int]:
     """The elastic pencil of an N-segment rocket, a description or a numeric model built
-    from one, and its number of coordinates."""
+    from one, and its number of coordinates: a :class:`DeflatedPencil`, or a
+    :class:`~segrocket.core._damped.DampedPencil` where the model has damping."""
+    pencil, n, M, D, springs = _elastic(model, params, what)
+    if D is None or not D.any():
+        return pencil, n
+    from ._damped import damped_pencil
+    return damped_pencil(pencil, M, D, springs), n
+
+
+def _elastic(model: Any, params: Mapping[str, Any] | None, what: str
+             ) -> tuple[DeflatedPencil, int, FloatArray, FloatArray | None, FloatArray]:
+    """:func:`_pencil`'s undamped pencil, with ``M``, the damping ``D`` (None: none) and
+    the springs of the model: the dashpots of the description plus, for a numeric model
+    without ``params``, its own ``D``; the modal damping ``zeta`` of the parameters
+    (of ``params``, or the numeric model's) on the structure ``(M, springs)``."""
+    from ..model._damping import modal_damping
+    from ..model._parameters import DAMPING_RATIO
+
+    own: FloatArray | None = None
+    zeta: Any = None
     if isinstance(model, NumericRocket):
         if model.description is None:
             raise ArgumentTypeError(
                 f"{what} needs the model's description to vary the thrust: this "
                 f"NumericRocket has none (build it with segrocket.rocket_matrices or "
                 f"Multibody.numeric, or pass the number of segments and the parameters)")
+        if params is None:
+            own = model.D
+        zeta = model.params.get(DAMPING_RATIO)
         model = model.description
     if isinstance(model, Multibody):
         if params is not None:
@@ -697,20 +773,34 @@ def _pencil(model: Any, params: Mapping[str, Any] | None, what: str
         rocket = LinearParts(parts.M, parts.springs, parts.K_thrust,
                              np.zeros(n) if parts.b_thrust is None else parts.b_thrust, B,
                              parts.C, {})
-        return deflated_pencil(rocket), n
+        D = parts.D
+        if own is not None:
+            D = own
+        elif zeta is not None:
+            D = D + modal_damping(parts.M, parts.springs, zeta)
+        return deflated_pencil(rocket), n, parts.M, D, parts.springs
     n = check_segments(model)
     if n < 2:
         raise SegmentCountError(f"n_segments must be >= 2 for {what} (N = {n} is a single "
                                 f"rigid body: it has no elastic mode to lose)")
-    return deflated_pencil(linear_parts(n, params)), n
+    split = linear_parts(n, params)
+    joints = np.zeros((n, n)) if split.D is None else split.D
+    if DAMPING_RATIO in split.params:
+        joints = joints + modal_damping(split.M, split.springs, split.params[DAMPING_RATIO])
+    return deflated_pencil(split), n, split.M, joints, split.springs
 
 
-def search_critical(pencil: DeflatedPencil, n: int, accuracy: float = ACCURACY
+def search_critical(pencil: Any, n: int, accuracy: float = ACCURACY
                     ) -> CriticalThrust:
     """The first loss of stability of an elastic pencil (the search of :func:`critical_thrust`;
     ``n`` is the number of modes, rigid ones included, for the result), certified to the
     relative ``accuracy`` (else an :class:`IllConditionedError`). The dense kernels run with
-    one BLAS thread (:func:`segrocket._threads.blas_threads`)."""
+    one BLAS thread (:func:`segrocket._threads.blas_threads`). A damped pencil
+    (:class:`~segrocket.core._damped.DampedPencil`) goes to
+    :func:`~segrocket.core._damped.search_damped`."""
+    if not isinstance(pencil, DeflatedPencil):
+        from ._damped import search_damped
+        return search_damped(pencil, n, accuracy)
     with blas_threads(pencil.size):
         return _search(pencil, n, accuracy)
 
@@ -1148,11 +1238,14 @@ class StabilityMap:
     ----------
     thrusts : ndarray, shape (k,)
         Thrusts [N], ascending.
-    eigenvalues : ndarray, shape (k, N), complex
+    eigenvalues : ndarray, shape (k, N) or (k, 2 N), complex
         The eigenvalues ``omega^2`` [1/s^2] at each thrust: the rigid 0
         first, then the elastic ones sorted by real part. Above the
         critical thrust a complex pair (flutter) or a negative eigenvalue
-        (divergence) appears.
+        (divergence) appears. With damping (``critical.damped``): the 2 N
+        eigenvalues ``lambda`` [1/s] of ``lambda^2 M + lambda D + K``, the
+        rigid double 0 first, then sorted by real part; above the critical
+        thrust one has a positive real part.
     critical : CriticalThrust
         The first loss of stability.
     n_segments : int
@@ -1184,7 +1277,8 @@ class StabilityMap:
 
     @property
     def stable(self) -> npt.NDArray[np.bool_]:
-        """Per thrust: below the critical thrust (every elastic eigenvalue real, positive)."""
+        """Per thrust: below the critical thrust (every elastic eigenvalue real, positive;
+        with damping, every eigenvalue ``lambda`` in the open left half-plane)."""
         return np.asarray(self.thrusts < self.critical.thrust)
 
     def to_dict(self) -> dict[str, Any]:
@@ -1269,6 +1363,11 @@ def stability_map(n_segments: int | NumericRocket | Multibody,
     grid = np.linspace(0.0, 1.5 * critical.thrust, count) if thrusts is None else given
     grid = np.unique(np.concatenate([grid, [critical.thrust]]))
     with blas_threads(pencil.size):
-        values = np.array([np.concatenate([[0.0], pencil.eigenvalues(float(t))])
-                           for t in grid])
+        if isinstance(pencil, DeflatedPencil):
+            values = np.array([np.concatenate([[0.0], pencil.eigenvalues(float(t))])
+                               for t in grid])
+        else:   # damped: the 2 N eigenvalues lambda, the rigid double 0 first
+            values = np.array([np.concatenate([[0.0, 0.0], _sorted(scipy.linalg.eigvals(
+                pencil.matrix(float(t)), overwrite_a=True, check_finite=False))])
+                for t in grid])
     return StabilityMap(grid, values, critical, n)
