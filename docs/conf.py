@@ -13,7 +13,8 @@ start of every build this file copies or generates the rest (git-ignored):
 * ``api/index.rst``: the API reference, one entry per name in ``segrocket.__all__``
   (grouped by subpackage), plus :mod:`segrocket.plotting` and :mod:`segrocket.paper`;
 * ``_generated/*.md``: the tables whose numbers the code computes (the paper checks, the
-  stability margins of the paper's loops, the continuum convergence study), computed by
+  stability margins of the paper's loops, the continuum convergence study, the damped
+  critical thrusts of ``bench/damping_paradox.py``), computed by
   this build so that no number in them is older than the code.
 """
 
@@ -220,6 +221,17 @@ def _generate_convergence() -> None:
          "published"], rows, "lrrrr"))
 
 
+def _generate_damping_paradox() -> None:
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("damping_paradox",
+                                                  ROOT / "bench" / "damping_paradox.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    _write(GENERATED / "damping_paradox.md", module.markdown())
+
+
 def _generate_benchmarks() -> None:
     parts = []
     for script in sorted((ROOT / "bench").glob("*.py")):
@@ -244,5 +256,6 @@ _stage_api()
 _generate_paper()
 _generate_margins()
 _generate_convergence()
+_generate_damping_paradox()
 _generate_cli_help()
 _generate_benchmarks()

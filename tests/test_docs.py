@@ -65,7 +65,8 @@ STATED = {
     # the paper's printed eigenvalue; "Eqs. 34 and 35"; the default check's weight sample
     "guide/chains.md": {"309.0", "35", "32"},
     "guide/numeric.md": {"1.5", "10", "30", "6"},   # the vehicle given to beam_parameters
-    "guide/stability.md": {"2.3", "10", "16", "30", "109.69", "1965", "1979"},
+    "guide/stability.md": {"2.3", "10", "16", "30", "109.69", "1965", "1979",
+                           "1952", "1963", "2013"},   # years of the paradox's references
     "guide/blends.md": {"30"},                # the 30 m vehicle of numeric.md
     "guide/nonlinear.md": {"0.1"},            # the saturation of the example
     "guide/python-control.md": {"0.10"},      # the python-control floor of pyproject.toml
