@@ -22,7 +22,10 @@ def test_json_holds_the_time_series(capsys, delta_alpha1):
     assert main(["simulate", "--input", "delta", "--output", "alpha1", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     np.testing.assert_array_equal(data["t"], delta_alpha1.t)
-    assert set(data["y"]) == set(delta_alpha1.y) and data["actuators"] == {}
+    assert set(data["y"]) == set(delta_alpha1.y)
+    assert list(data["actuators"]) == ["delta", "f0", "f_r"] == list(delta_alpha1.actuators)
+    for name, values in delta_alpha1.actuators.items():
+        np.testing.assert_array_equal(data["actuators"][name], values)
     for name, values in delta_alpha1.y.items():
         np.testing.assert_array_equal(data["y"][name], values)
     assert data["t_end"] == data["t"][-1]
@@ -35,7 +38,7 @@ def test_csv_holds_t_and_every_output(tmp_path, capsys, delta_alpha1):
     assert "settling" in capsys.readouterr().out
     with open(path, newline="", encoding="utf-8") as fh:
         header, *rows = list(csv.reader(fh))
-    assert header == ["t", *delta_alpha1.y]
+    assert header == ["t", *delta_alpha1.y, *delta_alpha1.actuators]
     table = np.array(rows, dtype=float)  # full precision: the floats round trip exactly
     np.testing.assert_array_equal(table[:, 0], delta_alpha1.t)
     for j, name in enumerate(delta_alpha1.y, start=1):

@@ -25,6 +25,7 @@ from .._validation import (
     freeze,
     integer,
     positive_number,
+    readonly,
 )
 from ._controller import WBCController
 from ._loop_matrices import _assemble
@@ -71,6 +72,10 @@ class ClosedLoop:
     block_poles : tuple of complex
         The poles of the lag (``-1/tau``) and of the Padé sections (``(-3 +-
         i sqrt(3)) / h`` each), empty for the ideal loop.
+    Uz : ndarray, shape (2, n_z + 1) or None
+        The actuator rows over ``[z, r]``: the commanded chain force ``f_r``
+        (the controller's output, with its feedthrough of ``r``) and the
+        applied ``f0`` (after the actuator lag; ``f_r`` itself without one).
 
     See Also
     --------
@@ -98,9 +103,12 @@ class ClosedLoop:
     dc_loop: ClosedLoop | None = None
     fast_pole: float = float("inf")
     block_poles: tuple[complex, ...] = ()
+    Uz: FloatArray | None = None
 
     def __post_init__(self) -> None:
         freeze(self, arrays=("A", "B", "Yz", "Vz"))
+        if self.Uz is not None:
+            object.__setattr__(self, "Uz", readonly(np.asarray(self.Uz, dtype=float)))
 
     @property
     def n_states(self) -> int:
@@ -543,9 +551,14 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
     pade_sections = integer("pade_sections", pade_sections, low=1, high=50, error=TuningError)
     _check_loop_scales(plant, controller, actuator_lag, sensor_delay, pade_sections)
 
-    F, _fr, Yz, Vz, sensor = _assemble(plant, controller, actuator_lag, sensor_delay,
-                                       pade_sections)
+    F, fr, Yz, Vz, sensor = _assemble(plant, controller, actuator_lag, sensor_delay,
+                                      pade_sections)
     N = F.shape[0]
+    applied = fr[:N + 1]
+    if actuator_lag > 0:     # the lag's state follows the four controller states
+        applied = np.zeros(N + 1)
+        applied[2 * plant.n + 4] = 1.0
+    Uz = np.vstack([fr[:N + 1], applied])
     dc_loop = None
     fast = float("inf")
     poles: list[complex] = []
@@ -560,4 +573,5 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
             poles += [complex(-3.0, sign * np.sqrt(3.0)) / h
                       for _ in range(pade_sections) for sign in (1.0, -1.0)]
     return ClosedLoop(F[:, :N], F[:, N], Yz, Vz, plant.names, sensor, plant, controller,
-                      float(actuator_lag), float(sensor_delay), dc_loop, fast, tuple(poles))
+                      float(actuator_lag), float(sensor_delay), dc_loop, fast, tuple(poles),
+                      Uz)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
 import numpy as np
@@ -24,11 +24,20 @@ from ..core._weights import BlendSpec
 from ..model._numeric import NumericRocket
 from ._closed_loop import check_sensor_delay, close_loop
 from ._controller import wbc
-from ._nonlinear_loop import NonlinearPlant, nonlinear_step_response
-from ._plant import rocket_plant
+from ._nonlinear_loop import NonlinearPlant, _histories, nonlinear_step_response
+from ._plant import blend_vectors, rocket_plant
 from ._step import StepResponse, analyse, default_duration, step_response
 
 __all__ = ["simulate", "RobustnessStudy", "robustness_study"]
+
+
+def _with_inputs(resp: StepResponse, rocket: NumericRocket, chain: Any) -> StepResponse:
+    """The exact response with the physical input histories ``sign w_k f0`` too, named as
+    those of the simulated loop (the signed input, or each blended input)."""
+    w, _ = blend_vectors(rocket, chain)
+    applied = float(chain.sign) * resp.actuators["f0"]
+    return replace(resp, actuators={**_histories(rocket, chain, w, applied),
+                                    **resp.actuators})
 
 
 def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
@@ -147,7 +156,7 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     loop = close_loop(rocket_plant(rocket, chain), controller, actuator_lag=actuator_lag,
                       sensor_delay=sensor_delay)
     if plant is None and saturation is None and rate_limit is None:
-        return step_response(loop, r, t_end=t_end)
+        return _with_inputs(step_response(loop, r, t_end=t_end), rocket, chain)
     r = real_number("r", r, error=TuningError)
     if r == 0:
         raise TuningError("r must be a non-zero step, got 0.0")

@@ -79,9 +79,11 @@ class StepResponse:
     reference : float
         The step size r.
     actuators : mapping of str to ndarray, shape (n_t,)
-        Actuator histories of a simulated (nonlinear or saturated) loop: the physical
-        input (named with its sign), the applied chain force ``f0`` and the requested
-        ``f_r``; empty for the exact linear response.
+        Actuator histories: the commanded chain force ``f_r`` (the controller's
+        output) and the applied ``f0`` (after the actuator model), and for a
+        simulated (nonlinear or saturated) loop the physical input (named with
+        its sign). For the exact linear response they are output rows of the
+        closed loop, at ``t = 0+`` (after the reference's step).
     plant : str
         ``"linear"`` (exact), ``"nonlinear"`` or ``"linear, saturated"``.
     loop : ClosedLoop or None
@@ -99,6 +101,10 @@ class StepResponse:
     >>> resp = simulate(derive(3).numeric(), "-f3", "alpha3")
     >>> resp.sensor, round(resp.settling_time["alpha3"], 2)
     ('alpha3', 2.81)
+    >>> list(resp.actuators)  # the physical input, the applied and the commanded force
+    ['-f3', 'f0', 'f_r']
+    >>> bool(resp.actuator_peaks["f_r"] == abs(resp.actuators["f_r"]).max())
+    True
     """
 
     t: FloatArray
@@ -124,6 +130,21 @@ class StepResponse:
         object.__setattr__(self, "eigenvalues", self.eigenvalues.copy())
         self.eigenvalues.flags.writeable = False
         object.__setattr__(self, "y", FrozenDict({k: readonly(v) for k, v in self.y.items()}))
+
+    @property
+    def actuator_peaks(self) -> dict[str, float]:
+        """``max |u(t)|`` of each actuator history (in its own units)."""
+        return {k: float(np.abs(v).max()) for k, v in self.actuators.items()}
+
+    @property
+    def actuator_peak_rates(self) -> dict[str, float]:
+        """``max |du/dt|`` of each actuator history over ``t > 0``, from its samples
+        (second-order differences, ``numpy.gradient``); the jump at ``t = 0`` itself
+        is the history's first value."""
+        if self.t.size < 2:
+            return dict.fromkeys(self.actuators, 0.0)
+        return {k: float(np.abs(np.gradient(v, self.t)).max())
+                for k, v in self.actuators.items()}
 
     def _shown(self) -> list[str]:
         """Every output, or for many outputs the sensor and the slowest to settle."""
@@ -260,8 +281,8 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     if t_end is None:
         t_end = _default_t_end(an)
     fastest = float(np.abs(slow).max()) if slow.size else 1.0
-    # the output histories and their unit-step copy: 16 bytes per sample and output
-    per_sample = 16.0 * loop.Yz.shape[0]
+    # the output and actuator histories and their unit-step copy: 16 bytes per sample and row
+    per_sample = 16.0 * (loop.Yz.shape[0] + (0 if loop.Uz is None else loop.Uz.shape[0]))
     if n_samples is None:
         n_samples = int(np.clip(t_end * fastest / (2 * np.pi) * 4, 2001, _DEFAULT_SAMPLES))
     check_work(f"a step response of {n_samples} samples of {loop.Yz.shape[0]} outputs",
@@ -282,9 +303,12 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     run = loop.dc_loop if fast_blocks and loop.dc_loop is not None else loop
     # the response to a unit step, scaled by r at the end (metrics do not depend on r);
     # one BLAS thread for these dense products of moderate order (_threads)
+    rows_out = run.Yz.shape[0]
+    rows_all = run.Yz if run.Uz is None else np.vstack([run.Yz, run.Uz[:, :-1]])
     with blas_threads(run.A.shape[0]):
-        prop = propagate(run.A, run.B, run.Yz, t_end, n_samples)
-        unit = prop.y
+        prop = propagate(run.A, run.B, rows_all, t_end, n_samples)
+        unit = prop.y[:rows_out]
+        drive = prop.y[rows_out:] + (0.0 if run.Uz is None else run.Uz[:, -1:])
         # velocities at every block start and at the end (enough for the at-rest verdict)
         V = prop.velocities(run.Vz)
         finals = an.finals
@@ -322,9 +346,10 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
         Y *= r  # (in place: the propagation's own samples)
     y = {name: Y[i] for i, name in enumerate(loop.names)}
     final = {name: float(r * finals[i]) for i, name in enumerate(loop.names)}
+    actuators = {"f0": r * drive[1], "f_r": r * drive[0]} if drive.shape[0] else {}
     return StepResponse(prop.t, y, final, settle, over, at_rest, an.stable, an.n_zero,
                         an.excited, an.eigenvalues, loop.names[loop.sensor_index], float(r),
-                        loop=loop)
+                        actuators=actuators, loop=loop)
 
 
 @dataclass(frozen=True)
