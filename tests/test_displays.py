@@ -61,6 +61,7 @@ def examples(vega):
                                               stiffness_errors=[0.0]),
         "CriticalThrust": s.critical_thrust(40),
         "StabilityMap": s.stability_map(4, n_thrusts=101),
+        "Servo": s.Servo(50.0, 0.7, position_limit=0.1, rate_limit=0.5),
         "ContinuumBeam": s.continuum_beam(**BEAM),
         "ConvergenceStudy": s.convergence(**BEAM, segments=[4, 8, 16], reference=False,
                                           settling=False),

@@ -94,6 +94,7 @@ if TYPE_CHECKING:  # the real signatures, for type checkers (the runtime import 
         ClosedLoop,
         MechanicalPlant,
         RobustnessStudy,
+        Servo,
         StepResponse,
         WBCController,
         chain_plant,
@@ -116,7 +117,7 @@ _LAZY = {
                      "rocket_chain"], "segrocket.core"),
     **dict.fromkeys(["WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant",
                      "rocket_plant", "close_loop", "StepResponse", "step_response", "simulate",
-                     "RobustnessStudy", "robustness_study", "FrequencyResponse"],
+                     "RobustnessStudy", "robustness_study", "FrequencyResponse", "Servo"],
                     "segrocket.wavecontrol"),
     # continuum rockets and stability boundaries
     **dict.fromkeys(["beam_parameters", "rocket_matrices"], "segrocket.model"),
@@ -151,7 +152,7 @@ __all__ = [
     # 4. wave-based control
     "WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant", "rocket_plant",
     "close_loop", "StepResponse", "step_response", "simulate", "RobustnessStudy",
-    "robustness_study", "FrequencyResponse",
+    "robustness_study", "FrequencyResponse", "Servo",
     # continuum rockets and stability boundaries
     "beam_parameters", "segment_mass_properties", "piecewise", "Profile", "rocket_matrices",
     "critical_thrust", "CriticalThrust", "stability_map",

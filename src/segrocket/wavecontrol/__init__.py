@@ -7,16 +7,18 @@ Public names (also ``segrocket.<name>``): :func:`wbc`,
 :class:`WBCController`, :func:`chain_plant`, :func:`rocket_plant`,
 :class:`MechanicalPlant`, :func:`close_loop`, :class:`ClosedLoop`,
 :func:`step_response`, :class:`StepResponse`, :func:`simulate`,
-:func:`robustness_study`, :class:`RobustnessStudy`, :class:`FrequencyResponse`.
+:func:`robustness_study`, :class:`RobustnessStudy`, :class:`FrequencyResponse`,
+:class:`Servo`.
 """
 
 from ._closed_loop import ClosedLoop, close_loop
 from ._controller import WBCController, wbc
 from ._frequency import FrequencyResponse
 from ._plant import MechanicalPlant, chain_plant, rocket_plant
+from ._servo import Servo
 from ._simulation import RobustnessStudy, robustness_study, simulate
 from ._step import StepResponse, step_response
 
 __all__ = ["WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant",
            "rocket_plant", "close_loop", "StepResponse", "step_response", "simulate",
-           "RobustnessStudy", "robustness_study", "FrequencyResponse"]
+           "RobustnessStudy", "robustness_study", "FrequencyResponse", "Servo"]

@@ -30,6 +30,7 @@ from .._validation import (
 from ._controller import WBCController
 from ._loop_matrices import _assemble
 from ._plant import MechanicalPlant
+from ._servo import Servo, check_servo
 
 __all__ = ["ClosedLoop", "close_loop", "check_sensor_delay", "MIN_SENSOR_DELAY"]
 
@@ -75,7 +76,10 @@ class ClosedLoop:
     Uz : ndarray, shape (2, n_z + 1) or None
         The actuator rows over ``[z, r]``: the commanded chain force ``f_r``
         (the controller's output, with its feedthrough of ``r``) and the
-        applied ``f0`` (after the actuator lag; ``f_r`` itself without one).
+        applied ``f0`` (after the actuator model; ``f_r`` itself without one).
+    servo : Servo or None
+        The actuator model given to :func:`close_loop` (a first-order one is
+        also ``actuator_lag``); ``None`` for the ideal actuator or a plain lag.
 
     See Also
     --------
@@ -104,6 +108,7 @@ class ClosedLoop:
     fast_pole: float = float("inf")
     block_poles: tuple[complex, ...] = ()
     Uz: FloatArray | None = None
+    servo: Servo | None = None
 
     def __post_init__(self) -> None:
         freeze(self, arrays=("A", "B", "Yz", "Vz"))
@@ -116,16 +121,27 @@ class ClosedLoop:
         return int(self.A.shape[0])
 
     @property
+    def n_actuator_states(self) -> int:
+        """States of the actuator model: 0 (ideal), 1 (lag), 2 (second-order servo)."""
+        if self.servo is not None:
+            return self.servo.order
+        return int(self.actuator_lag > 0)
+
+    @property
+    def _second_order(self) -> Servo | None:
+        return self.servo if self.servo is not None and self.servo.order == 2 else None
+
+    @property
     def state_names(self) -> tuple[str, ...]:
         """Names of the closed-loop states, in order.
 
         The plant coordinates and their velocities (``theta, ..., theta_dot,
         ...``), the controller states ``b0, b0_dot, a1, a1_dot``, the actuator
-        force ``f0`` (with a lag) and the Padé delay states ``delay1, ...``
-        (with a sensor delay).
+        force ``f0`` (with a lag; ``f0, f0_dot`` with a second-order servo) and
+        the Padé delay states ``delay1, ...`` (with a sensor delay).
         """
         from .._control import velocity_names
-        lag = ("f0",) if self.actuator_lag > 0 else ()
+        lag = ("f0", "f0_dot")[:self.n_actuator_states]
         n_delay = self.n_states - 2 * self.plant.n - 4 - len(lag)
         return (*velocity_names(self.plant.coordinates), "b0", "b0_dot", "a1", "a1_dot", *lag,
                 *(f"delay{i + 1}" for i in range(n_delay)))
@@ -135,11 +151,12 @@ class ClosedLoop:
         """``(A, B, C, D)`` of the loop broken at the actuator input (see :meth:`open_loop`)
         or at the sensor (``at="sensor"``: input the reading fed to the controller, output
         minus the plant's sensor ``x1``)."""
-        n_delay = self.n_states - 2 * self.plant.n - 4 - int(self.actuator_lag > 0)
+        n_delay = self.n_states - 2 * self.plant.n - 4 - self.n_actuator_states
         F, out, _Y, _V, _s = _assemble(self.plant, self.controller, self.actuator_lag,
                                        self.sensor_delay, max(n_delay // 2, 1),
                                        open_at_actuator=at == "actuator",
-                                       open_at_sensor=at == "sensor")
+                                       open_at_sensor=at == "sensor",
+                                       servo=self._second_order)
         N = self.n_states
         return F[:, :N], F[:, N + 1:N + 2], -out[None, :N], -out[None, N + 1:N + 2]
 
@@ -436,17 +453,22 @@ class ClosedLoop:
              "and velocities")],
             ["WBC controller", 4,
              f"ω = {self.controller.omega:.6g} rad/s, k0 = {self.controller.k0:.6g}"],
-            ["actuator", int(self.actuator_lag > 0),
-             f"first-order lag {self.actuator_lag:.4g} s" if self.actuator_lag else "ideal"],
-            ["sensor", self.n_states - 2 * plant.n - 4 - int(self.actuator_lag > 0),
+            ["actuator", self.n_actuator_states, self._actuator_text() or "ideal"],
+            ["sensor", self.n_states - 2 * plant.n - 4 - self.n_actuator_states,
              f"delay {self.sensor_delay:.4g} s (Padé sections)" if self.sensor_delay
              else "ideal"]]
         return html_table(rows, f"ClosedLoop: {self.n_states} states, input r, sensor "
                                 f"{self.names[self.sensor_index]}, reported "
                                 f"{name_list(self.names, 8, quoted=False)}")
 
+    def _actuator_text(self) -> str:
+        if self.servo is not None:
+            return self.servo.describe()
+        return f"first-order lag {self.actuator_lag:.4g} s" if self.actuator_lag else ""
+
     def __repr__(self) -> str:
-        extras = [f"actuator lag {self.actuator_lag:g} s" if self.actuator_lag else "",
+        extras = [(self.servo.describe() if self.servo is not None
+                   else f"actuator lag {self.actuator_lag:g} s" if self.actuator_lag else ""),
                   f"sensor delay {self.sensor_delay:g} s" if self.sensor_delay else ""]
         extra = "; ".join(e for e in extras if e) or "ideal actuator and sensor"
         return (f"ClosedLoop({self.n_states} states, sensor {self.names[self.sensor_index]!r}, "
@@ -499,7 +521,7 @@ def _check_loop_scales(plant: MechanicalPlant, controller: WBCController, lag: f
 
 def close_loop(plant: MechanicalPlant, controller: WBCController, *,
                actuator_lag: float = 0.0, sensor_delay: float = 0.0,
-               pade_sections: int = 6) -> ClosedLoop:
+               pade_sections: int = 6, actuator: Servo | None = None) -> ClosedLoop:
     """Close the WBC loop around a plant.
 
     Parameters
@@ -515,6 +537,12 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
         (phase error below 1e-3 rad up to ``w * delay = 6`` with 6 sections).
     pade_sections : int, default 6
         Number of [2/2] Padé sections, 1..50.
+    actuator : Servo, optional
+        The actuator model instead of ``actuator_lag``: a second-order gimbal
+        servo ``f0'' + 2 zeta w f0' + w^2 f0 = w^2 f_r`` (two states ``f0,
+        f0_dot``), or a first-order lag ``Servo(1 / tau, None)`` (the same loop
+        as ``actuator_lag=tau``). Linear here: its limits act only in
+        :func:`simulate`.
 
     Returns
     -------
@@ -523,9 +551,10 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
     Raises
     ------
     ArgumentTypeError
-        If the plant or controller are of the wrong type.
+        If the plant, controller or actuator are of the wrong type.
     TuningError
-        Negative or non-finite lag or delay, a bad Padé order, or magnitudes
+        Negative or non-finite lag or delay, a bad Padé order, both ``actuator``
+        and ``actuator_lag``, or magnitudes
         (tuning, lag, delay, plant) whose products would overflow the double
         range in the closed-loop matrix (the message names the largest).
     DataError
@@ -542,6 +571,12 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
     >>> loop = close_loop(chain_plant(chain), wbc(chain), sensor_delay=0.002)
     >>> loop.n_states  # 3 positions, 3 velocities, 4 controller states, 12 delay states
     22
+
+    A gimbal servo of 30 rad/s and damping 0.7 adds the states ``f0, f0_dot``:
+
+    >>> from segrocket import Servo
+    >>> close_loop(chain_plant(chain), wbc(chain), actuator=Servo(30.0, 0.7)).state_names[-2:]
+    ('f0', 'f0_dot')
     """
     check_type("plant", plant, MechanicalPlant, " (see chain_plant, rocket_plant)")
     check_type("controller", controller, WBCController, " (see wbc)")
@@ -549,24 +584,34 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
                                    allow_zero=True, unit="s")
     sensor_delay = check_sensor_delay(sensor_delay)
     pade_sections = integer("pade_sections", pade_sections, low=1, high=50, error=TuningError)
+    servo = check_servo(actuator, actuator_lag)
+    if servo is not None and servo.order == 1:
+        actuator_lag = servo.lag
+    second = servo if servo is not None and servo.order == 2 else None
     _check_loop_scales(plant, controller, actuator_lag, sensor_delay, pade_sections)
+    if second is not None:
+        check_scales("the closed loop", [("servo bandwidth^2", second.bandwidth, 2)],
+                     error=TuningError)
 
     F, fr, Yz, Vz, sensor = _assemble(plant, controller, actuator_lag, sensor_delay,
-                                      pade_sections)
+                                      pade_sections, servo=second)
     N = F.shape[0]
     applied = fr[:N + 1]
-    if actuator_lag > 0:     # the lag's state follows the four controller states
+    if actuator_lag > 0 or second is not None:   # f0 follows the four controller states
         applied = np.zeros(N + 1)
         applied[2 * plant.n + 4] = 1.0
     Uz = np.vstack([fr[:N + 1], applied])
     dc_loop = None
     fast = float("inf")
     poles: list[complex] = []
-    if actuator_lag > 0 or sensor_delay > 0:
+    if actuator_lag > 0 or sensor_delay > 0 or second is not None:
         dc_loop = close_loop(plant, controller)
         if actuator_lag > 0:
             fast = 1.0 / actuator_lag
             poles.append(complex(-1.0 / actuator_lag))
+        if second is not None:
+            fast = min(abs(p) for p in second.poles)
+            poles += list(second.poles)
         if sensor_delay > 0:
             h = sensor_delay / pade_sections
             fast = min(fast, float(np.sqrt(12.0)) / h)
@@ -574,4 +619,4 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
                       for _ in range(pade_sections) for sign in (1.0, -1.0)]
     return ClosedLoop(F[:, :N], F[:, N], Yz, Vz, plant.names, sensor, plant, controller,
                       float(actuator_lag), float(sensor_delay), dc_loop, fast, tuple(poles),
-                      Uz)
+                      Uz, servo)

@@ -6,7 +6,7 @@ Private helpers of :mod:`segrocket.wavecontrol._closed_loop` (``close_loop`` and
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -56,7 +56,7 @@ def _pade_delay(delay: float, sections: int
 
 def _assemble(plant: MechanicalPlant, controller: WBCController, actuator_lag: float,
               sensor_delay: float, pade_sections: int, *, open_at_actuator: bool = False,
-              open_at_sensor: bool = False
+              open_at_sensor: bool = False, servo: Any = None
               ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, int]:
     """``(F, fr, Yz, Vz, sensor)``: ``F = [A | b_r | b_u]`` and the requested-force row ``fr``.
 
@@ -71,6 +71,8 @@ def _assemble(plant: MechanicalPlant, controller: WBCController, actuator_lag: f
     """
     n = plant.n
     lag = actuator_lag > 0
+    # a second-order servo (a Servo with a damping ratio) has the states f0 and f0'
+    states = 2 if servo is not None else int(lag)
     if sensor_delay > 0:
         Ad, Bd, Cd, Dd = _pade_delay(sensor_delay, pade_sections)
     else:
@@ -78,8 +80,8 @@ def _assemble(plant: MechanicalPlant, controller: WBCController, actuator_lag: f
     nd = Ad.shape[0]
     iq, iv, iw = slice(0, n), slice(n, 2 * n), slice(2 * n, 2 * n + 4)
     i_f = 2 * n + 4
-    idl = slice(i_f + int(lag), i_f + int(lag) + nd)
-    N = i_f + int(lag) + nd
+    idl = slice(i_f + states, i_f + states + nd)
+    N = i_f + states + nd
     R, U = N, N + 1  # columns of the reference and of the actuator input in the row vectors
 
     def row() -> FloatArray:
@@ -101,7 +103,7 @@ def _assemble(plant: MechanicalPlant, controller: WBCController, actuator_lag: f
     u = row()
     if open_at_actuator:
         u[U] = 1.0
-    if lag:
+    if states:
         f0 = row()
         f0[i_f] = 1.0
     else:  # D_w has no f0 term, so there is no algebraic loop
@@ -119,6 +121,11 @@ def _assemble(plant: MechanicalPlant, controller: WBCController, actuator_lag: f
     F[iw, R] += ctrl.B[:, 2]
     if lag:
         F[i_f, :] = ((u if open_at_actuator else fr) - f0) / actuator_lag
+    if servo is not None:   # f0'' = w^2 (f_r - f0) - 2 zeta w f0'
+        w, zeta = servo.bandwidth, servo.damping
+        F[i_f, i_f + 1] = 1.0
+        F[i_f + 1, :] = w * w * ((u if open_at_actuator else fr) - f0)
+        F[i_f + 1, i_f + 1] -= 2.0 * zeta * w
     if nd:
         F[idl, idl] = Ad
         F[idl, :] += np.outer(Bd[:, 0], reading)

@@ -244,19 +244,24 @@ class _LoopResponse:
         self._kx = _StateSpace(Ac, Bc[:, 0:1], Cc, Dc[:, 0:1])
         self._kf = _StateSpace(Ac, Bc[:, 1:2], Cc, Dc[:, 1:2])
         self._tau = loop.actuator_lag
-        n_delay = loop.n_states - 2 * n - 4 - int(loop.actuator_lag > 0)
+        self._servo = loop.servo if loop.servo is not None and loop.servo.order == 2 else None
+        n_delay = loop.n_states - 2 * n - 4 - loop.n_actuator_states
         self._sections = n_delay // 2
         self._h = loop.sensor_delay / self._sections if self._sections else 0.0
         self._at = at
         d01 = float(Dc[0, 1])
-        if self._tau > 0:  # the controller's f0 feedback through the lag
+        if self._servo is not None:  # the controller's f0 feedback through the servo
+            As, bs, cs = self._servo.matrices()
+            inner = np.block([[Ac, np.outer(Bc[:, 1], cs)],
+                              [np.outer(bs, Cc[0]), As + d01 * np.outer(bs, cs)]])
+        elif self._tau > 0:  # the controller's f0 feedback through the lag
             inner = np.block([[Ac, Bc[:, 1:2]], [Cc / self._tau,
                                                  np.array([[(d01 - 1.0) / self._tau]])]])
         else:
             inner = Ac + np.outer(Bc[:, 1], Cc[0]) / (1.0 - d01)
         self.poles = np.concatenate([self._plant.poles, np.linalg.eigvals(Ac),
                                      np.linalg.eigvals(inner), np.array(loop.block_poles)])
-        lag_inf = 0.0 if self._tau > 0 else 1.0
+        lag_inf = 0.0 if self._tau > 0 or self._servo is not None else 1.0
         self.at_infinity = -d01 * lag_inf if at == "actuator" else 0.0
 
     def __call__(self, w: FloatArray) -> np.ndarray:
@@ -272,7 +277,8 @@ class _LoopResponse:
                  ) -> np.ndarray:
         s = 1j * w
         with np.errstate(all="ignore"):
-            lag = 1.0 / (1.0 + s * self._tau)
+            lag = (self._servo.response(s) if self._servo is not None
+                   else 1.0 / (1.0 + s * self._tau))
             sh = s * self._h
             pade = ((1.0 - sh / 2 + sh * sh / 12) / (1.0 + sh / 2 + sh * sh / 12)) \
                 ** self._sections

@@ -118,18 +118,20 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
                             controller: WBCController, plant: NonlinearPlant | None, *,
                             r: float, saturation: Limits | None, rate_limit: Limits | None,
                             actuator_lag: float, t_end: float, n_samples: int = 2001,
-                            rtol: float = 1e-9) -> StepResponse:
+                            rtol: float = 1e-9, servo: Any = None) -> StepResponse:
     """Step response of the WBC loop around ``plant`` (the linear ``model`` if ``None``).
 
-    See :func:`segrocket.simulate` (``plant=``, ``saturation=``, ``rate_limit=``) for the
-    public interface and the module docstring for the model of the loop.
+    See :func:`segrocket.simulate` (``plant=``, ``saturation=``, ``rate_limit=``,
+    ``actuator=``) for the public interface and the module docstring for the model of the
+    loop. ``servo``: a second-order :class:`~segrocket.Servo` (states ``f0, f0'``; the
+    command clipped at the force limit, the velocity ``f0'`` held within the rate limit).
     """
     n = model.n_segments
     if plant is not None:
         _check_plant(plant, model)
     sat = _limits("saturation", saturation, model, "input units")
     rates = _limits("rate_limit", rate_limit, model, "input units per second")
-    if rates and actuator_lag <= 0:
+    if rates and actuator_lag <= 0 and servo is None:
         raise TuningError("rate_limit needs an actuator with dynamics: give actuator_lag > 0 "
                           "(its time constant in s)")
     w, v = blend_vectors(model, chain)
@@ -138,12 +140,12 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     used = [(name, abs(float(w[k]))) for k, name in enumerate(model.inputs) if w[k]]
     limit = min((sat.get(name, np.inf) / a for name, a in used), default=np.inf)
     rate = min((rates.get(name, np.inf) / a for name, a in used), default=np.inf)
-    lag = actuator_lag > 0
+    lag = actuator_lag > 0 or servo is not None    # f0 is a state
     dynamics = plant if plant is not None else _LinearPlant(model)
     A_w, B_w, C_w, D_w = controller.A, controller.B, controller.C[0], controller.D[0]
     c_row = v @ model.C
     nx = 2 * n
-    nz = nx + 4 + int(lag)
+    nz = nx + 4 + (2 if servo is not None else int(lag))
     # the controller as rows over the loop state z = [q, q', x_w(, f0)], x1 = c_row q:
     # f_r = C_w x_w + D_w[0] x1 + D_w[2] r and x_w' = A_w x_w + B_w [x1, f0, r]; written
     # for f0 = f_r (no limit acting), corrected by B_w[:, 1] (f0 - f_r) otherwise
@@ -168,6 +170,10 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     # the multibody plant's accelerations without its argument checks
     accelerations = plant._rates if isinstance(plant, NonlinearMultibody) else None
 
+    w2 = two_zeta_w = 0.0
+    if servo is not None:
+        w2, two_zeta_w = servo.bandwidth ** 2, 2.0 * servo.damping * servo.bandwidth
+
     def rhs(t: float, z: FloatArray) -> FloatArray:
         v = linear @ z
         v += offset
@@ -182,7 +188,16 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
             out[:nx] = dynamics.rhs(t, z[:nx], drive * f0)
         else:
             out[n:nx] = accelerations(z[:nx], drive * f0)
-        if lag:
+        if servo is not None:   # f0'' = w^2 (f_r - f0) - 2 zeta w f0', f0' within the rate
+            x, speed = float(z[nx + 4]), float(z[nx + 5])
+            push = w2 * (min(max(f_r, -limit), limit) - x) - two_zeta_w * speed
+            if (speed >= rate and push > 0) or (speed <= -rate and push < 0):
+                push = 0.0
+            speed = min(max(speed, -rate), rate)
+            if (x >= limit and speed > 0) or (x <= -limit and speed < 0):
+                speed = 0.0
+            out[nx + 4], out[nx + 5] = speed, push
+        elif lag:
             out[nx + 4] = min(max((min(max(f_r, -limit), limit) - f0) / actuator_lag, -rate),
                               rate)
         return out

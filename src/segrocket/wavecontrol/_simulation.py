@@ -26,9 +26,34 @@ from ._closed_loop import check_sensor_delay, close_loop
 from ._controller import wbc
 from ._nonlinear_loop import NonlinearPlant, _histories, nonlinear_step_response
 from ._plant import blend_vectors, rocket_plant
+from ._servo import Servo
 from ._step import StepResponse, analyse, default_duration, step_response
 
 __all__ = ["simulate", "RobustnessStudy", "robustness_study"]
+
+
+def _servo_limits(rocket: NumericRocket, chain: Any, servo: Servo | None,
+                  saturation: Mapping[str, float] | None,
+                  rate_limit: Mapping[str, float] | None
+                  ) -> tuple[Mapping[str, float] | None, Mapping[str, float] | None]:
+    """``saturation`` and ``rate_limit`` with the servo's limits on every physical input of
+    the loop's actuator (a TuningError where both give one for the same input)."""
+    if servo is None:
+        return saturation, rate_limit
+    w, _ = blend_vectors(rocket, chain)
+    used = [name for k, name in enumerate(rocket.inputs) if w[k]]
+    merged = []
+    for label, given, value in (("saturation", saturation, servo.position_limit),
+                                ("rate_limit", rate_limit, servo.rate_limit)):
+        if value is None:
+            merged.append(given)
+            continue
+        both = sorted(set(given or {}) & set(used))
+        if both:
+            raise TuningError(f"{label} gives a limit for {', '.join(map(repr, both))}, and "
+                              f"so does the actuator {servo!r}: give it once")
+        merged.append({**(given or {}), **dict.fromkeys(used, value)})
+    return merged[0], merged[1]
 
 
 def _with_inputs(resp: StepResponse, rocket: NumericRocket, chain: Any) -> StepResponse:
@@ -45,7 +70,8 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              sensor_delay: float = 0.0, r: float = 1.0, t_end: float | None = None,
              plant: NonlinearPlant | None = None,
              saturation: Mapping[str, float] | None = None,
-             rate_limit: Mapping[str, float] | None = None) -> StepResponse:
+             rate_limit: Mapping[str, float] | None = None,
+             actuator: Servo | None = None) -> StepResponse:
     """WBC step response of the full rocket for one actuator/sensor pair (Fig. 4).
 
     The chain of ``(input, output)`` (:func:`rocket_chain`) tunes the
@@ -99,7 +125,14 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         ``{"f3": 2e5}`` (N). For a blend, each input's limit bounds the command by
         ``limit / |weight|``.
     rate_limit : mapping of str to float, optional
-        Rate limits of the inputs [units/s]; needs ``actuator_lag > 0``.
+        Rate limits of the inputs [units/s]; needs an actuator with dynamics
+        (``actuator_lag > 0`` or ``actuator``).
+    actuator : Servo, optional
+        The actuator model instead of ``actuator_lag`` (see :func:`close_loop`):
+        a second-order gimbal servo, or a first-order lag. Its
+        ``position_limit`` and ``rate_limit`` bound every physical input of the
+        loop's actuator (as ``saturation`` and ``rate_limit`` would; not both
+        for the same input) in the time-stepped loop.
 
     Returns
     -------
@@ -154,7 +187,8 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     chain = rocket_chain(rocket, input, output)
     controller = wbc(chain, omega=omega, k0=k0)
     loop = close_loop(rocket_plant(rocket, chain), controller, actuator_lag=actuator_lag,
-                      sensor_delay=sensor_delay)
+                      sensor_delay=sensor_delay, actuator=actuator)
+    saturation, rate_limit = _servo_limits(rocket, chain, loop.servo, saturation, rate_limit)
     if plant is None and saturation is None and rate_limit is None:
         return _with_inputs(step_response(loop, r, t_end=t_end), rocket, chain)
     r = real_number("r", r, error=TuningError)
@@ -168,7 +202,7 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     _check_work(loop, duration)
     return nonlinear_step_response(rocket, chain, controller, plant, r=r, saturation=saturation,
                                    rate_limit=rate_limit, actuator_lag=loop.actuator_lag,
-                                   t_end=duration)
+                                   t_end=duration, servo=loop._second_order)
 
 
 #: The simulated (integrated) loop runs for at most this many periods of its fastest
