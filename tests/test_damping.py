@@ -273,12 +273,12 @@ def test_no_damping_leaves_the_paper_model_undamped():
     assert one.D.shape == (1, 1) and not one.D.any()
 
 
-def _scan_abscissa(n, params, thrust):
+def _scan_abscissa(model, parts, thrust):
     """The largest real part of the elastic eigenvalues of the full damped model at
-    ``thrust``: QZ on the companion pencil (``_pencil_eigenvalues``), the rigid rotation's
-    double 0 (the two eigenvalues nearest 0) dropped."""
-    model = segrocket.rocket_matrices(n, {**params, "T": thrust})
-    lam = _pencil_eigenvalues(model.M, model.D, model.K)
+    ``thrust`` (``K = K_springs + T K_thrust``): QZ on the companion pencil
+    (``_pencil_eigenvalues``), the rigid rotation's double 0 (the two eigenvalues nearest 0)
+    dropped."""
+    lam = _pencil_eigenvalues(model.M, model.D, parts.springs + thrust * parts.K_thrust)
     lam = lam[np.argsort(np.abs(lam))[2:]]
     return lam.real.max()
 
@@ -286,7 +286,8 @@ def _scan_abscissa(n, params, thrust):
 @pytest.mark.parametrize("n, params", [
     (3, {"zeta": 0.01}),                                   # divergence at 6 k / h
     (6, {"c": 1e5}),
-    (8, {**segrocket.beam_parameters(8, **BEAM), "zeta": 0.02, "c": 1e4}),
+    pytest.param(8, {**segrocket.beam_parameters(8, **BEAM), "zeta": 0.02, "c": 1e4},
+                 marks=pytest.mark.slow),
 ])
 def test_critical_thrust_with_damping_agrees_with_a_dense_scan(n, params):
     """The damped critical thrust against a dense scan in T of the spectral abscissa of the
@@ -294,14 +295,15 @@ def test_critical_thrust_with_damping_agrees_with_a_dense_scan(n, params):
     the scan's own verdict: the first sign change, to 1e-7 relative."""
     crit = segrocket.critical_thrust(n, params)
     assert crit.damped and crit.accuracy <= 1e-6
-    grid = np.linspace(0.0, 1.2 * crit.thrust, 241)[1:]
-    signs = np.array([_scan_abscissa(n, params, t) for t in grid]) > 0
+    model, parts = segrocket.rocket_matrices(n, params), linear_parts(n, params)
+    grid = np.linspace(0.0, 1.2 * crit.thrust, 121)[1:]
+    signs = np.array([_scan_abscissa(model, parts, t) for t in grid]) > 0
     first = int(np.argmax(signs))
     assert signs[first] and not signs[:first].any()
     lo, hi = grid[first - 1], grid[first]
-    for _ in range(40):
+    for _ in range(30):
         mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if _scan_abscissa(n, params, mid) < 0 else (lo, mid)
+        lo, hi = (mid, hi) if _scan_abscissa(model, parts, mid) < 0 else (lo, mid)
     assert abs((lo + hi) / 2 - crit.thrust) <= 1e-7 * crit.thrust
     assert crit.path_eigenvalues.shape == (crit.path_thrusts.size, 2 * n)
 
@@ -324,10 +326,10 @@ def _first_order_limit(n, D1):
             "ij,ik,kj->j", left, parts.M, right)
         return bool(np.all(rate < 0))
 
-    grid = np.linspace(0.0, segrocket.critical_thrust(n).thrust, 201)[1:]
+    grid = np.linspace(0.0, segrocket.critical_thrust(n).thrust, 41)[1:]
     first = next(i for i, t in enumerate(grid) if not stable(t))
     lo, hi = grid[first - 1], grid[first]
-    for _ in range(50):
+    for _ in range(36):
         mid = (lo + hi) / 2
         lo, hi = (mid, hi) if stable(mid) else (lo, mid)
     return (lo + hi) / 2

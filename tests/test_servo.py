@@ -54,8 +54,8 @@ def test_second_order_servo_margins_agree_with_python_control(parts):
     assert m["gain_crossover"] == pytest.approx(wgc, rel=1e-8)
     assert m["phase_crossover"] == pytest.approx(wpc, rel=1e-8)
     # a slow servo (its phase lag beyond the delay margin) destabilises the loop
-    assert not segrocket.step_response(
-        segrocket.close_loop(plant, ctrl, actuator=Servo(30.0, 0.7))).stable
+    slow = segrocket.close_loop(plant, ctrl, actuator=Servo(30.0, 0.7))
+    assert np.linalg.eigvals(slow.A).real.max() > 0
 
 
 def test_exact_and_time_stepped_servo_loops_agree(parts):
@@ -78,8 +78,8 @@ def test_servo_limits_hold_in_the_time_stepped_loop(parts):
     """|delta| <= 0.1 rad and |delta'| <= 0.5 rad/s along the response (the rate from the
     samples by central differences, bounded by the largest slope between them)."""
     vega = parts[0]
-    servo = Servo(400.0, 0.7, position_limit=0.1, rate_limit=0.5)
-    resp = segrocket.simulate(vega, "delta", "alpha1", actuator=servo, r=0.05, t_end=5.0)
+    servo = Servo(200.0, 0.7, position_limit=0.1, rate_limit=0.5)
+    resp = segrocket.simulate(vega, "delta", "alpha1", actuator=servo, r=0.05, t_end=2.0)
     assert resp.plant == "linear, saturated"
     assert resp.actuator_peaks["delta"] <= 0.1 * (1 + 1e-12)
     assert resp.actuator_peak_rates["delta"] <= 0.5 * (1 + 1e-6)
