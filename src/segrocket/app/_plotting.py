@@ -286,6 +286,10 @@ def plot_robustness(study: RobustnessStudy, *, ax: Any = None) -> Any:
 def plot_stability_map(smap: StabilityMap, *, modes: int | None = None, ax: Any = None) -> Any:
     """The stability map: real and imaginary parts of the lowest eigenvalues against thrust.
 
+    For a damped rocket (``smap.critical.damped``) the eigenvalues ``lambda`` [1/s] of the
+    damped system, one of each conjugate pair, by frequency: the real part crosses 0 at
+    the critical thrust.
+
     Parameters
     ----------
     smap : StabilityMap
@@ -316,14 +320,23 @@ def plot_stability_map(smap: StabilityMap, *, modes: int | None = None, ax: Any 
     >>> fig = plot_stability_map(stability_map(4, n_thrusts=41))
     >>> len(fig.axes)
     2
+    >>> damped = plot_stability_map(stability_map(4, {"zeta": 0.02}, n_thrusts=41))
+    >>> "(damped)" in damped.axes[0].get_ylabel()
+    True
     """
     if not isinstance(smap, StabilityMap):
         raise ArgumentTypeError(f"smap must be a StabilityMap, got {type(smap).__name__}")
     fig, (a, b) = _axes(ax, 2, (9, 3.6), ncols=2, sharex=True)
     crit = smap.critical
     involved = max(crit.modes) - 1            # elastic modes up to the last one involved
-    k = min(int(modes) if modes is not None else involved + 1, smap.eigenvalues.shape[1] - 1)
-    lam = smap.eigenvalues[:, 1:1 + k]
+    if crit.damped:   # lambda [1/s]: one of each conjugate pair, by frequency |Im lambda|
+        values = smap.eigenvalues[:, 2:]
+        order = np.array([np.lexsort((v.imag, np.abs(v.imag))) for v in values])
+        elastic = np.take_along_axis(values, order, axis=1)[:, 1::2]
+    else:
+        elastic = smap.eigenvalues[:, 1:]
+    k = min(int(modes) if modes is not None else involved + 1, elastic.shape[1])
+    lam = elastic[:, :k]
     mega = smap.thrusts / 1e6  # the thrust axis in MN
     for i in range(k):
         a.plot(mega, lam[:, i].real, lw=1.4, label=f"mode {i + 2}")
@@ -336,8 +349,12 @@ def plot_stability_map(smap: StabilityMap, *, modes: int | None = None, ax: Any 
         axis.set_xlabel("thrust $T$ [MN]")
         axis.grid(alpha=0.3)
     a.axhline(0.0, color="0.5", lw=0.8)
-    a.set_ylabel(r"Re $\lambda$ = Re $\omega^2$ [1/s$^2$]")
-    b.set_ylabel(r"|Im $\lambda$| [1/s$^2$]")
+    if crit.damped:
+        a.set_ylabel(r"Re $\lambda$ [1/s] (damped)")
+        b.set_ylabel(r"|Im $\lambda$| = $\omega$ [rad/s]")
+    else:
+        a.set_ylabel(r"Re $\lambda$ = Re $\omega^2$ [1/s$^2$]")
+        b.set_ylabel(r"|Im $\lambda$| [1/s$^2$]")
     a.legend(fontsize=8)
     b.text(crit.thrust / 1e6, b.get_ylim()[1] * 0.9,
            f" {crit.kind}\n $T$ = {_value(crit.thrust, 'N')}", color="C3", fontsize=8, va="top")
