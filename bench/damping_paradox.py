@@ -1,16 +1,17 @@
 """The destabilisation paradox of the rocket: the critical thrust as the damping vanishes.
 
 For the paper's rocket with Table 1 values per segment (N = 3, 10, 20) and for the 30 m,
-1.5e5 kg vehicle of the guide (``beam_parameters(N, length=30, mass=1.5e5, EI=6e8)``, N = 10,
-20), and each kind of damping (modal ratios ``zeta``, equal in every elastic mode; joint dashpots ``c``, equal on
-every joint), ``critical_thrust`` at a few decreasing amounts of damping, against the
-undamped critical thrust and against the vanishing-damping limit predicted independently by
-first-order perturbation of the undamped modes: with ``D = eps D1``, a simple undamped
-eigenvalue ``lambda = i omega`` moves by ``-eps y^T D1 x / (2 y^T M x)`` (``x``, ``y`` the
-right and left modes of ``K(T) x = omega^2 M x``), so as ``eps -> 0`` the boundary is the
-least T where that rate changes sign for some mode (O. N. Kirillov, "Nonconservative
-Stability Problems of Modern Physics", De Gruyter 2013, ch. 1; H. Ziegler, Ing.-Arch. 20
-(1952); V. V. Bolotin, "Nonconservative Problems of the Theory of Elastic Stability", 1963).
+1.5e5 kg vehicle of the guide (``beam_parameters(N, length=30, mass=1.5e5, EI=6e8)``,
+N = 10, 20), and each kind of damping (modal ratios ``zeta``, equal in every elastic mode;
+joint dashpots ``c``, equal on every joint): ``critical_thrust`` at a few decreasing amounts
+of damping, against the undamped critical thrust and against the vanishing-damping limit
+predicted independently by first-order perturbation of the undamped modes. With
+``D = eps D1`` a simple undamped eigenvalue ``lambda = i omega`` moves by
+``-eps y^T D1 x / (2 y^T M x)`` (``x``, ``y`` the right and left modes of
+``K(T) x = omega^2 M x``), so as ``eps -> 0`` the boundary is the least T where that rate
+changes sign for some mode (O. N. Kirillov, "Nonconservative Stability Problems of Modern
+Physics", De Gruyter 2013, ch. 1; H. Ziegler, Ing.-Arch. 20 (1952); V. V. Bolotin,
+"Nonconservative Problems of the Theory of Elastic Stability", 1963).
 
     python bench/damping_paradox.py [--markdown]
 
