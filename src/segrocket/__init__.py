@@ -92,8 +92,10 @@ if TYPE_CHECKING:  # the real signatures, for type checkers (the runtime import 
     )
     from .wavecontrol import (
         ClosedLoop,
+        ForcedResponse,
         MechanicalPlant,
         RobustnessStudy,
+        Servo,
         StepResponse,
         WBCController,
         WBCDesign,
@@ -119,7 +121,7 @@ _LAZY = {
     **dict.fromkeys(["WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant",
                      "rocket_plant", "close_loop", "StepResponse", "step_response", "simulate",
                      "RobustnessStudy", "robustness_study", "FrequencyResponse", "WBCDesign",
-                     "tune_wbc", "ForcedResponse"],
+                     "tune_wbc", "ForcedResponse", "Servo"],
                     "segrocket.wavecontrol"),
     # continuum rockets and stability boundaries
     **dict.fromkeys(["beam_parameters", "rocket_matrices"], "segrocket.model"),
@@ -155,6 +157,7 @@ __all__ = [
     "WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant", "rocket_plant",
     "close_loop", "StepResponse", "step_response", "simulate", "RobustnessStudy",
     "robustness_study", "FrequencyResponse", "WBCDesign", "tune_wbc", "ForcedResponse",
+    "Servo",
     # continuum rockets and stability boundaries
     "beam_parameters", "segment_mass_properties", "piecewise", "Profile", "rocket_matrices",
     "critical_thrust", "CriticalThrust", "stability_map",

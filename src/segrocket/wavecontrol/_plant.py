@@ -344,7 +344,7 @@ def chain_vectors(rocket: NumericRocket, chain: EquivalentChain
     if own:
         return (*blend_vectors(rocket, chain), own)
     raise ShapeError(f"chain of a model with {chain.P.shape[1]} coordinates "
-                     f"({name_list(chain.coordinates)}) for a rocket of "
+                     f"({name_list(chain.coordinates)}) for a model with "
                      f"{rocket.n_segments} ({name_list(rocket.coordinates)}): a design "
                      f"moves to another model by the stations of its signals, which only "
                      f"segmented rockets have")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Protocol, overload
 
 import numpy as np
@@ -26,13 +26,53 @@ from ..model._numeric import NumericRocket
 from ._closed_loop import ClosedLoop, check_sensor_delay, close_loop
 from ._controller import wbc
 from ._forced import ForcedResponse
-from ._nonlinear_loop import NonlinearPlant, nonlinear_forced_response, nonlinear_step_response
-from ._plant import rocket_plant
+from ._nonlinear_loop import (
+    NonlinearPlant,
+    _histories,
+    nonlinear_forced_response,
+    nonlinear_step_response,
+)
+from ._plant import chain_vectors, rocket_plant
+from ._servo import Servo
 from ._step import StepResponse, analyse, default_duration, step_response
 
 __all__ = ["simulate", "RobustnessStudy", "robustness_study"]
 
 
+def _servo_limits(rocket: NumericRocket, chain: Any, servo: Servo | None,
+                  saturation: Mapping[str, float] | None,
+                  rate_limit: Mapping[str, float] | None
+                  ) -> tuple[Mapping[str, float] | None, Mapping[str, float] | None]:
+    """``saturation`` and ``rate_limit`` with the servo's limits on every physical input of
+    the loop's actuator (a TuningError where both give one for the same input)."""
+    if servo is None:
+        return saturation, rate_limit
+    w, _, _ = chain_vectors(rocket, chain)
+    used = [name for k, name in enumerate(rocket.inputs) if w[k]]
+    merged = []
+    for label, given, value in (("saturation", saturation, servo.position_limit),
+                                ("rate_limit", rate_limit, servo.rate_limit)):
+        if value is None:
+            merged.append(given)
+            continue
+        both = sorted(set(given or {}) & set(used))
+        if both:
+            raise TuningError(f"{label} gives a limit for {', '.join(map(repr, both))}, and "
+                              f"so does the actuator {servo!r}: give it once")
+        merged.append({**(given or {}), **dict.fromkeys(used, value)})
+    return merged[0], merged[1]
+
+
+def _with_inputs(resp: StepResponse, rocket: NumericRocket, chain: Any) -> StepResponse:
+    """The exact response with the physical input histories ``sign w_k f0`` too, named as
+    those of the simulated loop (the signed input, or each driven input of ``rocket``, the
+    model the loop drives)."""
+    w, _, own = chain_vectors(rocket, chain)
+    applied = float(chain.sign) * resp.actuators["f0"]
+    return replace(resp, actuators={**_histories(rocket, chain, w, applied, own),
+                                    **resp.actuators})
+
+
 @overload
 def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              omega: float | None = ..., k0: float | None = ..., actuator_lag: float = ...,
@@ -40,8 +80,8 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              plant: NumericRocket | NonlinearPlant | None = ...,
              saturation: Mapping[str, float] | None = ...,
              rate_limit: Mapping[str, float] | None = ..., modes: int | None = ...,
-             max_frequency: float | None = ..., reference: None = None,
-             disturbances: None = None) -> StepResponse: ...
+             max_frequency: float | None = ..., actuator: Servo | None = ...,
+             reference: None = None, disturbances: None = None) -> StepResponse: ...
 @overload
 def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              omega: float | None = ..., k0: float | None = ..., actuator_lag: float = ...,
@@ -49,7 +89,8 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              plant: NumericRocket | NonlinearPlant | None = ...,
              saturation: Mapping[str, float] | None = ...,
              rate_limit: Mapping[str, float] | None = ..., modes: int | None = ...,
-             max_frequency: float | None = ..., reference: Any = ...,
+             max_frequency: float | None = ..., actuator: Servo | None = ...,
+             reference: Any = ...,
              disturbances: Mapping[str, Any] | None = ...) -> StepResponse | ForcedResponse: ...
 def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              omega: float | None = None, k0: float | None = None, actuator_lag: float = 0.0,
@@ -57,8 +98,8 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              plant: NumericRocket | NonlinearPlant | None = None,
              saturation: Mapping[str, float] | None = None,
              rate_limit: Mapping[str, float] | None = None, modes: int | None = None,
-             max_frequency: float | None = None, reference: Any = None,
-             disturbances: Mapping[str, Any] | None = None
+             max_frequency: float | None = None, actuator: Servo | None = None,
+             reference: Any = None, disturbances: Mapping[str, Any] | None = None
              ) -> StepResponse | ForcedResponse:
     """WBC step response of the full rocket for one actuator/sensor pair (Fig. 4).
 
@@ -128,10 +169,17 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         ``{"f3": 2e5}`` (N). For a blend, each input's limit bounds the command by
         ``limit / |weight|``.
     rate_limit : mapping of str to float, optional
-        Rate limits of the inputs [units/s]; needs ``actuator_lag > 0``.
+        Rate limits of the inputs [units/s]; needs an actuator with dynamics
+        (``actuator_lag > 0`` or ``actuator``).
     modes, max_frequency : optional
         Design on a reduced model: the rigid mode and the first ``modes`` elastic modes,
         or those up to ``max_frequency`` [rad/s] (see :func:`rocket_chain`).
+    actuator : Servo, optional
+        The actuator model instead of ``actuator_lag`` (see :func:`close_loop`):
+        a second-order gimbal servo, or a first-order lag. Its
+        ``position_limit`` and ``rate_limit`` bound every physical input of the
+        loop's actuator (as ``saturation`` and ``rate_limit`` would; not both
+        for the same input) in the time-stepped loop.
     reference : float or callable, optional
         A reference signal instead of the step ``r`` (then leave ``r`` at 1): a
         number (a step) or a function of t [s] returning a number.
@@ -218,18 +266,22 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     chain = rocket_chain(rocket, input, output, modes=modes, max_frequency=max_frequency)
     controller = wbc(chain, omega=omega, k0=k0)
     linear_truth = isinstance(plant, NumericRocket)
-    if linear_truth and (saturation is not None or rate_limit is not None):
-        raise TuningError("saturation and rate_limit are simulated on a nonlinear plant or "
-                          "on the design model; a linear truth model of another size "
-                          "takes the exact linear response only")
+    if linear_truth and (saturation is not None or rate_limit is not None or (
+            actuator is not None and (actuator.position_limit or actuator.rate_limit))):
+        raise TuningError("saturation and rate_limit (and a Servo's limits) are simulated on "
+                          "a nonlinear plant or on the design model; a linear truth model of "
+                          "another size takes the exact linear response only")
     loop = close_loop(rocket_plant(plant if isinstance(plant, NumericRocket) else rocket,
                                    chain), controller, actuator_lag=actuator_lag,
-                      sensor_delay=sensor_delay)
+                      sensor_delay=sensor_delay, actuator=actuator)
+    saturation, rate_limit = _servo_limits(rocket, chain, loop.servo, saturation,
+                                           rate_limit)
     if reference is not None or disturbances is not None:
         return _forced(loop, rocket, chain, controller, plant, r, t_end, saturation,
                        rate_limit, reference, disturbances)
     if (plant is None or linear_truth) and saturation is None and rate_limit is None:
-        return step_response(loop, r, t_end=t_end)
+        return _with_inputs(step_response(loop, r, t_end=t_end),
+                            plant if isinstance(plant, NumericRocket) else rocket, chain)
     r = real_number("r", r, error=TuningError)
     if r == 0:
         raise TuningError("r must be a non-zero step, got 0.0")
@@ -245,10 +297,10 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         # the names and rows of its own linear model
         rocket = plant.model.numeric()
         _check_work(close_loop(rocket_plant(rocket, chain), controller,
-                               actuator_lag=actuator_lag), duration)
+                               actuator_lag=actuator_lag, actuator=actuator), duration)
     return nonlinear_step_response(rocket, chain, controller, plant, r=r, saturation=saturation,
                                    rate_limit=rate_limit, actuator_lag=loop.actuator_lag,
-                                   t_end=duration)
+                                   t_end=duration, servo=loop._second_order)
 
 
 def _forced(loop: ClosedLoop, rocket: NumericRocket, chain: Any, controller: Any,
@@ -280,12 +332,13 @@ def _forced(loop: ClosedLoop, rocket: NumericRocket, chain: Any, controller: Any
         # inputs and attitudes the signals act on
         rocket = plant.model.numeric()
         loop = close_loop(rocket_plant(rocket, chain), controller,
-                          actuator_lag=loop.actuator_lag)
+                          actuator_lag=loop.actuator_lag, actuator=loop.servo)
         _check_work(loop, duration)
     signals = simulated_signals(loop, reference, disturbances, len(rocket.inputs), grid)
     return nonlinear_forced_response(rocket, chain, controller, plant, signals=signals,
                                      saturation=saturation, rate_limit=rate_limit,
-                                     actuator_lag=loop.actuator_lag, t_end=duration)
+                                     actuator_lag=loop.actuator_lag, t_end=duration,
+                                     servo=loop._second_order)
 
 
 #: The simulated (integrated) loop runs for at most this many periods of its fastest
