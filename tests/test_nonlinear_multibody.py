@@ -344,13 +344,17 @@ def test_hub_torque_loop():
 
 
 def test_plant_must_have_the_design_models_coordinates_and_inputs():
+    """A plant with the design's coordinates has its inputs too (a description's plant
+    of other coordinates is flown by station, see test_reduced_order.py)."""
     design = segmented_rocket(3).numeric()
-    wet = rocket_with_slosh(3, tanks=TANKS[:1]).nonlinear()
+    spec = segmented_rocket(3).to_dict()
+    spec["thrusters"] = []
+    bare = Multibody.from_dict(spec).nonlinear()
     with pytest.raises(segrocket.ShapeError,
-                       match=r"plant has the coordinates \['theta', 'phi1', 'phi2', "
-                             r"'slosh1'\] and inputs .*; the design model has the "
-                             r"coordinates \['theta', 'phi1', 'phi2'\]"):
-        simulate(design, "delta", "alpha1", plant=wet)
+                       match=r"plant has the coordinates \['theta', 'phi1', 'phi2'\] and "
+                             r"inputs \['delta'\]; the design model has the coordinates "
+                             r"\['theta', 'phi1', 'phi2'\] and inputs \['delta', 'f1'"):
+        simulate(design, "delta", "alpha1", plant=bare)
     with pytest.raises(segrocket.ShapeError, match=r"plant has 2 segments \(coordinates "
                                                    r"\['theta', 'phi1'\]\)"):
         simulate(design, "delta", "alpha1", plant=derive_nonlinear(2).numeric())

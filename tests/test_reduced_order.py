@@ -1,11 +1,19 @@
 """Reduced-order design and truth-model evaluation: chains on some of the modes, signals
 named by station, and a design flown on another model of the same vehicle."""
 
+import math
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from segrocket import (
+    ArgumentTypeError,
+    DataError,
+    ModalSystem,
+    Multibody,
     NameLookupError,
+    Normal,
     ParameterError,
     ShapeError,
     SignConditionError,
@@ -16,14 +24,17 @@ from segrocket import (
     equivalent_chain,
     hub_with_appendages,
     modal_form,
+    monte_carlo,
     rocket_chain,
     rocket_matrices,
     rocket_plant,
+    rocket_with_slosh,
     segmented_rocket,
     simulate,
     step_response,
     wbc,
 )
+from segrocket.model._stations import stations_of
 
 BEAM = {"length": 30.0, "mass": 1.5e5, "EI": 6e8, "thrust": 2.3e6}
 
@@ -175,7 +186,7 @@ def test_the_own_model_is_unchanged_by_the_move(vega):
 
 
 def test_another_vehicle_is_refused(vega):
-    longer = rocket_matrices(3, {"m": 5e4, "I": 5e5, "h": 11.0, "k": 6e7, "T": 2.3e6})
+    longer = rocket_matrices(6, {"m": 2.5e4, "I": 6.25e4, "h": 5.5, "k": 1.2e8, "T": 2.3e6})
     with pytest.raises(ShapeError, match="30 m vehicle and the rocket is 33 m"):
         rocket_plant(longer, rocket_chain(vega, "delta", "alpha1"))
 
@@ -250,3 +261,216 @@ def test_design_flown_on_the_nonlinear_model_of_a_finer_vehicle():
                           t_end=3.0, n_samples=nonlinear.t.size)
     for name in fine.numeric().outputs:
         assert np.abs(nonlinear.y[name] - flown.y[name]).max() <= 1e-6 * r
+
+
+# -- hostile and edge inputs -------------------------------------------------------------
+
+@pytest.mark.parametrize("text", ["alpha@1e400", "alpha@-1e400", "alpha@nan", "alpha@inf",
+                                  "alpha@30.001"])
+def test_stations_that_are_not_on_the_vehicle_are_refused(text):
+    modal = modal_form(beam(4))
+    with pytest.raises(NameLookupError, match="from 0 to the vehicle's length 30 m"):
+        modal.blends("delta", text)
+
+
+def test_negative_zero_is_the_base():
+    """``alpha@-0`` is the base: the bottom segment, at station +0.0 (not -0.0)."""
+    modal = modal_form(beam(4))
+    _, _, v = modal.blends("delta", "alpha@-0")
+    assert v.label == "alpha1" and math.copysign(1.0, v.stations["alpha1"]) == 1.0
+    _, w, _ = modal.blends("f@-0.0", "alpha1")
+    assert w.label == "f1" and math.copysign(1.0, w.stations["f1"]) == 1.0
+
+
+def test_the_engine_named_by_station_keeps_its_own_station():
+    """The engine moves by name: ``delta@15`` is the gimbal, recorded at the base (0 m)
+    where the thrust acts, not at the station written."""
+    chain = rocket_chain(beam(10), "delta@15", "alpha1")
+    assert chain.input == "delta" and chain.stations["delta"] == 0.0
+
+
+def test_a_station_with_a_name_and_by_station_in_one_blend_is_refused():
+    modal = modal_form(beam(10))
+    for spec in ({"alpha1": 0.5, "alpha@1": 0.5}, {"alpha@1": 0.5, "alpha1": 0.5},
+                 "alpha1=0.5,alpha@2=0.5"):
+        with pytest.raises(DataError, match="appears twice"):
+            modal.blends("delta", spec)
+
+
+def test_a_station_no_sensor_covers_is_refused():
+    """A stack whose attitude sensors cover the two lower segments only: a station in the
+    top segment has no sensor (not the nearest one), on a design and when moving to it."""
+    spec = segmented_rocket(3).to_dict()
+    spec["sensors"] = spec["sensors"][:2]
+    partial = Multibody.from_dict(spec).numeric()
+    assert partial.outputs == ("alpha1", "alpha2")
+    with pytest.raises(NameLookupError, match=r"no output 'alpha' covers 25 m; they cover "
+                                              r"alpha1 0\.\.10 m, alpha2 10\.\.20 m"):
+        rocket_chain(partial, "delta", "alpha@25")
+    design = rocket_matrices(6, {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8, "T": 2.3e6})
+    with pytest.raises(NameLookupError, match=r"covers 27\.5 m"):
+        rocket_plant(partial, rocket_chain(design, "f6", "alpha6", modes=1))
+
+
+def test_a_stack_hanging_from_its_root_has_stations_from_its_lowest_end():
+    """The root on top and the stack below it: the base is the lowest end (the engine),
+    every station in 0..30 m."""
+    joint = {"at_parent": [-5.0, 0.0], "at_child": [5.0, 0.0], "stiffness": 6e7}
+    hanging = Multibody.from_dict({
+        "bodies": [{"name": "top", "mass": 5e4, "inertia": 5e5, "length": 10.0},
+                   {"name": "mid", "mass": 5e4, "inertia": 5e5, "length": 10.0,
+                    "parent": "top", "joint": joint},
+                   {"name": "bot", "mass": 5e4, "inertia": 5e5, "length": 10.0,
+                    "parent": "mid", "joint": joint}],
+        "thrust": {"body": "bot", "at": [-5.0, 0.0], "force": 2.3e6},
+        "thrusters": [{"name": "f1", "body": "bot", "at": [5.0, 0.0],
+                       "direction": [0.0, -1.0]}]})
+    stations = stations_of(hanging)
+    assert stations.length == 30.0
+    assert dict(stations.spans) == {"alpha_top": (20.0, 30.0), "alpha_mid": (10.0, 20.0),
+                                    "alpha_bot": (0.0, 10.0)}
+    assert dict(stations.points) == {"f1": 10.0, "delta": 0.0}
+
+
+def test_modal_stations_are_checked(vega):
+    with pytest.raises(ArgumentTypeError, match="stations must be a Stations"):
+        replace(modal_form(vega), stations="alpha@3")
+
+
+def test_given_modal_data_without_stations_take_the_rockets(vega):
+    """rocket_chain(rocket, ..., modal=) with modal data that have no stations still
+    accepts station names (the rocket's) and records them."""
+    modal = replace(modal_form(vega), stations=None)
+    chain = rocket_chain(vega, "delta", "alpha@12", modal=modal, modes=1)
+    assert chain.output == "alpha2" and chain.stations["alpha2"] == 12.0
+
+
+def test_the_reduction_rule_reads_once():
+    with pytest.raises(ParameterError, match=r"in 1\.\.2 \(the elastic modes kept; the "
+                                             r"model has 2\), got 3$"):
+        rocket_chain(derive(3).numeric(), "delta", "alpha1", modes=3)
+
+
+def test_max_frequency_exactly_at_a_mode_keeps_it():
+    """``omega_i <= max_frequency``: a bound equal to a mode's frequency keeps it, the
+    next float below drops it."""
+    rocket = beam(10)
+    omega = float(np.sqrt(modal_form(rocket).eigenvalues[2]))
+    assert rocket_chain(rocket, "delta", "alpha1", max_frequency=omega).n == 3
+    assert rocket_chain(rocket, "delta", "alpha1",
+                        max_frequency=float(np.nextafter(omega, 0.0))).n == 2
+
+
+def test_a_chain_without_stations_says_so_on_another_model(vega):
+    modal = ModalSystem(*(getattr(modal_form(vega), name) for name in (
+        "eigenvalues", "modes", "b", "c", "inputs", "outputs", "coordinates")))
+    chain = rocket_chain(modal, "delta", "alpha1")
+    fine = rocket_matrices(6, {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8, "T": 2.3e6})
+    with pytest.raises(ShapeError, match="the chain has no stations"):
+        rocket_plant(fine, chain)
+    plant = rocket_plant(vega, chain)  # on its own model, by name
+    np.testing.assert_array_equal(plant.c, vega.C[0])
+
+
+def test_a_tree_nonlinear_plant_is_refused(vega):
+    with pytest.raises(ShapeError, match="the rocket has no stations"):
+        simulate(vega, "delta", "alpha1", plant=hub_with_appendages().nonlinear(), t_end=0.1)
+
+
+@pytest.mark.parametrize("rel, same", [(1e-12, True), (-1e-12, True), (1e-8, False)])
+def test_the_same_vehicle_within_rounding(rel, same):
+    """Lengths equal to 1e-9 relative are one vehicle; beyond, the refusal gives both
+    lengths to enough digits to see the difference."""
+    chain = rocket_chain(beam(10), "delta", "alpha1")
+    truth = rocket_matrices(20, beam_parameters(20, **{**BEAM, "length": 30 * (1 + rel)}))
+    if same:
+        assert rocket_plant(truth, chain).names == truth.outputs
+    else:
+        with pytest.raises(ShapeError, match=r"30 m vehicle and the rocket is 30\.0000003 m"):
+            rocket_plant(truth, chain)
+
+
+# -- the physics of the move --------------------------------------------------------------
+
+def test_station_names_on_the_own_model_are_the_named_pair():
+    """A pair named by station is the pair it resolves to: the same chain, and the same
+    plant on its own model, bit for bit."""
+    rocket = beam(10)
+    by_station = rocket_chain(rocket, "f@5", "alpha@4.5", modes=1)
+    by_name = rocket_chain(rocket, "f2", "alpha2", modes=1)
+    np.testing.assert_array_equal(by_station.masses, by_name.masses)
+    np.testing.assert_array_equal(by_station.P, by_name.P)
+    a, b = rocket_plant(rocket, by_station), rocket_plant(rocket, by_name)
+    np.testing.assert_array_equal(a.b, b.b)
+    np.testing.assert_array_equal(a.c, b.c)
+    np.testing.assert_array_equal(a.Y, b.Y)
+
+
+def test_a_dispersed_model_of_the_design_is_flown_by_name(vega):
+    """The design's model with other numbers (here 10 % longer segments: another vehicle
+    length) keeps the design's signals by name, as a robustness or Monte-Carlo study
+    needs; a campaign dispersing h flies every sample."""
+    longer = rocket_matrices(3, {"m": 5e4, "I": 5e5, "h": 11.0, "k": 6e7, "T": 2.3e6})
+    chain = rocket_chain(vega, "-f3", "alpha@25")
+    plant = rocket_plant(longer, chain)
+    np.testing.assert_array_equal(plant.b, chain.sign * longer.B[:, 3])
+    np.testing.assert_array_equal(plant.c, longer.C[2])
+    assert plant.names[-3:] == ("x1", "x2", "x3")
+    result = monte_carlo(vega, {"h": Normal(10.0, 0.2)}, 2, metrics=("stable",))
+    assert list(result.status) == ["ok", "ok"]
+
+
+def test_moved_thrusters_act_at_the_nearest_thruster():
+    """A design with thrusters mid-segment on unequal segments (5, 10, 15 m: thrusters at
+    2.5, 10, 22.5 m) moved to 6 equal segments with thrusters a quarter up each (1.25,
+    6.25, ..., 26.25 m): each force is the truth model's thruster nearest its station,
+    positions computed here from the geometry; a blend's weights follow, and two design
+    thrusters on one truth thruster add."""
+    design = rocket_matrices(3, {"m": [6e4, 5e4, 4e4], "I": 5e5, "h": [5.0, 10.0, 15.0],
+                                 "k": 6e7, "T": 2.3e6, "s": 0.5})
+    truth = rocket_matrices(6, {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8, "T": 2.3e6,
+                                "s": 0.25})
+    at_design = {"f1": 2.5, "f2": 10.0, "f3": 22.5}
+    at_truth = [5.0 * (j + 0.25) for j in range(6)]
+
+    def nearest(station):
+        return int(np.argmin([abs(x - station) for x in at_truth]))
+
+    chain = rocket_chain(design, {"f1": 1.0, "f3": -0.5}, "alpha@12", modes=1)
+    assert dict(chain.input_weights) == {"f1": 1.0, "f3": -0.5}
+    b = rocket_plant(truth, chain).b
+    expected = np.zeros(truth.n_segments)
+    for name, weight in chain.input_weights.items():
+        expected += weight * truth.B[:, 1 + nearest(at_design[name])]
+    np.testing.assert_allclose(b, chain.sign * expected, rtol=0, atol=1e-15 * np.abs(b).max())
+    assert [nearest(at_design[n]) for n in ("f1", "f3")] == [0, 4]  # 1.25 m, 21.25 m
+    # the 6-segment design's thrusters at 5 and 10 m both move to the 3-segment f1 (10 m)
+    fine = rocket_matrices(6, {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8, "T": 2.3e6})
+    two = rocket_chain(fine, {"f1": 1.0, "f2": 0.5}, "alpha1", modes=1)
+    vega = derive(3).numeric()
+    np.testing.assert_allclose(rocket_plant(vega, two).b,
+                               two.sign * 1.5 * vega.B[:, vega.input_index("f1")],
+                               rtol=1e-15)
+
+
+def test_slosh_sensors_move_by_name():
+    """A blend of an attitude and a slosh sensor (no station) on a wet 3-segment model:
+    on a wet 6-segment model the attitude moves by station and the slosh sensor by name;
+    a model without that sensor refuses it."""
+    tank = [{"segment": 1, "mass": 5e3, "at": 2.0, "length": 1.2, "name": "lox"}]
+
+    def wet(n, params=None):
+        spec = rocket_with_slosh(n, params, tanks=tank).to_dict()
+        spec["sensors"] = [*spec["sensors"], {"name": "lox_angle", "slosh": "lox"}]
+        return Multibody.from_dict(spec).numeric()
+
+    fine = {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8}
+    chain = rocket_chain(wet(3), "f2", {"alpha1": 1.0, "lox_angle": 0.01}, modes=1)
+    assert chain.stations["lox_angle"] is None and chain.stations["alpha1"] == 5.0
+    truth = wet(6, fine)
+    weights = chain.output_weights
+    np.testing.assert_allclose(rocket_plant(truth, chain).c,
+                               weights["alpha1"] * truth.C[0] + weights["lox_angle"]
+                               * truth.C[truth.output_index("lox_angle")], rtol=1e-15)
+    with pytest.raises(NameLookupError, match="'lox_angle' of the design model maps by name"):
+        rocket_plant(segmented_rocket(6, fine).numeric(), chain)

@@ -47,6 +47,7 @@ from .._validation import (
     FloatArray,
     as_finite_matrix,
     check_pencil,
+    check_type,
     freeze,
     positive_number,
 )
@@ -125,6 +126,9 @@ class ModalSystem:
         freeze(self, arrays=("eigenvalues", "modes", "b", "c", "eigenvalue_bound", "b_bound",
                              "c_bound"),
                names=("inputs", "outputs", "coordinates"))
+        if self.stations is not None:
+            check_type("stations", self.stations, Stations,
+                       " (from modal_form of a segmented rocket) or None")
         if not self.coordinates:
             object.__setattr__(self, "coordinates",
                                tuple(f"x{i + 1}" for i in range(self.n_modes)))

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from .._errors import ParameterError, ShapeError, SignConditionError
 from .._validation import check_type, integer, positive_number
 from ..model._numeric import NumericRocket
+from ..model._stations import stations_of
 from ._chain import EquivalentChain, equivalent_chain
 from ._modal import ModalSystem, modal_form
 from ._weights import BlendSpec, blend_spec
@@ -114,6 +117,8 @@ def rocket_chain(rocket: NumericRocket | ModalSystem, input: BlendSpec, output: 
                 raise ShapeError(f"modal is the modal form of another model ({modal.n_modes} "
                                  f"modes, inputs {list(modal.inputs)}) than the "
                                  f"{rocket.n_segments}-segment rocket")
+            if modal.stations is None:  # the rocket's stations, for names such as alpha@4.5
+                modal = replace(modal, stations=stations_of(rocket.description))
     else:
         if modal is not None:
             check_type("modal", modal, ModalSystem)
@@ -170,8 +175,7 @@ def kept_modes(modal: ModalSystem, modes: int | None, max_frequency: float | Non
         raise ParameterError("the model has no elastic mode to keep")
     if modes is not None:
         count = integer("modes", modes, low=1, high=int(elastic.size), error=ParameterError,
-                        rule=" (the elastic modes kept; the model has "
-                             f"{elastic.size})")
+                        rule=f"the elastic modes kept; the model has {elastic.size}")
         kept = elastic[:count]
     else:
         limit = positive_number("max_frequency", max_frequency, error=ParameterError,

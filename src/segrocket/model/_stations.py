@@ -2,8 +2,9 @@
 
 A *stack* is a description whose bodies form one straight chain along the root's axis
 (every joint on the axes, ``y = 0``, with no rest angle), as every segmented rocket is.
-Its *stations* are distances along the axis from the base (the root's lower end,
-``x = -length / 2`` in the root's frame) [m]:
+Its *stations* are distances along the axis from the base, the stack's lowest end (the
+root's lower end, ``x = -length / 2`` in the root's frame, when the stack rises from its
+root, as a segmented rocket does) [m]:
 
 * an attitude sensor (or a torque input) reads (acts on) one body, so it covers that
   body's span ``(lo, hi]`` (the bottom body also holds the base, 0); its own station is
@@ -16,8 +17,11 @@ stations, not names: ``alpha1`` of a 3-segment model is the bottom third, of a
 40-segment model the bottom 40th. A name ``"<stem>@<station>"`` (``"alpha@4.5"``:
 the attitude of the body that holds 4.5 m; ``"f@20"``: the thruster nearest 20 m)
 names the model's own signal there; the *stem* is the name without its trailing digits
-(``alpha`` for ``alpha1..alphaN``, ``f`` for ``f1..fN``). To fly a design on another
-model, each of the design's signals is moved to its station on that model
+(``alpha`` for ``alpha1..alphaN``, ``f`` for ``f1..fN``). A station that no sensor of
+the stem covers is refused. The station written is kept (a point between two thrusters
+stays where it was written when the design moves), except for a signal without a number
+(the engine's ``delta``), which moves by name: it keeps its own station. To fly a design
+on another model, each of the design's signals is moved to its station on that model
 (:func:`segrocket.rocket_plant`): a sensor to the body that holds its station, a
 thruster to the thruster nearest its station, the engine to the engine.
 """
@@ -92,7 +96,8 @@ class Stations:
         Raises
         ------
         NameLookupError
-            If ``s`` is outside the vehicle or no signal of that stem has a station.
+            If ``s`` is outside the vehicle, no signal of that stem has a station, or
+            the spanning signals of that stem do not cover ``s`` (beyond rounding).
         """
         text = text or f"{stem}@{s:g}"
         self._check_station(text, s, kind)
@@ -102,10 +107,15 @@ class Stations:
             for n, (lo, hi) in spans:
                 if lo < s <= hi or (lo == bottom and s <= lo):
                     return n
-            if s > max(hi for _, (_, hi) in spans):  # the top end within rounding
-                return max(spans, key=lambda item: item[1][1])[0]
-            # below the lowest span (a signal set that does not cover the base)
-            return min(spans, key=lambda item: abs(0.5 * (item[1][0] + item[1][1]) - s))[0]
+            # no span holds s: the nearest within rounding (the top end, a joint whose
+            # two sides were summed apart), else a station these signals do not cover
+            tol = _LENGTH_RTOL * self.length
+            gap, n = min((max(lo - s, s - hi, 0.0), n) for n, (lo, hi) in spans)
+            if gap <= tol:
+                return n
+            covered = ", ".join(f"{n} {lo:g}..{hi:g} m" for n, (lo, hi) in spans)
+            raise NameLookupError(f"{kind} {text!r}: no {kind} {stem!r} covers {s:g} m; "
+                                  f"they cover {covered}")
         points = [(n, self.points[n]) for n in names if n in self.points and _stem(n) == stem]
         if points:
             return min(points, key=lambda item: (abs(item[1] - s), item[1]))[0]
@@ -125,13 +135,17 @@ class Stations:
         station = math.nan
         if match:
             try:
-                station = float(match.group(2))
+                station = float(match.group(2)) + 0.0  # + 0.0: -0 is the base, 0
             except ValueError:
                 match = None
         if not match:
             raise NameLookupError(f"{kind} {text!r}: a station name reads <stem>@<station in "
                                   f"m>, e.g. 'alpha@4.5'")
-        return self.at(match.group(1), station, names, kind, text), station
+        name = self.at(match.group(1), station, names, kind, text)
+        if _stem(name) == name:  # a signal that moves by name (the engine): its own station
+            own = self.station(name)
+            station = station if own is None else own
+        return name, station
 
     def move(self, name: str, station: float | None, names: tuple[str, ...],
              kind: str) -> str:
@@ -200,5 +214,10 @@ def stations_of(description: Any) -> Stations | None:
     thrust = description.thrust
     if thrust is not None and thrust.gimbal:
         points[thrust.name] = origin[thrust.body] + thrust.at[0]
-    length = max(hi for _, hi in span.values()) - min(lo for lo, _ in span.values())
+    # stations from the stack's lowest end (the root's lower end when the stack rises
+    # from the root, as a segmented rocket does)
+    base = min(lo for lo, _ in span.values())
+    length = max(hi for _, hi in span.values()) - base
+    spans = {n: (lo - base, hi - base) for n, (lo, hi) in spans.items()}
+    points = {n: x - base for n, x in points.items()}
     return Stations(length, FrozenDict(spans), FrozenDict(points))

@@ -107,7 +107,10 @@ def _check_plant(plant: object, model: NumericRocket) -> None:
         raise ShapeError(f"plant has {plant.n_segments} segments (coordinates "
                          f"{list(plant.coordinates)}) and inputs {list(plant.inputs)}; the "
                          f"design model has {model.n_segments} (coordinates "
-                         f"{list(model.coordinates)}) and inputs {list(model.inputs)}")
+                         f"{list(model.coordinates)}) and inputs {list(model.inputs)}; a "
+                         f"design flies on a model of another size by station through its "
+                         f"description's nonlinear model (segmented_rocket(N, "
+                         f"params).nonlinear())")
     raise ShapeError(f"plant has the coordinates {list(plant.coordinates)} and inputs "
                      f"{list(plant.inputs)}; the design model has the coordinates "
                      f"{list(model.coordinates)} and inputs {list(model.inputs)} (the plant "

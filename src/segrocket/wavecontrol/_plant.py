@@ -21,6 +21,9 @@ from ..model._stations import Stations, stations_of
 
 __all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors", "chain_vectors"]
 
+#: Relative tolerance of "the same vehicle": the lengths of a design and a truth model.
+_SAME_LENGTH = 1e-9
+
 
 @dataclass(frozen=True, eq=False)
 class MechanicalPlant:
@@ -189,10 +192,12 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
     chain : EquivalentChain
         The chain of one of a rocket's pairs or blends (from :func:`rocket_chain`, on
         every mode or a reduced model): the plant input is ``sign * sum_k w_k B[:, k]``,
-        the sensor ``sum_i v_i C[i]``. On another model each of the chain's inputs and
-        outputs is moved to its station there (``chain.stations``): an attitude sensor
-        to the segment that holds its station, a thruster to the thruster nearest its
-        station, the engine's gimbal to the gimbal.
+        the sensor ``sum_i v_i C[i]``. On a model with the chain's coordinates (its own
+        model, or the same model with other numbers: a dispersed vehicle, other segment
+        lengths) the signals are the chain's, by name. On another model each of the
+        chain's inputs and outputs is moved to its station there (``chain.stations``):
+        an attitude sensor to the segment that holds its station, a thruster to the
+        thruster nearest its station, the engine's gimbal to the gimbal.
 
     Returns
     -------
@@ -205,8 +210,9 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
     ArgumentTypeError
         Arguments of the wrong kind, or a chain not built from a rocket pair.
     ShapeError
-        A chain of another model than ``rocket`` without stations to move it by, or of a
-        vehicle of another length.
+        A chain of a model with other coordinates than ``rocket`` without stations to
+        move it by, or moved by station to a vehicle of another length (beyond 1e-9
+        relative).
     NameLookupError
         A signal of the chain that ``rocket`` has no counterpart of.
 
@@ -259,20 +265,26 @@ def chain_vectors(rocket: NumericRocket, chain: EquivalentChain
         As for :func:`rocket_plant`.
     """
     own = chain.P.shape[1] == rocket.n_segments and chain.coordinates == rocket.coordinates
+    if own:
+        # the design's own model, or the same model with other numbers (a dispersed or
+        # perturbed vehicle, other segment lengths): the same signals, by name
+        return (*blend_vectors(rocket, chain), own)
     stations = stations_of(rocket.description) if chain.stations else None
     if stations is not None:
-        if not math.isclose(stations.length, chain.length, rel_tol=1e-9):
-            raise ShapeError(f"the chain is of a {chain.length:g} m vehicle and the rocket is "
-                             f"{stations.length:g} m long: a design moves by station only to "
-                             f"a model of the same vehicle")
+        if not math.isclose(stations.length, chain.length, rel_tol=_SAME_LENGTH):
+            raise ShapeError(f"the chain is of a {chain.length:.12g} m vehicle and the rocket "
+                             f"is {stations.length:.12g} m long: a design moves by station "
+                             f"only to a model of the same vehicle (lengths equal to "
+                             f"{_SAME_LENGTH:g} relative)")
         return (*_moved(rocket, chain, stations), own)
-    if own:
-        return (*blend_vectors(rocket, chain), own)
+    why = ("the rocket has no stations (it is not a stack of bodies along one axis)"
+           if chain.stations else
+           "the chain has no stations (it was built from modal data without them; "
+           "rocket_chain of a segmented NumericRocket has them)")
     raise ShapeError(f"chain of a model with {chain.P.shape[1]} coordinates "
                      f"({name_list(chain.coordinates)}) for a rocket of "
                      f"{rocket.n_segments} ({name_list(rocket.coordinates)}): a design "
-                     f"moves to another model by the stations of its signals, which only "
-                     f"segmented rockets have")
+                     f"moves to another model by the stations of its signals, and {why}")
 
 
 def _moved(rocket: NumericRocket, chain: EquivalentChain, stations: Stations
