@@ -474,3 +474,45 @@ def test_slosh_sensors_move_by_name():
                                * truth.C[truth.output_index("lox_angle")], rtol=1e-15)
     with pytest.raises(NameLookupError, match="'lox_angle' of the design model maps by name"):
         rocket_plant(segmented_rocket(6, fine).numeric(), chain)
+
+
+def test_the_sensor_of_a_moved_design_is_named_on_the_truth_model(vega):
+    """The loop's sensor is the row that reads it: a single sensor by its truth-model name
+    (vega's alpha3, 20..30 m, reads segment 5 of 6), a blend no row reads by its blend over
+    the truth model's outputs, on the linear and the nonlinear truth model alike; on the
+    own model x1 when every mode is kept (it is then the sensor), the blend when not."""
+    fine = {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8}
+    truth = segmented_rocket(6, {**fine, "T": 2.3e6}).numeric()
+    controller_of = {}
+
+    def sensor(rocket, chain):
+        loop = close_loop(rocket_plant(rocket, chain), controller_of.setdefault(
+            id(chain), wbc(chain)))
+        return loop.names[loop.sensor_index], loop
+
+    single = rocket_chain(vega, "-f3", "alpha3")
+    assert sensor(truth, single)[0] == "alpha5"
+    blend = {"alpha1": 0.5, "alpha3": 0.5}
+    full = rocket_chain(vega, "delta", blend)
+    name, loop = sensor(truth, full)
+    assert name == "alpha1=0.5,alpha5=0.5"
+    np.testing.assert_allclose(loop.plant.Y[-1], 0.5 * (truth.C[0] + truth.C[4]), rtol=1e-15)
+    assert sensor(vega, full)[0] == "x1"
+    assert sensor(vega, rocket_chain(vega, "delta", blend, modes=1))[0] == \
+        "alpha1=0.5,alpha3=0.5"
+    flown = simulate(vega, "-f3", "alpha3", plant=segmented_rocket(6, fine).nonlinear(),
+                     t_end=0.2, r=1e-3)
+    assert flown.sensor == "alpha5" and "alpha5" in flown.y
+
+
+def test_limits_on_a_moved_design_name_the_inputs_it_drives(vega):
+    """On the nonlinear model of a finer vehicle the design's f3 (30 m) drives f6: a limit on
+    the plant's own f3 (15 m, not driven) would limit nothing, and is refused."""
+    plant = segmented_rocket(6, {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8}).nonlinear()
+    with pytest.raises(TuningError, match="'f3', which the design does not drive on this "
+                                          "plant: its inputs moved by station to f6"):
+        simulate(vega, "-f3", "alpha3", plant=plant, t_end=0.2, saturation={"f3": 1e5})
+    limited = simulate(vega, "-f3", "alpha3", plant=plant, t_end=0.2, r=1e-2,
+                       saturation={"f6": 1e3})
+    peak = np.abs(limited.actuators["f6"]).max()  # unlimited: about 9e4 N
+    assert 1e3 * (1 - 1e-9) <= peak <= 1e3 * (1 + 1e-12)

@@ -47,7 +47,7 @@ from ..model._nonlinear import NonlinearNumericRocket
 from ..model._numeric import NumericRocket
 from ._controller import WBCController
 from ._metrics import NODES, locate
-from ._plant import chain_vectors
+from ._plant import chain_vectors, reported_positions
 from ._step import StepResponse
 
 __all__ = ["nonlinear_step_response", "Limits", "NonlinearPlant"]
@@ -136,6 +136,14 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
         raise TuningError("rate_limit needs an actuator with dynamics: give actuator_lag > 0 "
                           "(its time constant in s)")
     w, v, own = chain_vectors(model, chain)
+    if not own:  # a design moved by station: a limit must name an input it moved to
+        driven = [name for k, name in enumerate(model.inputs) if w[k]]
+        for what, limits in (("saturation", sat), ("rate_limit", rates)):
+            for key in limits:
+                if key not in driven:
+                    raise TuningError(f"{what} names the input {key!r}, which the design "
+                                      f"does not drive on this plant: its inputs moved by "
+                                      f"station to {', '.join(driven)}")
     sign = float(chain.sign)
     # the command's limits: every blended input k carries |w_k f0| (module notes)
     used = [(name, abs(float(w[k]))) for k, name in enumerate(model.inputs) if w[k]]
@@ -205,9 +213,8 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
                           f"{sol.message}")
     t = np.linspace(0.0, t_end, n_samples)
     Z = sol.sol(t).T
-    # the sensors, then (on the chain's own model) the chain positions
-    out_rows = np.vstack([model.C, chain.P]) if own else np.array(model.C, dtype=float)
-    names = [*model.outputs, *(f"x{k + 1}" for k in range(chain.P.shape[0]) if own)]
+    # the sensors, then (on the chain's own model) the chain positions, as rocket_plant
+    out_rows, names, sensor = reported_positions(model, chain, v, own)
     outputs = Z[:, :n] @ out_rows.T
     y = {name: outputs[:, k] for k, name in enumerate(names)}
     requested = Z @ request + request_offset
@@ -221,8 +228,7 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     settle = {name: float(settling[k]) if at_rest else np.inf for k, name in enumerate(names)}
     over = {name: float(overshoot[k]) for k, name in enumerate(names)}
     return StepResponse(t, y, final, settle, over, at_rest, finite and at_rest, 0, False,
-                        np.zeros(0, dtype=complex), chain.output if len(chain.output_weights)
-                        == 1 else "x1", float(r),
+                        np.zeros(0, dtype=complex), sensor, float(r),
                         actuators={**_histories(model, chain, w, sign * applied, own),
                                    "f0": applied, "f_r": requested},
                         plant="nonlinear" if plant is not None else "linear, saturated")

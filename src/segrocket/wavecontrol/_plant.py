@@ -16,10 +16,12 @@ from .._display import html_table, name_list
 from .._errors import ShapeError
 from .._validation import FloatArray, check_type, freeze
 from ..core._chain import EquivalentChain
+from ..core._weights import blend_label
 from ..model._numeric import NumericRocket
 from ..model._stations import Stations, stations_of
 
-__all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors", "chain_vectors"]
+__all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors", "chain_vectors",
+           "reported_positions"]
 
 #: Relative tolerance of "the same vehicle": the lengths of a design and a truth model.
 _SAME_LENGTH = 1e-9
@@ -244,13 +246,32 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
         raise ShapeError("rocket_plant needs the chain of a rocket pair (see rocket_chain); "
                          "this chain was built from raw modal data")
     w, v, own = chain_vectors(rocket, chain)
-    if own:
-        Y = np.vstack([rocket.C, chain.P])
-        names = (*rocket.outputs, *(f"x{k + 1}" for k in range(chain.n)))
-    else:
-        Y, names = np.array(rocket.C, dtype=float), tuple(rocket.outputs)
+    Y, names, _ = reported_positions(rocket, chain, v, own)
     return MechanicalPlant(rocket.M, rocket.K, chain.sign * (rocket.B @ w), v @ rocket.C, Y,
                            names, rocket.coordinates, rocket.D)
+
+
+def reported_positions(rocket: NumericRocket, chain: EquivalentChain, v: FloatArray,
+                       own: bool) -> tuple[FloatArray, tuple[str, ...], str]:
+    """``(Y, names, sensor)``: the rows a loop around ``rocket`` reports (every output and,
+    on the chain's own model, the chain positions ``x = P q``) and the name of the row
+    that reads the loop's sensor ``v @ C``.
+
+    A blended sensor that no row reads (on another model, or on a reduced chain's own
+    model, where ``x1`` sees the kept modes only) is appended, named by its blend over
+    ``rocket``'s outputs (``"alpha1=0.5,alpha5=0.5"``).
+    """
+    C = np.array(rocket.C, dtype=float)
+    Y = np.vstack([C, chain.P]) if own else C
+    names = (*rocket.outputs, *(f"x{k + 1}" for k in range(chain.n) if own))
+    c = v @ C
+    # the closed loop finds its sensor by the same test (close_loop)
+    same = np.flatnonzero(np.all(np.isclose(Y, c[None, :]), axis=1))
+    if same.size:
+        return Y, names, names[int(same[0])]
+    label = blend_label({name: float(x) for name, x in zip(rocket.outputs, v, strict=True)
+                         if x})
+    return np.vstack([Y, c]), (*names, label), label
 
 
 def chain_vectors(rocket: NumericRocket, chain: EquivalentChain
