@@ -516,3 +516,21 @@ def test_limits_on_a_moved_design_name_the_inputs_it_drives(vega):
                        saturation={"f6": 1e3})
     peak = np.abs(limited.actuators["f6"]).max()  # unlimited: about 9e4 N
     assert 1e3 * (1 - 1e-9) <= peak <= 1e3 * (1 + 1e-12)
+
+
+@pytest.mark.slow
+def test_thruster_design_by_station_on_the_damped_eighty_segment_model():
+    """Issue acceptance for another pair, named by station: the N = 10 design on the rigid
+    mode and the first elastic mode of the thruster nearest 15 m and the attitude at 20 m
+    (f5, alpha7), flown on the damped N = 80 model (f40, alpha54), is stable and its
+    slowest attitude settles within 10 % of the design model's (t_end 45 s: the default,
+    from the slowest mode, would need more samples than a step response takes)."""
+    design = beam(10, zeta=0.005)
+    own = simulate(design, "f@15", "alpha@20", modes=1, t_end=45.0)
+    truth = beam(80, zeta=0.005)
+    flown = simulate(design, "f@15", "alpha@20", modes=1, plant=truth, t_end=45.0)
+    assert own.sensor == "alpha7" and flown.sensor == "alpha54"
+    assert flown.stable
+    slow_own = max(own.settling_time[k] for k in design.outputs)
+    slow_truth = max(flown.settling_time[k] for k in truth.outputs)
+    assert abs(slow_truth / slow_own - 1) < 0.10
