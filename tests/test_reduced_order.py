@@ -19,9 +19,11 @@ from segrocket import (
     SignConditionError,
     TuningError,
     beam_parameters,
+    blend_map,
     close_loop,
     derive,
     equivalent_chain,
+    feasible_blend,
     hub_with_appendages,
     modal_form,
     monte_carlo,
@@ -534,3 +536,16 @@ def test_thruster_design_by_station_on_the_damped_eighty_segment_model():
     slow_own = max(own.settling_time[k] for k in design.outputs)
     slow_truth = max(flown.settling_time[k] for k in truth.outputs)
     assert abs(slow_truth / slow_own - 1) < 0.10
+
+
+def test_blend_searches_take_station_names(vega):
+    """feasible_blend and blend_map accept station names as every pair does: the same
+    verdicts and maps as the names they resolve to (f2, f3 at 20 and 30 m; alpha2 holds
+    15 m)."""
+    by_station = feasible_blend(vega, inputs=["f@20", "f@30"], outputs="alpha@15")
+    by_name = feasible_blend(vega, inputs=["f2", "f3"], outputs="alpha2")
+    assert by_station.inputs == by_name.inputs and by_station.outputs == by_name.outputs
+    assert by_station.feasible == by_name.feasible
+    a = blend_map(vega, ["f@20", "f@30"], ["alpha@15"], n_angles=91)
+    b = blend_map(vega, ["f2", "f3"], ["alpha2"], n_angles=91)
+    assert a.feasible_ranges("alpha2") == b.feasible_ranges("alpha2")

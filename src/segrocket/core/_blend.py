@@ -38,6 +38,7 @@ from .._display import html_table, name_list
 from .._errors import ArgumentTypeError, DataError, OptionError
 from .._validation import FloatArray, FrozenDict, check_type, freeze, integer, lookup_name
 from ..model._numeric import NumericRocket
+from ..model._stations import Stations, is_station_name
 from ._modal import ModalSystem, modal_form
 from ._weights import BlendSpec, blend_label, blend_spec, input_blend, output_blend
 
@@ -148,7 +149,10 @@ def _modal(rocket: object) -> ModalSystem:
     return modal_form(rocket) if isinstance(rocket, NumericRocket) else rocket  # type: ignore
 
 
-def _names(value: object, names: tuple[str, ...], kind: str) -> tuple[str, ...]:
+def _names(value: object, names: tuple[str, ...], kind: str,
+           stations: Stations | None = None) -> tuple[str, ...]:
+    """The model's names of ``value`` (default all); a name ``"alpha@4.5"`` is the signal
+    at that station on a model with stations."""
     if value is None:
         return names
     if isinstance(value, str):
@@ -156,7 +160,9 @@ def _names(value: object, names: tuple[str, ...], kind: str) -> tuple[str, ...]:
     if not isinstance(value, Sequence) or not value:
         raise ArgumentTypeError(f"{kind}s must be a non-empty sequence of {kind} names, got "
                                 f"{value!r}")
-    chosen = tuple(value)
+    chosen = tuple(stations.resolve(name, names, kind)[0]
+                   if stations is not None and is_station_name(name) and name not in names
+                   else name for name in value)
     for name in chosen:
         lookup_name(name, names, kind)
     if len(set(chosen)) != len(chosen):
@@ -281,8 +287,8 @@ def feasible_blend(rocket: NumericRocket | ModalSystem, *,
         raise OptionError(f"feasible_blend enumerates sign patterns of {n} modes, more than "
                           f"max_modes = {max_modes} (the work grows up to 2^n); raise max_modes "
                           f"or blend fewer modes")
-    ins = _names(inputs, modal.inputs, "input")
-    outs = _names(outputs, modal.outputs, "output")
+    ins = _names(inputs, modal.inputs, "input", modal.stations)
+    outs = _names(outputs, modal.outputs, "output", modal.stations)
     B = modal.b[:, [modal.inputs.index(u) for u in ins]]
     C = modal.c[[modal.outputs.index(y) for y in outs], :].T
 
@@ -476,7 +482,7 @@ def blend_map(rocket: NumericRocket | ModalSystem, inputs: Sequence[str],
     [(0, 26), (164, 179)]
     """
     modal = _modal(rocket)
-    ins = _names(inputs, modal.inputs, "input")
+    ins = _names(inputs, modal.inputs, "input", modal.stations)
     if len(ins) != 2:
         raise ArgumentTypeError(f"blend_map blends exactly two inputs, got {list(ins)}")
     n_angles = integer("n_angles", n_angles, low=2, high=MAX_ANGLES,
@@ -484,7 +490,7 @@ def blend_map(rocket: NumericRocket | ModalSystem, inputs: Sequence[str],
     specs = list(modal.outputs) if outputs is None else list(outputs)
     if not specs:
         raise ArgumentTypeError("outputs must name at least one sensor")
-    sensors = [output_blend(y, modal.outputs) for y in specs]
+    sensors = [output_blend(y, modal.outputs, modal.stations) for y in specs]
     angles = np.asarray(np.arange(n_angles) * (180.0 / n_angles), dtype=float)
     ja, jb = modal.inputs.index(ins[0]), modal.inputs.index(ins[1])
     margin = np.zeros((len(sensors), n_angles))
