@@ -242,9 +242,11 @@ def feasible_blend(rocket: NumericRocket | ModalSystem, *,
     rocket : NumericRocket or ModalSystem
         The model (``modal_form`` is applied to a NumericRocket).
     inputs : sequence of str or str, optional
-        The actuators to blend (default all); one name fixes the actuator.
+        The actuators to blend (default all); one name fixes the actuator. On a
+        segmented rocket a name may be a station (``"f@20"``, see :func:`rocket_chain`).
     outputs : sequence of str or str, optional
-        The sensors to blend (default all); one name fixes the sensor.
+        The sensors to blend (default all); one name fixes the sensor (or a station,
+        ``"alpha@4.5"``).
     max_modes : int, default 16
         The enumeration of sign patterns is exponential in the number of
         modes in the worst case; models with more modes are refused.
