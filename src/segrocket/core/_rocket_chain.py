@@ -135,9 +135,12 @@ def rocket_chain(rocket: NumericRocket | ModalSystem, input: BlendSpec, output: 
     except SignConditionError as exc:
         raise SignConditionError(f"pair ({blend_spec(w.weights, explicit)}, {v.label}): "
                                  f"{exc}") from None
-    # P_modal times the kept rows of V^-1 (P_modal V^-1 when every mode is kept)
-    rows = np.linalg.solve(modal.modes.T, np.eye(modal.n_modes)[:, keep]).T
-    P_phys = np.asarray(chain.P @ rows, dtype=float)
+    # P_modal times the kept rows of V^-1; P_modal V^-1 by one solve when every mode is kept
+    if keep.size == modal.n_modes:
+        P_phys = np.asarray(np.linalg.solve(modal.modes.T, chain.P.T).T, dtype=float)
+    else:
+        rows = np.linalg.solve(modal.modes.T, np.eye(modal.n_modes)[:, keep]).T
+        P_phys = np.asarray(chain.P @ rows, dtype=float)
     stations = {**w.stations, **v.stations}
     length = modal.stations.length if modal.stations is not None else float("nan")
     return EquivalentChain(
