@@ -549,3 +549,31 @@ def test_blend_searches_take_station_names(vega):
     a = blend_map(vega, ["f@20", "f@30"], ["alpha@15"], n_angles=91)
     b = blend_map(vega, ["f2", "f3"], ["alpha2"], n_angles=91)
     assert a.feasible_ranges("alpha2") == b.feasible_ranges("alpha2")
+
+
+def test_a_moved_thruster_is_the_force_at_the_nearest_station():
+    """Independent of the thruster list: the generalised force of a lateral force at a
+    point is affine in the point's position along its segment (virtual work of a rigid
+    body, small angles), and a force at a joint is the same from either side. From the
+    truth model's thrusters at the segment bases (s = 0) and tops (s = 1) the force at
+    any station follows; the design's f2 (20 m) moved to 6 segments with thrusters a
+    quarter up (1.25, 6.25, ..., 16.25, 21.25 m, ...) is the force at 21.25 m, the
+    nearest."""
+    six = {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8, "T": 2.3e6}
+    base, top = rocket_matrices(6, {**six, "s": 0.0}), rocket_matrices(6, {**six, "s": 1.0})
+    for j in range(1, 6):  # the joint above segment j: top of j is the base of j + 1
+        np.testing.assert_allclose(top.B[:, j], base.B[:, j + 1], rtol=1e-13, atol=1e-13 *
+                                   np.abs(top.B[:, j]).max())
+
+    def force_at(station):
+        j = min(int(station // 5.0), 5)           # 0-based segment holding the station
+        sigma = station / 5.0 - j
+        return (1 - sigma) * base.B[:, 1 + j] + sigma * top.B[:, 1 + j]
+
+    vega = derive(3).numeric()
+    chain = rocket_chain(vega, "f2", "alpha2")
+    truth = rocket_matrices(6, {**six, "s": 0.25})
+    b = rocket_plant(truth, chain).b
+    np.testing.assert_allclose(b, chain.sign * force_at(21.25), rtol=1e-12,
+                               atol=1e-12 * np.abs(b).max())
+    assert np.abs(b - chain.sign * force_at(20.0)).max() > 1e-3 * np.abs(b).max()
