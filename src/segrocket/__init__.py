@@ -119,7 +119,7 @@ _LAZY = {
     **dict.fromkeys(["WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant",
                      "rocket_plant", "close_loop", "StepResponse", "step_response", "simulate",
                      "RobustnessStudy", "robustness_study", "FrequencyResponse", "WBCDesign",
-                     "tune_wbc"],
+                     "tune_wbc", "ForcedResponse"],
                     "segrocket.wavecontrol"),
     # continuum rockets and stability boundaries
     **dict.fromkeys(["beam_parameters", "rocket_matrices"], "segrocket.model"),
@@ -154,7 +154,7 @@ __all__ = [
     # 4. wave-based control
     "WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant", "rocket_plant",
     "close_loop", "StepResponse", "step_response", "simulate", "RobustnessStudy",
-    "robustness_study", "FrequencyResponse", "WBCDesign", "tune_wbc",
+    "robustness_study", "FrequencyResponse", "WBCDesign", "tune_wbc", "ForcedResponse",
     # continuum rockets and stability boundaries
     "beam_parameters", "segment_mass_properties", "piecewise", "Profile", "rocket_matrices",
     "critical_thrust", "CriticalThrust", "stability_map",

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .._display import html_table, name_list
-from .._errors import ShapeError
+from .._errors import NameLookupError, ShapeError
 from .._validation import FloatArray, check_type, freeze
 from ..core._chain import EquivalentChain
 from ..core._weights import blend_label
@@ -21,7 +21,7 @@ from ..model._numeric import NumericRocket
 from ..model._stations import Stations, stations_of
 
 __all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors", "chain_vectors",
-           "reported_positions"]
+           "input_name", "reported_positions"]
 
 #: Relative tolerance of "the same vehicle": the lengths of a design and a truth model.
 _SAME_LENGTH = 1e-9
@@ -47,6 +47,24 @@ class MechanicalPlant:
         ``theta, phi1, ...`` for a rocket).
     D : ndarray, shape (n, n)
         Damping (the rocket model's dashpots; zero by default and for a chain).
+    inputs : tuple of str
+        Names of the plant's external inputs, the disturbances a loop's
+        :meth:`~segrocket.ClosedLoop.forced_response` takes besides its
+        actuator: for a rocket its inputs (``delta, f1, ...``) and a torque
+        ``torque_<attitude>`` [N m] on the body of every attitude output; empty
+        for a chain.
+    E : ndarray, shape (n, len(inputs))
+        Their generalised forces: ``M q'' + D q' + K q = b f0 + E d``. A torque
+        on the body of attitude ``alpha_j = C_j q`` does the virtual work
+        ``tau C_j dq``: its column is ``C_j^T``.
+    weights : ndarray, shape (len(inputs),)
+        The actuator in these inputs, ``b = E @ weights`` (the chain's input
+        weights times its sign; zero on the torques).
+    stations : object or None
+        Where a stacked rocket's signals sit along it (from its description),
+        so that inputs can be named by station (``"f@20"``: the thruster
+        nearest 20 m; ``"torque@4.5"``: the torque on the body holding 4.5 m);
+        ``None`` for other plants.
 
     Examples
     --------
@@ -64,13 +82,22 @@ class MechanicalPlant:
     names: tuple[str, ...]
     coordinates: tuple[str, ...] = ()
     D: FloatArray | None = None
+    inputs: tuple[str, ...] = ()
+    E: FloatArray | None = None
+    weights: FloatArray | None = None
+    stations: Stations | None = None
 
     def __post_init__(self) -> None:
         n = np.shape(self.M)[0]
         if self.D is None:
             object.__setattr__(self, "D", np.zeros((n, n)))
+        p = len(self.inputs)
+        if self.E is None:
+            object.__setattr__(self, "E", np.zeros((n, p)))
+        if self.weights is None:
+            object.__setattr__(self, "weights", np.zeros(p))
         shapes = {"M": (n, n), "K": (n, n), "b": (n,), "c": (n,), "Y": (len(self.names), n),
-                  "D": (n, n)}
+                  "D": (n, n), "E": (n, p), "weights": (p,)}
         for key, shape in shapes.items():
             if np.shape(getattr(self, key)) != shape:
                 raise ShapeError(f"plant {key} must have shape {shape}, "
@@ -80,7 +107,7 @@ class MechanicalPlant:
         if len(self.coordinates) != n:
             raise ShapeError(f"plant coordinates must name {n} coordinates, got "
                              f"{len(self.coordinates)}")
-        freeze(self, arrays=tuple(shapes), names=("names", "coordinates"))
+        freeze(self, arrays=tuple(shapes), names=("names", "coordinates", "inputs"))
 
     def __repr__(self) -> str:
         return (f"MechanicalPlant(n={self.n}, M q'' + D q' + K q = b f0; "
@@ -247,8 +274,55 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
                          "this chain was built from raw modal data")
     w, v, own = chain_vectors(rocket, chain)
     Y, names, _ = reported_positions(rocket, chain, v, own)
+    attitudes = _attitudes(rocket)
+    inputs = (*rocket.inputs, *(f"torque_{rocket.outputs[i]}" for i in attitudes))
+    E = np.hstack([rocket.B, rocket.C[attitudes].T])
+    weights = np.r_[chain.sign * w, np.zeros(len(attitudes))]
     return MechanicalPlant(rocket.M, rocket.K, chain.sign * (rocket.B @ w), v @ rocket.C, Y,
-                           names, rocket.coordinates, rocket.D)
+                           names, rocket.coordinates, rocket.D, inputs, E, weights,
+                           stations_of(rocket.description))
+
+
+def input_name(plant: MechanicalPlant, name: object) -> str:
+    """The plant input ``name`` names: itself, or for a name by station (``"f@20"``,
+    ``"torque@4.5"``) the input there; a NameLookupError listing the inputs otherwise."""
+    from .._validation import lookup_name
+    from ..model._stations import is_station_name
+    if isinstance(name, str) and name in plant.inputs:
+        return name
+    if plant.stations is not None and is_station_name(name):
+        assert isinstance(name, str)
+        stem, _, where = name.partition("@")
+        if stem.strip() == "torque":
+            try:
+                float(where)
+            except ValueError:
+                raise NameLookupError(f"input {name!r}: a torque by station reads "
+                                      f"torque@<station in m>, e.g. 'torque@4.5'") from None
+            bodies = tuple(k[len("torque_"):] for k in plant.inputs if k.startswith("torque_"))
+            stems = {_stem(b) for b in bodies if plant.stations.station(b) is not None}
+            if len(stems) == 1:
+                body, _s = plant.stations.resolve(f"{stems.pop()}@{where}", bodies, "output")
+                return f"torque_{body}"
+        else:
+            rocket_inputs = tuple(k for k in plant.inputs if not k.startswith("torque_"))
+            return plant.stations.resolve(name, rocket_inputs, "input")[0]
+    lookup_name(name, plant.inputs, "input")
+    raise AssertionError  # (lookup_name raised)
+
+
+def _stem(name: str) -> str:
+    """``name`` without its trailing digits (``alpha`` of ``alpha3``)."""
+    return name.rstrip("0123456789")
+
+
+def _attitudes(rocket: NumericRocket) -> list[int]:
+    """Indices of the outputs that are a body's absolute attitude (not a slosh sensor)."""
+    sensors = getattr(rocket.description, "sensors", None)
+    if not sensors:
+        return list(range(len(rocket.outputs)))
+    slosh = {sensor.name for sensor in sensors if sensor.slosh is not None}
+    return [i for i, name in enumerate(rocket.outputs) if name not in slosh]
 
 
 def reported_positions(rocket: NumericRocket, chain: EquivalentChain, v: FloatArray,
