@@ -344,15 +344,21 @@ def test_hub_torque_loop():
 
 
 def test_plant_must_have_the_design_models_coordinates_and_inputs():
-    """A plant of another structure flies a design only when both are stacks (the
-    design moves by station, tests/test_reduced_order.py); a tree or a Kane rocket of
-    another size is refused."""
+    """A plant with the design's coordinates has its inputs too; a plant of another
+    structure flies a design only when both are stacks (the design moves by station,
+    tests/test_reduced_order.py): a tree or a Kane rocket of another size is refused."""
     design = segmented_rocket(3).numeric()
-    tree = segrocket.hub_with_appendages().nonlinear()
+    spec = segmented_rocket(3).to_dict()
+    spec["thrusters"] = []
+    bare = Multibody.from_dict(spec).nonlinear()
     with pytest.raises(segrocket.ShapeError,
-                       match=r"chain of a model with 3 coordinates .* for a model with 3 "
-                             r"\(\['theta', 'phi_left1', 'phi_right1'\]\): a design moves to "
-                             r"another model by the stations"):
+                       match=r"plant has the coordinates \['theta', 'phi1', 'phi2'\] and "
+                             r"inputs \['delta'\]; the design model has the coordinates "
+                             r"\['theta', 'phi1', 'phi2'\] and inputs \['delta', 'f1'"):
+        simulate(design, "delta", "alpha1", plant=bare)
+    tree = segrocket.hub_with_appendages().nonlinear()
+    with pytest.raises(segrocket.ShapeError, match=r"chain of a model with 3 coordinates .* "
+                                                   r"a design moves to another model by"):
         simulate(design, "delta", "alpha1", plant=tree)
     with pytest.raises(segrocket.ShapeError, match=r"plant has 2 segments \(coordinates "
                                                    r"\['theta', 'phi1'\]\)"):

@@ -48,7 +48,7 @@ from ..model._numeric import NumericRocket
 from ._controller import WBCController
 from ._forced import ForcedResponse, SimulatedSignals
 from ._metrics import NODES, locate
-from ._plant import chain_vectors
+from ._plant import chain_vectors, reported_positions
 from ._step import StepResponse
 
 __all__ = ["nonlinear_step_response", "nonlinear_forced_response", "Limits", "NonlinearPlant"]
@@ -108,7 +108,10 @@ def _check_plant(plant: object, model: NumericRocket) -> None:
         raise ShapeError(f"plant has {plant.n_segments} segments (coordinates "
                          f"{list(plant.coordinates)}) and inputs {list(plant.inputs)}; the "
                          f"design model has {model.n_segments} (coordinates "
-                         f"{list(model.coordinates)}) and inputs {list(model.inputs)}")
+                         f"{list(model.coordinates)}) and inputs {list(model.inputs)}; a "
+                         f"design flies on a model of another size by station through its "
+                         f"description's nonlinear model (segmented_rocket(N, "
+                         f"params).nonlinear())")
     raise ShapeError(f"plant has the coordinates {list(plant.coordinates)} and inputs "
                      f"{list(plant.inputs)}; the design model has the coordinates "
                      f"{list(model.coordinates)} and inputs {list(model.inputs)} (the plant "
@@ -169,6 +172,14 @@ def _integrate(model: NumericRocket, chain: EquivalentChain, controller: WBCCont
         raise TuningError("rate_limit needs an actuator with dynamics: give actuator_lag > 0 "
                           "(its time constant in s)")
     w, v, own = chain_vectors(model, chain)
+    if not own:  # a design moved by station: a limit must name an input it moved to
+        driven = [name for k, name in enumerate(model.inputs) if w[k]]
+        for what, limits in (("saturation", sat), ("rate_limit", rates)):
+            for key in limits:
+                if key not in driven:
+                    raise TuningError(f"{what} names the input {key!r}, which the design "
+                                      f"does not drive on this plant: its inputs moved by "
+                                      f"station to {', '.join(driven)}")
     sign = float(chain.sign)
     # the command's limits: every blended input k carries |w_k f0| (module notes)
     used = [(name, abs(float(w[k]))) for k, name in enumerate(model.inputs) if w[k]]
@@ -267,9 +278,8 @@ def _integrate(model: NumericRocket, chain: EquivalentChain, controller: WBCCont
                           f"{sol.message}")
     t = np.linspace(0.0, t_end, n_samples)
     Z = sol.sol(t).T
-    # the sensors, then (on the chain's own model) the chain positions
-    out_rows = np.vstack([model.C, chain.P]) if own else np.array(model.C, dtype=float)
-    names = [*model.outputs, *(f"x{k + 1}" for k in range(chain.P.shape[0]) if own)]
+    # the sensors, then (on the chain's own model) the chain positions, as rocket_plant
+    out_rows, names, sensor = reported_positions(model, chain, v, own)
     outputs = Z[:, :n] @ out_rows.T
     y = {name: outputs[:, k] for k, name in enumerate(names)}
     if hooks is not None:
@@ -293,8 +303,7 @@ def _integrate(model: NumericRocket, chain: EquivalentChain, controller: WBCCont
     settle = {name: float(settling[k]) if at_rest else np.inf for k, name in enumerate(names)}
     over = {name: float(overshoot[k]) for k, name in enumerate(names)}
     return StepResponse(t, y, final, settle, over, at_rest, finite and at_rest, 0, False,
-                        np.zeros(0, dtype=complex), chain.output if len(chain.output_weights)
-                        == 1 else "x1", float(r),
+                        np.zeros(0, dtype=complex), sensor, float(r),
                         actuators={**_histories(model, chain, w, sign * applied, own),
                                    "f0": applied, "f_r": requested},
                         plant="nonlinear" if plant is not None else "linear, saturated")
