@@ -11,12 +11,16 @@
   random large-angle states (relative to their largest entry; the mass matrix's condition
   number bounds what any two correct solvers can agree to: ``cond(M) eps`` is printed);
 * the build of the plant (``Multibody.nonlinear()``) at N = 10 and 40;
-* a 10 s closed-loop manoeuvre at N = 10: WBC designed on the linear model, 1 mrad step of
-  (delta, alpha1), ``simulate(..., plant=nonlinear, t_end=10)`` (DOP853, rtol 1e-9), with
-  the number of plant evaluations, and the same loop around the linear plant through the
-  same integrator (a saturation that never acts) for scale.
+* a 10 s closed-loop manoeuvre at N = 10 (the tapered rocket) and N = 20 (the 30 m
+  vehicle of Table 1 as a uniform rocket, ``beam_parameters(20, length=30, mass=1.5e5,
+  EI=6e8, thrust=2.3e6)``: the model of ``derive_nonlinear(20)`` at those parameters): WBC
+  designed on the linear model, 1 mrad step of (delta, alpha1), ``simulate(...,
+  plant=nonlinear, t_end=10)`` (DOP853, rtol 1e-9), wall and CPU time against the loop of
+  a baseline revision (``--loop-baseline``, interleaved), the number of plant
+  evaluations, and the same loop around the linear plant through the same integrator (a
+  saturation that never acts) for scale.
 
-    python bench/nonlinear_rhs.py [--baseline b04ef20] [--repeat 5]
+    python bench/nonlinear_rhs.py [--baseline b04ef20] [--loop-baseline 245a331] [--repeat 5]
 """
 
 import argparse
@@ -103,6 +107,9 @@ def main():
     parser.add_argument("--baseline", default="b04ef20",
                         help="git revision whose engine is timed and compared (default the "
                              "engine before the frame-space rewrite)")
+    parser.add_argument("--loop-baseline", default="245a331",
+                        help="git revision whose closed loop the manoeuvres are timed against "
+                             "(default the loop before its one-BLAS-thread integration)")
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     old = import_revision(args.baseline)
@@ -143,9 +150,25 @@ def main():
                        args.repeat)
         print(f"| {n} | {seconds * 1e3:.1f} |", flush=True)
 
-    n = 10
-    description = segrocket.segmented_rocket(n, tapered(n))
+    loop_old = import_revision(args.loop_baseline, alias="segrocket_loop_baseline")
+    print(f"\nmanoeuvres against the loop of {short_revision(args.loop_baseline)}")
+    print("\n| N | rocket | 10 s manoeuvre, nonlinear plant [s] | CPU [s] | baseline [s] "
+          "| baseline CPU [s] | plant evaluations | per evaluation [us] "
+          "| linear plant, same integrator [s] |")
+    print("|---:|:---|---:|---:|---:|---:|---:|---:|---:|")
+    for n, label, params in ((10, "tapered", tapered(10)),
+                             (20, "uniform 30 m", segrocket.beam_parameters(
+                                 20, length=30.0, mass=1.5e5, EI=6e8, thrust=2.3e6))):
+        manoeuvre(n, label, params, loop_old, args.repeat)
+
+
+def manoeuvre(n, label, params, old, repeat):
+    """One row of the manoeuvre table: ``simulate(..., plant=nonlinear, t_end=10)`` of this
+    tree and of the baseline, interleaved (best wall and CPU time of ``repeat``)."""
+    description = segrocket.segmented_rocket(n, params)
     model, plant = description.numeric(), description.nonlinear()
+    reference = old.segmented_rocket(n, params)
+    old_model, old_plant = reference.numeric(), reference.nonlinear()
     calls = [0]
     counted = description.nonlinear()
     inner = counted._rates              # what the loop calls: q''(x, u) without checks
@@ -155,16 +178,23 @@ def main():
         return inner(x, u)
     counted._rates = counting
     segrocket.simulate(model, "delta", "alpha1", r=1e-3, plant=counted, t_end=10.0)
-    nonlinear = best(lambda: segrocket.simulate(model, "delta", "alpha1", r=1e-3, plant=plant,
-                                                t_end=10.0), args.repeat)
+    runs = {"new": lambda: segrocket.simulate(model, "delta", "alpha1", r=1e-3, plant=plant,
+                                              t_end=10.0),
+            "old": lambda: old.simulate(old_model, "delta", "alpha1", r=1e-3, plant=old_plant,
+                                        t_end=10.0)}
+    wall = dict.fromkeys(runs, np.inf)
+    cpu = dict.fromkeys(runs, np.inf)
+    for _ in range(repeat):
+        for key, run in runs.items():
+            start, clock = time.perf_counter(), time.process_time()
+            run()
+            wall[key] = min(wall[key], time.perf_counter() - start)
+            cpu[key] = min(cpu[key], time.process_time() - clock)
     linear = best(lambda: segrocket.simulate(model, "delta", "alpha1", r=1e-3,
-                                             saturation={"delta": 1.0}, t_end=10.0),
-                  args.repeat)
-    print("\n| N | 10 s manoeuvre, nonlinear plant [s] | plant evaluations | per evaluation "
-          "[us] | linear plant, same integrator [s] |")
-    print("|---:|---:|---:|---:|---:|")
-    print(f"| {n} | {nonlinear:.2f} | {calls[0]} | {nonlinear / calls[0] * 1e6:.0f} "
-          f"| {linear:.2f} |")
+                                             saturation={"delta": 1.0}, t_end=10.0), repeat)
+    print(f"| {n} | {label} | {wall['new']:.2f} | {cpu['new']:.2f} | {wall['old']:.2f} "
+          f"| {cpu['old']:.2f} | {calls[0]} | {cpu['new'] / calls[0] * 1e6:.0f} "
+          f"| {linear:.2f} |", flush=True)
 
 
 if __name__ == "__main__":

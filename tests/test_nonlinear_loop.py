@@ -94,6 +94,21 @@ def test_rate_limited_gimbal(models):
     assert resp.at_rest
 
 
+def test_limit_that_never_acts_changes_nothing(models):
+    """The loop without limits (its own right-hand side, the applied force equal to the
+    request) against the general one with a gimbal limit far beyond the largest command
+    (1e3 rad; the states' scale stays |r|): the same response to 1e-12 of the step, and the
+    same settling times to 1e-9 s."""
+    vega, plant = models
+    free = simulate(vega, "delta", "alpha1", r=1e-2, plant=plant, t_end=5.0)
+    bounded = simulate(vega, "delta", "alpha1", r=1e-2, plant=plant, t_end=5.0,
+                       saturation={"delta": 1e3})
+    assert np.abs(free.actuators["delta"]).max() < 1.0
+    assert max(np.abs(free.y[k] - bounded.y[k]).max() for k in free.y) <= 1e-12 * 1e-2
+    for k, value in free.settling_time.items():
+        assert value == pytest.approx(bounded.settling_time[k], abs=1e-9)
+
+
 def test_linear_plant_with_saturation_only(models):
     vega, _ = models
     resp = simulate(vega, "delta", "alpha1", r=0.5, saturation={"delta": 0.1}, t_end=20.0)

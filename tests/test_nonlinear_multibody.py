@@ -323,6 +323,30 @@ def test_rocket_with_slosh_flies_like_its_linear_model_for_a_small_step(tanks):
         assert 0.7e4 <= large / small <= 1.3e4
 
 
+@pytest.mark.slow
+def test_twenty_segment_manoeuvre_agrees_with_a_tight_tolerance_run():
+    """The 30 m vehicle of Table 1 as a uniform 20-segment rocket (``beam_parameters``; the
+    equations of ``derive_nonlinear(20)``), 1 mrad step of (delta, alpha1) on the nonlinear
+    plant, 3 s: the default integration (DOP853, rtol 1e-9) against the same loop at rtol
+    1e-11. The attitudes agree to 1e-7 of the step and every settling time to 1e-6 s
+    (measured 3e-10 and 5e-11 s over 10 s against rtol 1e-13)."""
+    from segrocket.wavecontrol._nonlinear_loop import nonlinear_step_response
+
+    description = segmented_rocket(20, segrocket.beam_parameters(
+        20, length=30.0, mass=1.5e5, EI=6e8, thrust=2.3e6))
+    design, plant = description.numeric(), description.nonlinear()
+    resp = simulate(design, "delta", "alpha1", r=1e-3, plant=plant, t_end=3.0)
+    chain = rocket_chain(design, "delta", "alpha1")
+    tight = nonlinear_step_response(design, chain, segrocket.wbc(chain), plant, r=1e-3,
+                                    saturation=None, rate_limit=None, actuator_lag=0.0,
+                                    t_end=3.0, rtol=1e-11)
+    assert resp.at_rest and tight.at_rest
+    assert _deviation(resp, tight, design.outputs, 1e-3) <= 1e-7
+    assert 1.0 < tight.settling_time["alpha1"] < 3.0
+    for name in design.outputs:
+        assert resp.settling_time[name] == pytest.approx(tight.settling_time[name], abs=1e-6)
+
+
 def test_hub_torque_loop():
     """The symmetric hub has no equivalent chain for (wheel, theta_hub) (the antisymmetric
     panel modes are unobservable from the hub), so it is not flown; a hub with one panel

@@ -29,7 +29,9 @@ tenth of the relative tolerance at that scale, so states that stay near zero, th
 excited high modes, do not set the step), dense output; the settling times and
 overshoots are located on the dense output, step by step (:func:`._metrics.locate`, the
 locator of the exact linear response), so to the integrator's accuracy and independent of
-the output grid.
+the output grid. The integration runs with one BLAS thread
+(:func:`segrocket._threads.blas_threads`): its products are of order ``2 N + 4`` and there
+are ~1e5 of them, where a second thread only waits for a core on a busy machine.
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from .._errors import ShapeError, TuningError
+from .._threads import THREADED_SIZE, blas_threads
 from .._validation import FloatArray, check_type, lookup_name, positive_number
 from ..core._chain import EquivalentChain
 from ..model._engine import NonlinearMultibody
@@ -168,6 +171,17 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     # the multibody plant's accelerations without its argument checks
     accelerations = plant._rates if isinstance(plant, NonlinearMultibody) else None
 
+    def ideal_rhs(t: float, z: FloatArray) -> FloatArray:
+        # no limit and no lag: the applied force is the request, f0 = f_r
+        v = linear @ z
+        v += offset
+        out = v[1:]
+        if accelerations is None:
+            out[:nx] = dynamics.rhs(t, z[:nx], drive * v[0])
+        else:
+            out[n:nx] = accelerations(z[:nx], drive * v[0])
+        return out
+
     def rhs(t: float, z: FloatArray) -> FloatArray:
         v = linear @ z
         v += offset
@@ -195,13 +209,16 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     scale = abs(r)
     if np.isfinite(limit) and D_w[2] != 0:
         scale = min(scale, limit / abs(float(D_w[2])))
-    sol = solve_ivp(rhs, (0.0, t_end), z0, method=_METHOD, rtol=rtol, atol=0.1 * rtol * scale,
-                    dense_output=True)
-    if not sol.success:
-        raise TuningError(f"the closed-loop simulation failed at t = {sol.t[-1]:.4g} s: "
-                          f"{sol.message}")
-    t = np.linspace(0.0, t_end, n_samples)
-    Z = sol.sol(t).T
+    ideal = not lag and not np.isfinite(limit)
+    # the kernels are small (order 2 N + 4) and called ~1e5 times: one BLAS thread
+    with blas_threads(THREADED_SIZE):
+        sol = solve_ivp(ideal_rhs if ideal else rhs, (0.0, t_end), z0, method=_METHOD,
+                        rtol=rtol, atol=0.1 * rtol * scale, dense_output=True)
+        if not sol.success:
+            raise TuningError(f"the closed-loop simulation failed at t = {sol.t[-1]:.4g} s: "
+                              f"{sol.message}")
+        t = np.linspace(0.0, t_end, n_samples)
+        Z = sol.sol(t).T
     out_rows = np.vstack([model.C, chain.P])  # the sensors, then the chain positions
     names = [*model.outputs, *(f"x{k + 1}" for k in range(chain.P.shape[0]))]
     outputs = Z[:, :n] @ out_rows.T
@@ -212,7 +229,8 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
     peak = np.abs(speeds).max()
     at_rest = bool(peak == 0 or np.abs(speeds[-1]).max() <= 1e-3 * peak)
     finite = bool(np.all(np.isfinite(Z)))
-    settling, overshoot = _metrics(sol, out_rows, n, r)
+    with blas_threads(THREADED_SIZE):
+        settling, overshoot = _metrics(sol, out_rows, n, r)
     final = {name: float(values[-1]) for name, values in y.items()}
     settle = {name: float(settling[k]) if at_rest else np.inf for k, name in enumerate(names)}
     over = {name: float(overshoot[k]) for k, name in enumerate(names)}
