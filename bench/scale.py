@@ -16,7 +16,13 @@ mass=1.5e5, EI=6e8, thrust=2.3e6)``), for each N:
 
 Each row is the best of ``--repeat`` interleaved runs with one BLAS thread (threadpoolctl),
 the garbage collector off while timing. A stage that raises prints its error class. With
-``--write FILE`` the table is also written as JSON (machine, date, command) for the docs.
+``--write FILE`` the table is also written as JSON (machine, date, command) for the docs;
+a record already there from the same machine and version keeps its other sizes, so the
+sizes can be run one process at a time. The record of the documentation
+(``docs/dev/scale.json``, shown in the developer notes, "Benchmarks") is made by
+
+    for N in 24 64 100 200 500 1000; do
+        python bench/scale.py --sizes $N --write docs/dev/scale.json; done
 
     python bench/scale.py [--sizes 24 64 100 200] [--repeat 3] [--write FILE]
 """
@@ -26,11 +32,14 @@ from __future__ import annotations
 import argparse
 import gc
 import json
+import os
 import platform
+import subprocess
 import sys
 import time
 import warnings
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -69,6 +78,13 @@ def cholesky_eig(M: np.ndarray, K: np.ndarray) -> np.ndarray:
     L = sla.cholesky(M, lower=True)
     A = sla.solve_triangular(L, sla.solve_triangular(L, K, lower=True).T, lower=True).T
     return sla.eig(A, right=True)[0]
+
+
+def margin(result: Any, phase: Callable[[Any], float]) -> str:
+    """A phase margin for the note: ``phase(result)`` in degrees, or the error raised."""
+    if isinstance(result, Exception):
+        return f"{type(result).__name__}: {result}"
+    return f"{float(phase(result)):.3f} deg"
 
 
 def rows_for(N: int, repeat: int, control: Any) -> list[dict[str, Any]]:
@@ -113,10 +129,9 @@ def rows_for(N: int, repeat: int, control: Any) -> list[dict[str, Any]]:
         if control is not None:
             (ref,), (theirs,) = best([lambda: control.stability_margins(loop.open_loop())],
                                      repeat)
-            mine = ours if isinstance(ours, Exception) else round(ours["phase_margin"], 3)
-            other = theirs if isinstance(theirs, Exception) else round(float(theirs[1]), 3)
             row("margins", t, ours, "control.stability_margins", ref,
-                note=f"phase margin {mine} (python-control {other}) deg")
+                note=f"phase margin {margin(ours, lambda m: m['phase_margin'])}, "
+                     f"python-control {margin(theirs, lambda m: m[1])}")
         else:
             row("margins", t, ours)
     if runs("critical"):
@@ -155,14 +170,36 @@ def main() -> None:
     if limit is not None:
         limit.unregister() if hasattr(limit, "unregister") else None
     if args.write:
-        record = {"command": "python bench/scale.py " + " ".join(sys.argv[1:]),
-                  "date": time.strftime("%Y-%m-%d"), "machine": platform.platform(),
-                  "processor": platform.processor(), "python": platform.python_version(),
-                  "segrocket": segrocket.__version__,
-                  "rows": [{k: (None if isinstance(v, float) and v != v else v)
-                            for k, v in r.items()} for r in rows]}
-        with open(args.write, "w") as f:
-            json.dump(record, f, indent=1)
+        write_record(args.write, args.sizes, rows)
+
+
+def write_record(path: str, sizes: list[int], rows: list[dict[str, Any]]) -> None:
+    """Write the rows as JSON (machine; date, command, git revision and the 1-minute load
+    average of the run) to ``path``. A record there from the
+    same machine and segrocket version keeps its rows of the other sizes, so that the sizes
+    can be run one process at a time; its commands are listed with this one."""
+    machine = {"machine": platform.platform(), "processor": platform.processor(),
+               "cores": os.cpu_count(), "python": platform.python_version(),
+               "segrocket": segrocket.__version__}
+    git = ["git", "-C", str(Path(__file__).resolve().parent)]
+    revision = subprocess.run([*git, "describe", "--always", "--dirty"], capture_output=True,
+                              text=True).stdout.strip()
+    run = {"command": "python bench/scale.py " + " ".join(sys.argv[1:]),
+           "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "sizes": sizes,
+           "revision": revision, "load_average": round(os.getloadavg()[0], 1)}
+    target = Path(path)
+    kept: list[dict[str, Any]] = []
+    runs = [run]
+    if target.exists():
+        old = json.loads(target.read_text(encoding="utf-8"))
+        if all(old.get(k) == v for k, v in machine.items()):
+            kept = [r for r in old["rows"] if r["N"] not in sizes]
+            runs = [r for r in old["runs"] if set(r["sizes"]) - set(sizes)] + runs
+    clean = [{k: (None if isinstance(v, float) and v != v else v) for k, v in r.items()}
+             for r in rows]
+    record = {**machine, "runs": runs,
+              "rows": sorted(kept + clean, key=lambda r: r["N"])}
+    target.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
 
 
 if __name__ == "__main__":

@@ -14,7 +14,9 @@ start of every build this file copies or generates the rest (git-ignored):
   (grouped by subpackage), plus :mod:`segrocket.plotting` and :mod:`segrocket.paper`;
 * ``_generated/*.md``: the tables whose numbers the code computes (the paper checks, the
   stability margins of the paper's loops, the continuum convergence study), computed by
-  this build so that no number in them is older than the code.
+  this build so that no number in them is older than the code; and the one recorded table
+  of measured times, ``dev/scale.json`` of ``bench/scale.py``, shown with its date and
+  commands.
 """
 
 from __future__ import annotations
@@ -230,6 +232,31 @@ def _generate_benchmarks() -> None:
     _write(GENERATED / "benchmarks.md", "\n".join(parts))
 
 
+def _generate_scale() -> None:
+    """The recorded table of ``bench/scale.py`` (``dev/scale.json``): measured times, so
+    recorded once with the machine, date and commands, not measured by the build."""
+    import json
+
+    record = json.loads((DOCS / "dev" / "scale.json").read_text(encoding="utf-8"))
+
+    def cell(x: object, fmt: str) -> str:
+        return "" if x is None or x == "" else format(x, fmt)
+
+    rows = [[str(r["N"]), r["stage"], cell(r["time"], ".3g"), r["reference"],
+             cell(r["reference_time"], ".3g"), cell(r["ratio"], ".2f"), r["outcome"],
+             r["note"]] for r in record["rows"]]
+    runs = "\n".join(f"{run['command']}    # {run['date']}, {run['revision']}, load average "
+                     f"{run['load_average']}" for run in record["runs"])
+    _write(GENERATED / "scale.md",
+           f"Recorded with segrocket {record['segrocket']}, Python {record['python']}, on "
+           f"`{record['machine']}` ({record['cores']} cores), one BLAS thread, best of "
+           f"interleaved runs, by (each with its date, git revision and the machine's load "
+           f"average)\n\n"
+           f"```text\n{runs}\n```\n\n"
+           + _md_table(["N", "stage", "segrocket [s]", "reference", "reference [s]",
+                        "ratio", "outcome", "note"], rows, "rlrlrrll"))
+
+
 def _generate_cli_help() -> None:
     from segrocket.app._cli import build_parser
 
@@ -245,4 +272,5 @@ _generate_paper()
 _generate_margins()
 _generate_convergence()
 _generate_cli_help()
+_generate_scale()
 _generate_benchmarks()
