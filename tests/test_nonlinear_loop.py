@@ -98,15 +98,17 @@ def test_limit_that_never_acts_changes_nothing(models):
     """The loop without limits (its own right-hand side, the applied force equal to the
     request) against the general one with a gimbal limit far beyond the largest command
     (1e3 rad; the states' scale stays |r|): the same response to 1e-12 of the step, and the
-    same settling times to 1e-9 s."""
+    same settling times to 1e-9 s and overshoots to 1e-9 %."""
     vega, plant = models
-    free = simulate(vega, "delta", "alpha1", r=1e-2, plant=plant, t_end=5.0)
-    bounded = simulate(vega, "delta", "alpha1", r=1e-2, plant=plant, t_end=5.0,
+    free = simulate(vega, "delta", "alpha1", r=1e-2, plant=plant, t_end=T_END)
+    bounded = simulate(vega, "delta", "alpha1", r=1e-2, plant=plant, t_end=T_END,
                        saturation={"delta": 1e3})
     assert np.abs(free.actuators["delta"]).max() < 1.0
+    assert free.at_rest and np.isfinite(free.settling_time["alpha1"])
     assert max(np.abs(free.y[k] - bounded.y[k]).max() for k in free.y) <= 1e-12 * 1e-2
     for k, value in free.settling_time.items():
         assert value == pytest.approx(bounded.settling_time[k], abs=1e-9)
+        assert free.overshoot[k] == pytest.approx(bounded.overshoot[k], abs=1e-9)
 
 
 def test_linear_plant_with_saturation_only(models):
