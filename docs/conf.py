@@ -250,8 +250,8 @@ def _generate_scale() -> None:
     _write(GENERATED / "scale.md",
            f"Recorded with segrocket {record['segrocket']}, Python {record['python']}, on "
            f"`{record['machine']}` ({record['cores']} cores), one BLAS thread, best of "
-           f"interleaved runs, by (each with its date, git revision and the machine's load "
-           f"average)\n\n"
+           f"interleaved runs. The commands, each with its date, git revision and the "
+           f"machine's load average:\n\n"
            f"```text\n{runs}\n```\n\n"
            + _md_table(["N", "stage", "segrocket [s]", "reference", "reference [s]",
                         "ratio", "outcome", "note"], rows, "rlrlrrll"))
