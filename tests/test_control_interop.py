@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import segrocket
+from segrocket._control import velocity_names
 
 control = pytest.importorskip("control")
 
@@ -262,8 +263,13 @@ def test_exports_are_minimal_and_have_the_same_transfer_function(exported):
     for full, small in ((loop.to_control(minimal=False), sys_),
                         (loop.open_loop(minimal=False), L)):
         assert small.nstates == full.nstates - 1
-        removed = set(full.state_labels) - set(small.state_labels)
+        plant = [f"plant{i + 1}" for i in range(2 * loop.plant.n)]
+        removed = set(full.state_labels) - set(small.state_labels) - set(velocity_names(
+            loop.plant.coordinates)) if small is L else set(full.state_labels) - set(
+            small.state_labels)
         assert len(removed) == 1
+        if small is L:  # the plant in its Schur coordinates, the other states by name
+            assert [s for s in L.state_labels if s.startswith("plant")] == plant
         # the conserved quantity: in the left null space of A's plant and controller rows
         # (SVD), the direction B cannot reach
         n0 = 2 * loop.plant.n + 4
@@ -313,6 +319,59 @@ def test_python_control_analyses_agree_with_segrocket(exported):
     assert wgc == pytest.approx(m["gain_crossover"], rel=1e-6)
     control.bode_plot(L, omega=np.logspace(-1, 3, 200))
     plt.close("all")
+
+
+def test_open_loop_poles_on_the_axis_are_exact(exported):
+    """The open loop's poles on the imaginary axis are the plant's: the rigid double pole
+    at 0 and ``+-i sqrt(lambda)`` for the eigenvalues 674/11 and 5244/17 of ``M^-1 K``
+    (Table 1 parameters, /work/shared/paper/NOTES.md), with real parts exactly 0 in
+    ``numpy.linalg.eigvals`` (python-control's ``poles``), and the rest in the open left
+    half plane."""
+    _name, _resp, _sys, L = exported
+    poles = L.poles()
+    axis = poles[np.abs(poles.real) < 1e-6]
+    assert np.all(axis.real == 0.0)
+    expected = np.sqrt([674 / 11, 5244 / 17])
+    assert np.sort(axis.imag) == pytest.approx(
+        np.concatenate([-expected[::-1], [0.0, 0.0], expected]), rel=1e-12, abs=1e-12)
+    assert poles[np.abs(poles.real) >= 1e-6].real.max() < 0
+
+
+def test_nyquist_plot_counts_no_encirclement(exported):
+    """``nyquist_plot`` of the open loop warns of nothing (warnings are errors here) and
+    counts what the Nyquist criterion (Nyquist, Bell Syst. Tech. J. 11, 1932) requires of
+    a loop that is stable with no open-loop pole in the right half plane: no
+    encirclement of -1. (The closed-loop export is no loop gain: its channels under unity
+    feedback are not this loop.)"""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    _name, resp, _sys, L = exported
+    lam = np.asarray(resp.eigenvalues)
+    assert lam[np.argsort(np.abs(lam))][resp.structural_zeros:].real.max() < 0  # stable
+    cplt = control.nyquist_plot(L)
+    assert control.nyquist_response(L).count == 0
+    assert cplt.lines.size
+    plt.close("all")
+
+
+def test_damped_open_loop_has_exact_rigid_poles_and_the_same_transfer(vega):
+    """With joint dashpots only the rigid double pole stays on the axis: exactly at 0 in
+    the export, and the export's transfer function is the physical realisation's (a
+    direct solve of ``(s I - A) x = B`` on the full matrices) to 1e-10."""
+    damped = segrocket.rocket_matrices(3, {**vega.params, "c": 1e6})
+    loop = segrocket.simulate(damped, "delta", "alpha1", sensor_delay=0.002).loop
+    L, full = loop.open_loop(), loop.open_loop(minimal=False)
+    poles = L.poles()
+    assert np.sum(poles.real == 0.0) == 2 and np.all(poles[poles.real != 0].real < 0)
+    assert np.abs(poles[poles.real == 0.0]).max() == 0.0
+    for omega in (0.3, 2.0, 9.0, 40.0):
+        a = _tf(full.A, full.B, full.C, full.D, 1j * omega)
+        b = _tf(L.A, L.B, L.C, L.D, 1j * omega)
+        assert np.abs(a - b).max() <= 1e-10 * np.abs(a).max()
+    assert control.nyquist_response(L).count == 0
 
 
 def test_interconnect_of_the_open_loop_is_the_closed_loop(exported):

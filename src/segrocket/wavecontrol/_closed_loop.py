@@ -217,8 +217,18 @@ class ClosedLoop:
 
         By default the realisation is minimal where the structure makes it
         not: the drift mode, which ``u`` cannot reach, is removed as in
-        :meth:`to_control` (the plant's rigid modes and the wave filters'
-        integrators, which ``L`` does see, stay: ``L`` has poles at 0).
+        :meth:`to_control` (the plant's rigid modes, which ``L`` does see,
+        stay: ``L`` has a double pole at 0). Its poles on the imaginary axis
+        are exactly there: the plant's coordinates are replaced by their
+        ordered real Schur coordinates ``plant1..plant{2n}`` (an orthogonal
+        change of the plant block only), in which the rigid double pole is an
+        exact nilpotent block and each undamped flexible pair (certified from
+        ``M^-1 K``) a 2x2 block with zero diagonal, so that
+        ``numpy.linalg.eigvals`` (python-control's ``poles``) returns real
+        parts exactly 0 and ``control.nyquist_plot`` indents around them and
+        counts the encirclements the Nyquist criterion expects, without a
+        warning (:mod:`segrocket.wavecontrol._axis`; the entries set are
+        backward errors of at most ``1e3 n eps |P|``).
 
         Parameters
         ----------
@@ -229,8 +239,10 @@ class ClosedLoop:
         Returns
         -------
         control.StateSpace
-            Input ``u``, output ``y``, system name ``"open_loop"``; states
-            named after :attr:`state_names` (one fewer when minimal).
+            Input ``u``, output ``y``, system name ``"open_loop"``. States:
+            every one of :attr:`state_names` (``minimal=False``), or the
+            controller and delay states by name (one fewer), the plant's
+            Schur coordinates ``plant1..plant{2n}`` and the lag's ``f0``.
 
         Raises
         ------
@@ -239,7 +251,14 @@ class ClosedLoop:
 
         See Also
         --------
-        margins, to_control, frequency_response
+        margins, to_control, frequency_response, segrocket.plotting.plot_nyquist
+
+        References
+        ----------
+        C.-T. Chen, *Linear System Theory and Design*, 3rd ed. (1999), Sec. 6.4
+        and Thm. 6.01 (the removed mode); G. H. Golub and C. F. Van Loan,
+        *Matrix Computations*, 4th ed. (2013), Sec. 7.4-7.6 (the real Schur
+        form, standardised 2x2 blocks, ordering).
 
         Examples
         --------
@@ -250,12 +269,18 @@ class ClosedLoop:
         >>> closed = control.feedback(loop.open_loop(minimal=False), 1)
         >>> bool(np.allclose(closed.A, loop.A))
         True
-        >>> loop.open_loop().nstates
-        9
+        >>> L = loop.open_loop()
+        >>> L.nstates, L.state_labels[:4]
+        (9, ['b0', 'b0_dot', 'a1_dot', 'plant1'])
+        >>> poles = L.poles()
+        >>> int(sum(poles.real == 0))  # the double pole at 0 and two undamped pairs, exactly
+        6
         """
         from .._control import statespace
+        from ._axis import open_loop_realisation
         from ._minimal import loop_realisation
-        A, B, C, D, states = loop_realisation(self, "actuator", bool(minimal))
+        A, B, C, D, states = (open_loop_realisation(self) if minimal
+                              else loop_realisation(self, "actuator", False))
         return statespace(A, B, C, D, inputs=("u",), outputs=("y",), states=states,
                           name="open_loop")
 

@@ -121,15 +121,32 @@ def _direction(basis: FloatArray, coupling: FloatArray, scale: float
     return basis @ U[:, -1], smallest / scale if scale > 0 else 0.0
 
 
+def _pivot(vector: FloatArray, kept: list[int], prefer: frozenset[int]) -> int:
+    """The state eliminated along ``vector``: its largest entry, or the largest among the
+    ``prefer``-red original states when that is at least a tenth of it."""
+    size = np.abs(vector)
+    j = int(np.argmax(size))
+    among = [i for i in range(size.size) if kept[i] in prefer]
+    if among:
+        best = among[int(np.argmax(size[among]))]
+        if size[best] >= 0.1 * size[j]:
+            return best
+    return j
+
+
 def remove_structural_zeros(A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray,
-                            support: int | None = None) -> Reduction:
+                            support: int | None = None, prefer: tuple[int, ...] = ()
+                            ) -> Reduction:
     """The realisation ``(A, B, C, D)`` without its uncontrollable and unobservable zero modes.
 
     ``support``: the modes are sought among the first ``support`` states only
     (null vectors ``w``, ``v`` with no component on the others; all states by
-    default). See the module notes for the method and the tolerances. The
-    transfer function ``C (sI - A)^-1 B + D`` is unchanged.
+    default). ``prefer``: states to eliminate when the null vector's entry
+    there is at least a tenth of its largest (else the largest). See the
+    module notes for the method and the tolerances. The transfer function
+    ``C (sI - A)^-1 B + D`` is unchanged.
     """
+    preferred = frozenset(prefer)
     Ab = np.asarray(A, dtype=float)
     Bb = np.asarray(B, dtype=float)
     Cb = np.asarray(C, dtype=float)
@@ -145,7 +162,7 @@ def remove_structural_zeros(A: FloatArray, B: FloatArray, C: FloatArray, D: Floa
         found = _direction(W, W.T @ Bb, float(np.abs(Bb).max()))
         if found is not None:
             w, coupling = found
-            j = int(np.argmax(np.abs(w)))
+            j = _pivot(w, kept, preferred)
             rest = [i for i in range(n) if i != j]
             S = np.eye(n)[:, rest]
             S[j, :] = -w[rest] / w[j]
@@ -157,7 +174,7 @@ def remove_structural_zeros(A: FloatArray, B: FloatArray, C: FloatArray, D: Floa
         found = _direction(V, (Cb @ V).T, float(np.abs(Cb).max()) if Cb.size else 0.0)
         if found is not None:
             v, coupling = found
-            j = int(np.argmax(np.abs(v)))
+            j = _pivot(v, kept, preferred)
             rest = [i for i in range(n) if i != j]
             T = np.eye(n)[rest]
             T[:, j] = -v[rest] / v[j]
