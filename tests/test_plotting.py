@@ -146,3 +146,53 @@ def test_fig3_boxes_have_area_proportional_to_mass_and_springs_touch_them(vega):
     assert r"$m_{1}$ = $2.429\times10^{5}$" in texts  # Table 2: 0.243e6
     assert r"$k_{2}$ = $5.685\times10^{6}$" in texts  # Table 2: 0.568e7
     assert r"N\,s^{2}/rad" in texts and "N/rad" in texts
+
+
+def test_bode_and_nyquist_wrap_python_control(vega):
+    """plot_bode / plot_nyquist draw python-control's diagrams of the loop's exports: the
+    Bode magnitude is ``|L(j omega)|`` of segrocket's own frequency response (a second
+    method, the Schur form), the Nyquist curve passes through ``L(j omega)`` too, and the
+    axes given are drawn into."""
+    control = pytest.importorskip("control")
+    import matplotlib.figure
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    import segrocket
+    from segrocket.plotting import plot_bode, plot_nyquist
+
+    resp = segrocket.simulate(vega, "delta", "alpha1")
+    omega = np.logspace(-1, 2, 40)
+    fig = plot_bode(resp.loop, omega=omega)
+    magnitude = fig.axes[0].lines[0].get_ydata()
+    ours = resp.loop.frequency_response(omega, at="actuator").magnitude[0]
+    assert np.abs(magnitude - ours).max() <= 1e-10 * ours.max()
+    closed = plot_bode(resp, at="closed", omega=omega)
+    assert len(closed.axes) == 2 * len(resp.loop.names)
+    fig = plot_nyquist(resp)
+    curve = fig.axes[0].lines[0]
+    x, y = curve.get_xdata(), curve.get_ydata()
+    L = resp.loop.frequency_response([1.0], at="actuator").values[0, 0]
+    assert np.min(np.abs(x + 1j * y - L)) <= 1e-2 * abs(L)
+    given = matplotlib.figure.Figure()
+    axis = given.subplots()
+    assert plot_nyquist(resp.loop.open_loop(), ax=axis) is given and axis.lines
+    plt.close("all")
+    with pytest.raises(segrocket.ShapeError, match="one input and one output"):
+        plot_nyquist(resp.loop.to_control())
+    with pytest.raises(segrocket.OptionError, match="at must be one of"):
+        plot_bode(resp, at="sensor")
+    with pytest.raises(segrocket.ArgumentTypeError, match="expected a ClosedLoop"):
+        plot_bode("loop")
+    assert control is not None
+
+
+def test_bode_without_python_control_is_a_clear_import_error(vega, monkeypatch):
+    import segrocket
+    from segrocket.plotting import plot_bode, plot_nyquist
+
+    resp = segrocket.simulate(vega, "delta", "alpha1")
+    monkeypatch.setitem(sys.modules, "control", None)
+    for plot in (plot_bode, plot_nyquist):
+        with pytest.raises(ImportError, match=r"needs python-control: pip install"):
+            plot(resp)
