@@ -3,7 +3,7 @@
 Layers, lowest first (``segrocket/__init__.py`` is the lazy facade and is not a layer):
 
 0. base: ``_version``, then ``_errors``, then ``_validation``, ``_display``, ``_control``,
-   ``_progress`` and ``_threads``
+   ``_io``, ``_progress`` and ``_threads``
 1. ``model``: parameters, numeric rockets, compiled trees, cache
 2. ``symbolic`` (derivation) and ``core`` (modal form, chains): siblings, independent
 3. ``wavecontrol``: WBC controller, closed loops, step responses
@@ -26,8 +26,8 @@ import segrocket
 
 PACKAGE = Path(segrocket.__file__).resolve().parent
 LAYERS = {"_version": 0.0, "_errors": 0.1, "_validation": 0.2, "_display": 0.2, "_control": 0.2,
-          "_progress": 0.2, "_threads": 0.2, "model": 1, "symbolic": 2, "core": 2, "wavecontrol": 3,
-          "app": 4, "plotting": 5, "paper": 5, "__main__": 5}
+          "_io": 0.2, "_progress": 0.2, "_threads": 0.2, "model": 1, "symbolic": 2, "core": 2,
+          "wavecontrol": 3, "app": 4, "plotting": 5, "paper": 5, "__main__": 5}
 NUMERIC = ("model", "core", "wavecontrol")
 
 

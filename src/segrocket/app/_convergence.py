@@ -328,6 +328,31 @@ class ConvergenceStudy:
                         "rel_diff_published": abs(ex.value - pub) / abs(pub)})
         return out
 
+    def to_pandas(self) -> Any:
+        """One row per N: the eigenvalues at the thrust (``lambda1, ...``) and without
+        (``free_lambda1, ...``) [1/s^2], ``critical_thrust`` [N], ``critical_kind``, the
+        ``feasible`` pairs (joined by ``;``) and the settling times [s].
+
+        Returns
+        -------
+        pandas.DataFrame
+
+        Raises
+        ------
+        ImportError
+            If pandas is not installed (``pip install 'segrocket[tables]'``).
+
+        Examples
+        --------
+        >>> import segrocket
+        >>> study = segrocket.convergence(length=30.0, mass=1.5e5, EI=6e8, thrust=2.3e6,
+        ...                               segments=[4, 8, 16], settling=False, reference=False)
+        >>> study.to_pandas()["n_segments"].tolist()
+        [4, 8, 16]
+        """
+        from .._io import convergence_frame
+        return convergence_frame(self)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (``nan`` as ``None``)."""
         def clean(x: Any) -> Any:

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -270,6 +271,126 @@ class EquivalentChain:
             return "", ""
         return (("s^2", "rad/rad") if unit == "rad" else (f"{unit} s^2/rad", f"{unit}/rad"))
 
+    def to_dict(self) -> dict[str, Any]:
+        """Strict-JSON dictionary of every field (``kind`` ``"EquivalentChain"``).
+
+        Arrays as (nested) lists, ``nan``/``inf`` as strings; :meth:`from_dict`
+        rebuilds the chain bit for bit.
+
+        Returns
+        -------
+        dict
+
+        See Also
+        --------
+        from_dict, save_npz
+
+        Examples
+        --------
+        >>> import json
+        >>> from segrocket import EquivalentChain, derive, rocket_chain
+        >>> chain = rocket_chain(derive(3).numeric(), "delta", "alpha1")
+        >>> back = EquivalentChain.from_dict(json.loads(json.dumps(chain.to_dict())))
+        >>> bool((back.masses == chain.masses).all()), back.input, back.sign
+        (True, 'delta', 1)
+        """
+        from .._io import encode
+        return {"kind": "EquivalentChain",
+                **{name: encode(getattr(self, name)) for name in _CHAIN_FIELDS}}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> EquivalentChain:
+        """The chain written by :meth:`to_dict`.
+
+        Parameters
+        ----------
+        data : mapping
+            A parsed :meth:`to_dict`.
+
+        Returns
+        -------
+        EquivalentChain
+
+        Raises
+        ------
+        ArgumentTypeError
+            ``data`` not a mapping.
+        DataError
+            A missing key, a value of the wrong kind, or another ``kind``.
+
+        See Also
+        --------
+        to_dict
+
+        Examples
+        --------
+        >>> from segrocket import EquivalentChain, equivalent_chain
+        >>> chain = equivalent_chain([0.0, 2.0], [0.5, 0.5], [1.0, 1.0])
+        >>> EquivalentChain.from_dict(chain.to_dict()).springs.tolist() == chain.springs.tolist()
+        True
+        """
+        from .._io import check_kind, decode_array, decode_float, field, names
+        kind = "EquivalentChain"
+        data = check_kind(data, kind)
+        values: dict[str, Any] = {}
+        for name, ndim in _CHAIN_FIELDS.items():
+            raw = field(data, name, kind)
+            if name == "coordinates":
+                values[name] = names(data, name, kind)
+            elif name in ("input", "output"):
+                if not isinstance(raw, str):
+                    raise DataError(f"{kind} {name} must be a string, got {raw!r}")
+                values[name] = raw
+            elif name == "sign":
+                if raw not in (-1, 1) or isinstance(raw, bool):
+                    raise DataError(f"{kind} sign must be 1 or -1, got {raw!r}")
+                values[name] = int(raw)
+            elif name in ("residuals", "input_weights", "output_weights"):
+                if not isinstance(raw, Mapping):
+                    raise DataError(f"{kind} {name} must be a mapping, got {raw!r}")
+                values[name] = FrozenDict({str(k): decode_float(f"{name}[{k!r}]", v)
+                                           for k, v in raw.items()})
+            elif name == "modes" and raw is None:
+                values[name] = None
+            elif ndim:
+                values[name] = decode_array(name, raw, ndim)
+            else:
+                values[name] = decode_float(name, raw)
+        return cls(**values)
+
+    def save_npz(self, path: str | Path) -> Path:
+        """Write the arrays (masses, springs, eigenvalues, P, U, ...) to an ``.npz`` file.
+
+        Parameters
+        ----------
+        path : str or Path
+            ``.npz`` is appended when missing.
+
+        Returns
+        -------
+        Path
+            The file written (:func:`numpy.savez`; ``modes`` only when set,
+            ``ground_spring`` as a 0-d array).
+
+        See Also
+        --------
+        to_dict
+
+        Examples
+        --------
+        >>> import numpy as np, tempfile, pathlib
+        >>> from segrocket import equivalent_chain
+        >>> chain = equivalent_chain([0.0, 2.0], [0.5, 0.5], [1.0, 1.0])
+        >>> with tempfile.TemporaryDirectory() as tmp:
+        ...     with np.load(chain.save_npz(pathlib.Path(tmp) / "c")) as data:
+        ...         print(data["springs"].tolist() == chain.springs.tolist())
+        True
+        """
+        from .._io import save_npz
+        arrays = {name: getattr(self, name) for name, ndim in _CHAIN_FIELDS.items()
+                  if ndim and getattr(self, name) is not None}
+        return save_npz(path, {**arrays, "ground_spring": self.ground_spring})
+
     def ratios(self) -> tuple[FloatArray, FloatArray]:
         """``(masses / masses[0], springs / springs[0])``, as discussed in Section 5."""
         return self.masses / self.masses[0], (self.springs / self.springs[0]
@@ -305,6 +426,16 @@ class EquivalentChain:
 
 #: Units of the rocket inputs, by name without the segment number.
 _INPUT_UNITS = {"delta": "rad", "f": "N"}
+
+
+#: The fields of an EquivalentChain in its dictionary and their array dimensions (0: others).
+_CHAIN_FIELDS: dict[str, int] = {
+    "eigenvalues": 1, "masses": 1, "springs": 1,
+    "ground_spring": 0, "sign": 0, "d": 1, "e": 1,
+    "U": 2, "a": 1, "P": 2, "coordinates": 0,
+    "residuals": 0, "input": 0, "output": 0, "modes": 2,
+    "condition": 0, "error_bound": 0, "input_weights": 0,
+    "output_weights": 0}
 
 
 def equivalent_chain(eigenvalues: npt.ArrayLike, b: npt.ArrayLike, c: npt.ArrayLike, *,

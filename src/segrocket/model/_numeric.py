@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -17,7 +18,7 @@ from .._display import (
     name_list,
     quantity,
 )
-from .._errors import ShapeError
+from .._errors import DataError, ShapeError
 from .._validation import FloatArray, FrozenDict, freeze, lookup_name, readonly
 from ._parameters import UNITS
 
@@ -144,14 +145,135 @@ class NumericRocket(_LinearModel):
         return int(self.M.shape[0])
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary of the matrices and names (``D`` when it is not zero)."""
+        """Strict-JSON dictionary of the model: matrices, names, parameters, description.
+
+        ``M, K, B, C`` (and ``D`` when it is not zero) as nested lists,
+        ``coordinates, inputs, outputs``, ``params`` (per-segment values as
+        lists) and the :class:`~segrocket.Multibody` ``description`` it was
+        built from (its own ``to_dict()``, when there is one); ``kind``
+        ``"NumericRocket"``. :meth:`from_dict` rebuilds the model bit for bit
+        (floats keep their shortest round-trip repr through :mod:`json`).
+
+        Returns
+        -------
+        dict
+
+        See Also
+        --------
+        from_dict, save_npz
+
+        Examples
+        --------
+        >>> import json
+        >>> from segrocket import NumericRocket, derive
+        >>> vega = derive(3).numeric()
+        >>> back = NumericRocket.from_dict(json.loads(json.dumps(vega.to_dict())))
+        >>> bool((back.K == vega.K).all()), back.params["k"]
+        (True, 60000000.0)
+        """
+        from .._io import encode
         assert self.D is not None
-        damping = {"D": self.D.tolist()} if self.D.any() else {}
+        damping = {"D": encode(self.D)} if self.D.any() else {}
+        description = ({"description": self.description.to_dict()}
+                       if hasattr(self.description, "to_dict") else {})
         return {
-            "M": self.M.tolist(), "K": self.K.tolist(), "B": self.B.tolist(), "C": self.C.tolist(),
+            "kind": "NumericRocket",
+            "M": encode(self.M), "K": encode(self.K), "B": encode(self.B), "C": encode(self.C),
             **damping, "coordinates": list(self.coordinates), "inputs": list(self.inputs),
-            "outputs": list(self.outputs),
+            "outputs": list(self.outputs), "params": encode(dict(self.params)), **description,
         }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> NumericRocket:
+        """The model written by :meth:`to_dict` (parsed JSON or the dictionary itself).
+
+        Parameters
+        ----------
+        data : mapping
+            ``M, K, B, C, coordinates, inputs, outputs`` required; ``D``,
+            ``params``, ``description`` optional (a dictionary without ``kind``
+            is read as a model too, as :meth:`to_dict` wrote it before
+            ``kind`` existed).
+
+        Returns
+        -------
+        NumericRocket
+
+        Raises
+        ------
+        ArgumentTypeError
+            ``data`` not a mapping.
+        DataError
+            A missing key, a matrix that is not a rectangular list of numbers,
+            or another ``kind``.
+        ShapeError
+            Matrices of inconsistent shapes.
+
+        See Also
+        --------
+        to_dict
+
+        Examples
+        --------
+        >>> from segrocket import NumericRocket, rocket_matrices
+        >>> model = rocket_matrices(3, {"zeta": 0.02})
+        >>> back = NumericRocket.from_dict(model.to_dict())
+        >>> bool((back.D == model.D).all()), back.params["zeta"]
+        (True, 0.02)
+        """
+        from .._io import check_kind, decode_array, decode_float, field, names
+        kind = "NumericRocket"
+        if isinstance(data, Mapping) and "kind" not in data:
+            data = {**data, "kind": kind}
+        data = check_kind(data, kind)
+        M, K, B, C = (decode_array(key, field(data, key, kind), 2) for key in "MKBC")
+        D = decode_array("D", data["D"], 2) if "D" in data else None
+        params: dict[str, Any] = {}
+        raw = data.get("params", {})
+        if not isinstance(raw, Mapping):
+            raise DataError(f"{kind} params must be a mapping, got {type(raw).__name__}")
+        for key, value in raw.items():
+            params[str(key)] = (tuple(decode_float(f"params[{key!r}]", v) for v in value)
+                                if isinstance(value, list) else decode_float(f"params[{key!r}]",
+                                                                              value))
+        description = None
+        if "description" in data:
+            from ._multibody import Multibody
+            description = Multibody.from_dict(data["description"])
+        return cls(M, K, B, C, names(data, "coordinates", kind), names(data, "inputs", kind),
+                   names(data, "outputs", kind), params, D=D, description=description)
+
+    def save_npz(self, path: str | Path) -> Path:
+        """Write ``M, K, B, C, D`` to an ``.npz`` file (:func:`numpy.savez`).
+
+        Parameters
+        ----------
+        path : str or Path
+            ``.npz`` is appended when missing.
+
+        Returns
+        -------
+        Path
+            The file written.
+
+        See Also
+        --------
+        to_dict
+
+        Examples
+        --------
+        >>> import numpy as np, tempfile, pathlib
+        >>> from segrocket import derive
+        >>> vega = derive(3).numeric()
+        >>> with tempfile.TemporaryDirectory() as tmp:
+        ...     f = vega.save_npz(pathlib.Path(tmp) / "vega")
+        ...     with np.load(f) as data:
+        ...         print(f.name, sorted(data), bool((data["K"] == vega.K).all()))
+        vega.npz ['B', 'C', 'D', 'K', 'M'] True
+        """
+        from .._io import save_npz
+        return save_npz(path, {"M": self.M, "K": self.K, "B": self.B, "C": self.C,
+                               "D": self.D})
 
     def to_control(self) -> Any:
         """The model as a named ``control.StateSpace`` (python-control).

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -134,6 +135,117 @@ class ClosedLoop:
                                        open_at_sensor=at == "sensor")
         N = self.n_states
         return F[:, :N], F[:, N + 1:N + 2], -out[None, :N], -out[None, N + 1:N + 2]
+
+    def to_dict(self) -> dict[str, Any]:
+        """Strict-JSON dictionary of what the loop is made of (``kind`` ``"ClosedLoop"``).
+
+        The plant and the controller (their own ``to_dict()``), the
+        ``actuator_lag`` and ``sensor_delay`` [s] and the number of
+        ``pade_sections``: :meth:`from_dict` closes the same loop again, with
+        the same matrices bit for bit.
+
+        Returns
+        -------
+        dict
+
+        See Also
+        --------
+        from_dict, save_npz
+
+        Examples
+        --------
+        >>> import json, numpy as np
+        >>> from segrocket import ClosedLoop, derive, simulate
+        >>> loop = simulate(derive(3).numeric(), "delta", "alpha1", sensor_delay=0.002).loop
+        >>> back = ClosedLoop.from_dict(json.loads(json.dumps(loop.to_dict())))
+        >>> bool((back.A == loop.A).all()), back.sensor_delay
+        (True, 0.002)
+        """
+        n_delay = self.n_states - 2 * self.plant.n - 4 - int(self.actuator_lag > 0)
+        return {"kind": "ClosedLoop", "plant": self.plant.to_dict(),
+                "controller": self.controller.to_dict(), "actuator_lag": float(self.actuator_lag),
+                "sensor_delay": float(self.sensor_delay),
+                "pade_sections": max(n_delay // 2, 1)}
+
+    @classmethod
+    def from_dict(cls, data: Any) -> ClosedLoop:
+        """The loop written by :meth:`to_dict`, closed again by :func:`close_loop`.
+
+        Parameters
+        ----------
+        data : mapping
+            A parsed :meth:`to_dict`.
+
+        Returns
+        -------
+        ClosedLoop
+
+        Raises
+        ------
+        ArgumentTypeError
+            ``data`` not a mapping.
+        DataError
+            A missing key or another ``kind``.
+        ParameterError, TuningError
+            What :func:`close_loop` refuses.
+
+        See Also
+        --------
+        to_dict, close_loop
+
+        Examples
+        --------
+        >>> from segrocket import ClosedLoop, derive, simulate
+        >>> loop = simulate(derive(3).numeric(), "-f3", "alpha3").loop
+        >>> ClosedLoop.from_dict(loop.to_dict()).names == loop.names
+        True
+        """
+        from .._io import check_kind, field
+        kind = "ClosedLoop"
+        data = check_kind(data, kind)
+        return close_loop(MechanicalPlant.from_dict(field(data, "plant", kind)),
+                          WBCController.from_dict(field(data, "controller", kind)),
+                          actuator_lag=field(data, "actuator_lag", kind),
+                          sensor_delay=field(data, "sensor_delay", kind),
+                          pade_sections=field(data, "pade_sections", kind))
+
+    def save_npz(self, path: str | Path) -> Path:
+        """Write the loop's matrices to an ``.npz`` file (:func:`numpy.savez`).
+
+        ``A, B, Yz, Vz`` of the closed loop and ``A_open, B_open, C_open,
+        D_open`` of the loop broken at the actuator (:meth:`open_loop` with
+        ``minimal=False``), and ``state_names``, ``names``.
+
+        Parameters
+        ----------
+        path : str or Path
+            ``.npz`` is appended when missing.
+
+        Returns
+        -------
+        Path
+            The file written.
+
+        See Also
+        --------
+        to_dict
+
+        Examples
+        --------
+        >>> import numpy as np, tempfile, pathlib
+        >>> from segrocket import derive, simulate
+        >>> loop = simulate(derive(3).numeric(), "delta", "alpha1").loop
+        >>> with tempfile.TemporaryDirectory() as tmp:
+        ...     with np.load(loop.save_npz(pathlib.Path(tmp) / "loop")) as data:
+        ...         print(bool((data["A"] == loop.A).all()), data["state_names"][:2].tolist())
+        True ['theta', 'phi1']
+        """
+        from .._io import save_npz
+        A, B, C, D = self._open_matrices("actuator")
+        return save_npz(path, {"A": self.A, "B": self.B, "Yz": self.Yz, "Vz": self.Vz,
+                               "A_open": A, "B_open": B, "C_open": C, "D_open": D,
+                               "state_names": np.array(self.state_names),
+                               "names": np.array(self.names)})
 
     def to_control(self, *, minimal: bool = True) -> Any:
         """The closed loop as a named ``control.StateSpace`` (python-control).

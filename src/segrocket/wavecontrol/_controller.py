@@ -96,6 +96,62 @@ class WBCController:
         """Feedthrough (1, 3)."""
         return np.array([[-self.k0, 0.0, self.k0 / 2.0]])
 
+    def to_dict(self) -> dict[str, Any]:
+        """``{"kind": "WBCController", "omega": ..., "k0": ...}`` (strict JSON).
+
+        Returns
+        -------
+        dict
+
+        See Also
+        --------
+        from_dict
+
+        Examples
+        --------
+        >>> from segrocket import WBCController
+        >>> WBCController(omega=2.0, k0=3.0).to_dict()
+        {'kind': 'WBCController', 'omega': 2.0, 'k0': 3.0}
+        """
+        return {"kind": "WBCController", "omega": float(self.omega), "k0": float(self.k0)}
+
+    @classmethod
+    def from_dict(cls, data: Any) -> WBCController:
+        """The controller written by :meth:`to_dict` (the tuning is checked again).
+
+        Parameters
+        ----------
+        data : mapping
+            A parsed :meth:`to_dict`.
+
+        Returns
+        -------
+        WBCController
+
+        Raises
+        ------
+        ArgumentTypeError
+            ``data`` not a mapping.
+        DataError
+            A missing key or another ``kind``.
+        TuningError
+            ``omega`` or ``k0`` not positive finite numbers.
+
+        See Also
+        --------
+        to_dict
+
+        Examples
+        --------
+        >>> from segrocket import WBCController
+        >>> WBCController.from_dict({"kind": "WBCController", "omega": 2.0, "k0": 3.0}).k0
+        3.0
+        """
+        from .._io import check_kind, field
+        data = check_kind(data, "WBCController")
+        return cls(omega=field(data, "omega", "WBCController"),
+                   k0=field(data, "k0", "WBCController"))
+
     def to_statespace(self) -> Any:
         """``scipy.signal.StateSpace`` of the controller (3 inputs, 1 output)."""
         from scipy.signal import StateSpace

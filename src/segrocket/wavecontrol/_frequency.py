@@ -86,6 +86,33 @@ class FrequencyResponse:
                 "real": {k: self.values[i].real.tolist() for i, k in enumerate(self.outputs)},
                 "imag": {k: self.values[i].imag.tolist() for i, k in enumerate(self.outputs)}}
 
+    def to_pandas(self) -> Any:
+        """One row per frequency (index ``omega`` [rad/s]), one complex column per output.
+
+        Returns
+        -------
+        pandas.DataFrame
+            ``attrs["input"]`` names the input.
+
+        Raises
+        ------
+        ImportError
+            If pandas is not installed (``pip install 'segrocket[tables]'``).
+
+        See Also
+        --------
+        to_dict
+
+        Examples
+        --------
+        >>> from segrocket import derive, simulate
+        >>> fr = simulate(derive(3).numeric(), "delta", "alpha1").loop.frequency_response([1.0])
+        >>> list(fr.to_pandas().columns)[:3]
+        ['alpha1', 'alpha2', 'alpha3']
+        """
+        from .._io import frequency_frame
+        return frequency_frame(self)
+
     def _rows(self) -> list[list[str]]:
         k = np.unique(np.linspace(0, len(self.omega) - 1, min(_ROWS, len(self.omega)))
                       .round().astype(int))

@@ -91,6 +91,70 @@ class MechanicalPlant:
                                 f"sensor x1 = c q; reported {', '.join(self.names[:8])}"
                                 f"{', ...' if len(self.names) > 8 else ''}{more}")
 
+    def to_dict(self) -> dict[str, Any]:
+        """Strict-JSON dictionary of the plant (``kind`` ``"MechanicalPlant"``).
+
+        Returns
+        -------
+        dict
+            ``M, K, D, b, c, Y`` as (nested) lists, ``names``, ``coordinates``.
+
+        See Also
+        --------
+        from_dict
+
+        Examples
+        --------
+        >>> from segrocket import MechanicalPlant, chain_plant, equivalent_chain
+        >>> plant = chain_plant(equivalent_chain([0.0, 2.0], [0.5, 0.5], [1.0, 1.0]))
+        >>> MechanicalPlant.from_dict(plant.to_dict()).names
+        ('x1', 'x2')
+        """
+        from .._io import encode
+        return {"kind": "MechanicalPlant",
+                **{key: encode(getattr(self, key)) for key in ("M", "K", "D", "b", "c", "Y")},
+                "names": list(self.names), "coordinates": list(self.coordinates)}
+
+    @classmethod
+    def from_dict(cls, data: Any) -> MechanicalPlant:
+        """The plant written by :meth:`to_dict`.
+
+        Parameters
+        ----------
+        data : mapping
+            A parsed :meth:`to_dict`.
+
+        Returns
+        -------
+        MechanicalPlant
+
+        Raises
+        ------
+        ArgumentTypeError
+            ``data`` not a mapping.
+        DataError, ShapeError
+            A missing key, arrays that are not rectangular lists of numbers or of
+            inconsistent shapes, or another ``kind``.
+
+        See Also
+        --------
+        to_dict
+
+        Examples
+        --------
+        >>> from segrocket import MechanicalPlant, chain_plant, equivalent_chain
+        >>> plant = chain_plant(equivalent_chain([0.0, 2.0], [0.5, 0.5], [1.0, 1.0]))
+        >>> bool((MechanicalPlant.from_dict(plant.to_dict()).K == plant.K).all())
+        True
+        """
+        from .._io import check_kind, decode_array, field, names
+        kind = "MechanicalPlant"
+        data = check_kind(data, kind)
+        arrays = {key: decode_array(key, field(data, key, kind), ndim)
+                  for key, ndim in (("M", 2), ("K", 2), ("D", 2), ("b", 1), ("c", 1), ("Y", 2))}
+        return cls(arrays["M"], arrays["K"], arrays["b"], arrays["c"], arrays["Y"],
+                   names(data, "names", kind), names(data, "coordinates", kind), arrays["D"])
+
     def to_control(self) -> Any:
         """The plant as a named ``control.StateSpace`` (python-control).
 

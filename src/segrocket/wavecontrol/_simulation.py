@@ -253,6 +253,31 @@ class RobustnessStudy:
         return html_table(rows, f"RobustnessStudy of WBC for ({self.input}, {self.output}): "
                                 f"2 % settling times, controller tuned nominally")
 
+    def to_pandas(self) -> Any:
+        """One row per perturbation: ``perturbation`` (``"delay"`` [s] or
+        ``"stiffness_error"`` [relative]), ``value`` and the settling times [s] of the
+        sensor and of the far output.
+
+        Returns
+        -------
+        pandas.DataFrame
+
+        Raises
+        ------
+        ImportError
+            If pandas is not installed (``pip install 'segrocket[tables]'``).
+
+        Examples
+        --------
+        >>> import segrocket
+        >>> study = segrocket.robustness_study(segrocket.derive(3), "delta", "alpha1",
+        ...                                    delays=[0.0], stiffness_errors=[0.1])
+        >>> study.to_pandas()["perturbation"].tolist()
+        ['delay', 'stiffness_error']
+        """
+        from .._io import robustness_frame
+        return robustness_frame(self)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (``None`` for ``inf``)."""
         def clean(a: FloatArray) -> list[float | None]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -148,6 +149,31 @@ class StepResponse:
                 if shown < len(self.y) else "")
         return (f"stable: {self.stable}, at rest: {self.at_rest}, structural zero "
                 f"eigenvalues: {self.structural_zeros} (excited: {self.drift_excited}){more}")
+
+    def to_pandas(self) -> Any:
+        """One row per sample (index ``t`` [s]), one column per output and actuator history.
+
+        The metrics are in ``attrs``: ``final``, ``settling_time``, ``overshoot``
+        (mappings per output), ``sensor``, ``reference``, ``plant``.
+
+        Returns
+        -------
+        pandas.DataFrame
+
+        Raises
+        ------
+        ImportError
+            If pandas is not installed (``pip install 'segrocket[tables]'``).
+
+        Examples
+        --------
+        >>> from segrocket import derive, simulate
+        >>> frame = simulate(derive(3).numeric(), "delta", "alpha1").to_pandas()
+        >>> frame.index.name, list(frame.columns)[:3], frame.attrs["sensor"]
+        ('t', ['alpha1', 'alpha2', 'alpha3'], 'alpha1')
+        """
+        from .._io import step_frame
+        return step_frame(self)
 
     def summary(self) -> str:
         """Aligned text table of the metrics, then the stability verdict."""
