@@ -188,3 +188,14 @@ def test_tables_without_pandas_are_a_clear_import_error(vega, monkeypatch):
     monkeypatch.setitem(sys.modules, "pandas", None)
     with pytest.raises(ImportError, match=r"pip install 'segrocket\[tables\]'"):
         resp.to_pandas()
+
+
+def test_stability_map_table_is_the_map():
+    pytest.importorskip("pandas")
+    smap = segrocket.stability_map(4, n_thrusts=11)
+    frame = smap.to_pandas()
+    assert np.array_equal(frame.index.to_numpy(), smap.thrusts)
+    for i in range(smap.eigenvalues.shape[1]):
+        assert np.array_equal(frame[f"lambda{i + 1}"].to_numpy(), smap.eigenvalues[:, i])
+    assert np.array_equal(frame["stable"].to_numpy(), smap.stable)
+    assert frame.attrs["critical"]["thrust"] == smap.critical.thrust

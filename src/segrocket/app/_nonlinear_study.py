@@ -121,6 +121,29 @@ class NonlinearStudy:
                          f"{row['final_error']:.2e}"])
         return rows
 
+    def to_pandas(self) -> Any:
+        """One row per run, the columns of :attr:`rows`.
+
+        Returns
+        -------
+        pandas.DataFrame
+
+        Raises
+        ------
+        ImportError
+            If pandas is not installed (``pip install 'segrocket[tables]'``).
+
+        Examples
+        --------
+        >>> from segrocket import derive, derive_nonlinear, nonlinear_study
+        >>> study = nonlinear_study(derive(3).numeric(), derive_nonlinear(3).numeric(),
+        ...                         pairs=[("-f3", "alpha3")], steps=[0.01], t_end=10.0)
+        >>> list(study.to_pandas().columns)[:3]
+        ['pair', 'step', 'limited']
+        """
+        from .._io import import_pandas
+        return import_pandas().DataFrame.from_records(list(self.rows))
+
     def table(self) -> str:
         """Aligned text table of the rows."""
         return text_table(self._table_rows(), "lrlrrrrr")

@@ -1187,6 +1187,35 @@ class StabilityMap:
         """Per thrust: below the critical thrust (every elastic eigenvalue real, positive)."""
         return np.asarray(self.thrusts < self.critical.thrust)
 
+    def to_pandas(self) -> Any:
+        """One row per thrust (index ``T`` [N]): the complex eigenvalue of each mode
+        (``lambda1, ...`` [1/s^2]) and ``stable``; ``attrs["critical"]`` the critical thrust.
+
+        Returns
+        -------
+        pandas.DataFrame
+
+        Raises
+        ------
+        ImportError
+            If pandas is not installed (``pip install 'segrocket[tables]'``).
+
+        Examples
+        --------
+        >>> from segrocket import stability_map
+        >>> frame = stability_map(4, n_thrusts=11).to_pandas()
+        >>> frame.shape, frame.index.name
+        ((12, 5), 'T')
+        """
+        from .._io import import_pandas
+        pd = import_pandas()
+        columns: dict[str, Any] = {f"lambda{i + 1}": self.eigenvalues[:, i]
+                                   for i in range(self.eigenvalues.shape[1])}
+        frame = pd.DataFrame({**columns, "stable": self.stable},
+                             index=pd.Index(np.asarray(self.thrusts), name="T"))
+        frame.attrs["critical"] = self.critical.to_dict()
+        return frame
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: thrusts, real and imaginary parts, the critical thrust."""
         return {"thrusts": self.thrusts.tolist(), "real": self.eigenvalues.real.tolist(),
