@@ -65,6 +65,21 @@ source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-n
 autosummary_generate = True
 autosummary_imported_members = True
 autodoc_typehints = "none"  # the numpydoc sections carry the types
+
+#: The citation abbreviations of the docstrings ("Eq. 32", "Fig. 4", "Sec. 7.4"): the API
+#: index shows each name's first sentence, which autosummary ends at the first ". " unless
+#: what precedes it is a known abbreviation.
+CITATION_ABBREVIATIONS = ("Eq.", "Eqs.", "Fig.", "Figs.", "Sec.", "Ref.", "Thm.", "Tab.")
+
+
+def _summary_abbreviations() -> None:
+    import sphinx.ext.autosummary as autosummary
+    known = tuple(autosummary.WELL_KNOWN_ABBREVIATIONS)
+    autosummary.WELL_KNOWN_ABBREVIATIONS = (  # type: ignore[misc]
+        *known, *(a for a in CITATION_ABBREVIATIONS if a not in known))
+
+
+_summary_abbreviations()
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False

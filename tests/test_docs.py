@@ -113,3 +113,41 @@ def test_docs_stated_numbers_are_checked(page):
         project = tomllib.loads((DOCS.parent / "pyproject.toml").read_text())["project"]
         assert project["requires-python"] == ">=3.11"
         assert "control>=0.10" in project["optional-dependencies"]["control"]
+
+
+def test_api_summaries_are_whole_sentences(monkeypatch):
+    """The API index's summary of every public name (autosummary's first sentence, with
+    the citation abbreviations docs/conf.py adds) does not stop at "Eq." or "Fig.": it is
+    the whole first sentence of the docstring's first paragraph."""
+    import ast
+    import inspect
+
+    autosummary = pytest.importorskip("sphinx.ext.autosummary")
+    from docutils.frontend import get_default_settings
+    from docutils.parsers.rst import Parser
+
+    import segrocket
+    import segrocket.paper
+    import segrocket.plotting
+
+    tree = ast.parse((DOCS / "conf.py").read_text(encoding="utf-8"))
+    extra = next(ast.literal_eval(node.value) for node in ast.walk(tree)
+                 if isinstance(node, ast.Assign)
+                 and getattr(node.targets[0], "id", "") == "CITATION_ABBREVIATIONS")
+    monkeypatch.setattr(autosummary, "WELL_KNOWN_ABBREVIATIONS",
+                        (*autosummary.WELL_KNOWN_ABBREVIATIONS, *extra))
+    settings = get_default_settings(Parser)
+    settings.report_level = 5  # quiet: autosummary parses fragments
+    bad = []
+    for module in (segrocket, segrocket.plotting, segrocket.paper):
+        for name in module.__all__:
+            obj = getattr(module, name)
+            doc = inspect.getdoc(obj) or ""
+            if not doc or not (inspect.isclass(obj) or inspect.isroutine(obj)):
+                continue  # data (their docstrings are their types')
+            summary = autosummary.extract_summary(doc.splitlines(), settings)
+            first = " ".join(doc.split("\n\n")[0].split())
+            cut = re.search(r"\b(Eqs?|Figs?|Sec|Ref|Thm|Tab)\.$", summary)
+            if cut or not first.startswith(summary.rstrip(".")):
+                bad.append(f"{module.__name__}.{name}: {summary!r}")
+    assert not bad, "\n".join(bad)
