@@ -196,3 +196,46 @@ def test_bode_without_python_control_is_a_clear_import_error(vega, monkeypatch):
     for plot in (plot_bode, plot_nyquist):
         with pytest.raises(ImportError, match=r"needs python-control: pip install"):
             plot(resp)
+
+
+def test_chain_labels_clear_the_boxes_and_weights_print_in_powers_of_ten(vega):
+    """No spring label overlaps a mass box (rendered extents, the default figure), and a
+    blend weight of 2e-8 is written 2.0 x 10^-8 in the force formula, not "2e-08"."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    import segrocket
+    from segrocket.plotting import plot_chains
+
+    w = np.array([0.3, 0.2, 0.15, 0.15, 0.1, 0.1])  # six masses: labels wider than the gaps
+    chains = {"six": segrocket.equivalent_chain(1e4 * np.array([0.0, 1, 3, 6, 10, 15]),
+                                                1e-6 * w, w),
+              "-f2,alpha2": segrocket.rocket_chain(vega, "-f2", "alpha2"),
+              "blend": segrocket.rocket_chain(vega, {"delta": 1.0, "f3": 2e-8}, "alpha1")}
+    fig = plot_chains(chains)
+    axes = fig.axes
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    for axis in axes:
+        boxes = [p.get_window_extent(renderer) for p in axis.patches]
+        springs = [t.get_window_extent(renderer) for t in axis.texts
+                   if t.get_text().startswith("$k_")]
+        assert springs and boxes
+        assert not any(s.overlaps(b) for s in springs for b in boxes)
+    formula = [t.get_text() for t in axes[2].texts if t.get_text().startswith("$f_0$ =")]
+    assert formula == [r"$f_0$ = $\delta$ + $2.0\times10^{-8}$ $f_3$"]
+    plt.close(fig)
+
+
+def test_step_response_legends_are_readable(vega):
+    """Fig. 4's legends at 8 pt or more (readable at notebook width)."""
+    import segrocket
+    from segrocket.plotting import plot_step_responses
+
+    fig = plot_step_responses({p: segrocket.simulate(vega, *p) for p in (("-f2", "alpha2"),)})
+    sizes = [t.get_fontsize() for ax in fig.axes if ax.get_legend()
+             for t in ax.get_legend().get_texts()]
+    assert sizes and min(sizes) >= 8
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)

@@ -69,7 +69,7 @@ def plot_blend_map(bmap: BlendMap, *, ax: Any = None) -> Any:
     axis.set_ylabel(r"margin min$|b_i c_i|$ / max$|b_i c_i|$")
     axis.set_xlim(0, 180)
     axis.grid(alpha=0.3, which="both")
-    axis.legend(fontsize=7, loc="best")
+    axis.legend(fontsize=8, loc="best")
     if ax is None:
         axis.set_title("Feasible two-actuator blends (Eq. 30/31); gaps: no chain")
         fig.tight_layout()

@@ -83,6 +83,17 @@ def _value(value: float, unit: str = "") -> str:
     return f"${sci_math(value)}$" + (f" {_unit(unit)}" if unit else "")
 
 
+def _weight(value: float) -> str:
+    r"""A blend weight's magnitude, 2 digits: ``0.3``, ``12``, or as mathtext
+    ``$2\times10^{-8}$`` outside [0.01, 1000); "" for 1."""
+    v = abs(value)
+    if v == 1:
+        return ""
+    if 0.01 <= v < 1000:
+        return f"{v:.2g} "
+    return f"${sci_math(v, 2)}$ "
+
+
 def _blend_text(weights: Mapping[str, float], sign: int = 1) -> str:
     """``-f2`` for a single signal, ``0.3 delta + f3`` (2 digits, as math) for a blend."""
     if len(weights) == 1 and next(iter(weights.values())) == 1.0:
@@ -90,7 +101,6 @@ def _blend_text(weights: Mapping[str, float], sign: int = 1) -> str:
     text = ""
     for name, value in weights.items():
         v = sign * value
-        number = "" if abs(v) == 1 else f"{abs(v):.2g} "
         joint = ("-" if v < 0 else "") if not text else (" - " if v < 0 else " + ")
-        text += f"{joint}{number}{name}"
-    return _math(text)
+        text += f"{joint}{_weight(v)}{_math(name)}"
+    return text

@@ -89,7 +89,7 @@ def plot_step_responses(responses: StepResponse | Mapping[str, StepResponse],
         if zoomed:  # room above the curves for the legend and the inset
             low, high = axis.get_ylim()
             axis.set_ylim(low, high + 0.9 * (high - low))
-            zoom = axis.inset_axes((0.5, 0.6, 0.48, 0.36))
+            zoom = axis.inset_axes((0.56, 0.6, 0.42, 0.36))  # right of the legend
             _draw_responses(zoom, resp, names, min(1.5 * max(t_sensor, 1.0), limit),
                             legend="")
             zoom.set_title("first seconds", fontsize=7, pad=2)
@@ -123,7 +123,7 @@ def _draw_responses(axis: Any, resp: StepResponse, names: Sequence[str], limit: 
     axis.set_xlim(0, limit)
     axis.grid(alpha=0.3)
     if legend:
-        axis.legend(fontsize=7, loc=legend)
+        axis.legend(fontsize=8, loc=legend)
 
 
 def plot_chains(chains: EquivalentChain | Mapping[str, EquivalentChain], *,
@@ -202,11 +202,11 @@ def _draw_chain(axis: Any, chain: EquivalentChain) -> None:
              if mass_unit or spring_unit else "")
     axis.text(left[-1] + sides[-1], -1.0, sensor + units, ha="right", va="top", fontsize=7,
               color="0.35")
-    for i, k in enumerate(chain.springs):
+    for i, k in enumerate(chain.springs):  # labels above both boxes: wider than the gap
         x0, x1 = left[i] + sides[i], left[i + 1]
         _spring(axis, x0, x1, 0.0, 0.09)
-        axis.text((x0 + x1) / 2, 0.2, f"$k_{{{i + 1}}}$ = {_value(k)}", ha="center",
-                  va="bottom", fontsize=8)
+        axis.text((x0 + x1) / 2, max(0.2, max(sides[i], sides[i + 1]) / 2 + 0.06),
+                  f"$k_{{{i + 1}}}$ = {_value(k)}", ha="center", va="bottom", fontsize=8)
     start = -1.3
     if chain.grounded:
         axis.plot([start, start], [-0.35, 0.35], color="0.25", lw=2)
@@ -225,7 +225,8 @@ def _draw_chain(axis: Any, chain: EquivalentChain) -> None:
     axis.text(-1.5, arrow_y + 0.1, "$f_0$" + (f" = {source}" if source else ""),
               fontsize=8, color="C3", va="bottom")
     axis.set_xlim(-1.6, left[-1] + sides[-1] + 0.3)
-    axis.set_ylim(-1.2, 0.75 if len(chain.input_weights) <= 1 else 0.9)
+    axis.set_ylim(-1.2, max(0.75 if len(chain.input_weights) <= 1 else 0.9,
+                            sides.max() / 2 + 0.3))
     axis.set_aspect("equal")
     axis.axis("off")
 
@@ -407,7 +408,7 @@ def plot_convergence(study: ConvergenceStudy, *, ax: Any = None) -> Any:
     a.set_xlabel("segments $N$")
     a.set_ylabel("relative error" + (" (vs finite elements)" if ref else " (vs extrapolated)"))
     a.grid(alpha=0.3, which="both")
-    a.legend(fontsize=7)
+    a.legend(fontsize=8)
     settle = np.array([r.settling_time for r in study.rows])
     ok = np.isfinite(settle)
     b.plot(ns[ok], settle[ok], "o-", ms=4, label=_math(f"({study.pair[0]}, {study.pair[1]})"))
