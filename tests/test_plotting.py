@@ -239,3 +239,29 @@ def test_step_response_legends_are_readable(vega):
     import matplotlib.pyplot as plt
 
     plt.close(fig)
+
+
+def test_stability_map_legend_names_only_what_is_visible():
+    """The default map scales the real-part axis to the modes that lose stability; a mode
+    drawn outside that range is listed as off scale, every other one has points in view
+    (the 16-segment beam of notebook 03, where mode 4 lies above the axis)."""
+    import numpy as np
+
+    import segrocket
+    from segrocket.plotting import plot_stability_map
+
+    beam = segrocket.beam_parameters(16, length=30.0, mass=1.5e5, EI=6e8, thrust=2.3e6)
+    smap = segrocket.stability_map(16, beam, n_thrusts=21)
+    fig = plot_stability_map(smap)
+    axis = fig.axes[0]
+    low, high = axis.get_ylim()
+    labels = [t.get_text() for t in axis.get_legend().get_texts()]
+    assert any("off scale" in label for label in labels)
+    for line in axis.lines:
+        if line.get_label().startswith("mode"):
+            y = np.asarray(line.get_ydata())
+            visible = bool(np.any((y >= low) & (y <= high)))
+            assert visible != ("off scale" in line.get_label()), line.get_label()
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)

@@ -332,6 +332,10 @@ def plot_stability_map(smap: StabilityMap, *, modes: int | None = None, ax: Any 
     if modes is None:
         top = float(np.abs(lam[:, :involved].real).max())
         a.set_ylim(-0.3 * top, 1.3 * top)
+        low, high = a.get_ylim()
+        for line, values in zip(a.lines, lam.real.T, strict=True):  # say which are off scale
+            if not np.any((values >= low) & (values <= high)):
+                line.set_label(f"{line.get_label()} (off scale)")
     for axis in (a, b):
         axis.axvline(crit.thrust / 1e6, color="C3", ls="--", lw=1)
         axis.set_xlabel("thrust $T$ [MN]")
