@@ -110,6 +110,13 @@ def test_loop_round_trips_to_the_same_matrices_and_response(vega, options):
         assert np.array_equal(again.y[name], y), name
     plant = MechanicalPlant.from_dict(_json(loop.plant.to_dict()))
     assert np.array_equal(plant.M, loop.plant.M) and plant.names == loop.plant.names
+    assert plant.inputs == loop.plant.inputs and np.array_equal(plant.E, loop.plant.E)
+    assert plant.stations == loop.plant.stations
+    t = np.linspace(0.0, 1.0, 51)
+    push = {loop.plant.inputs[-1]: np.sin(3.0 * t)}  # a disturbance on the last input
+    a = loop.forced_response(t, reference=1.0, disturbances=push)
+    b = back.forced_response(t, reference=1.0, disturbances=push)
+    assert all(np.array_equal(a.y[k], b.y[k]) for k in a.y)
 
 
 @pytest.mark.parametrize(("cls", "data", "error", "match"), [

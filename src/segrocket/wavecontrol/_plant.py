@@ -6,18 +6,22 @@ driven on the chain's input (a single input or a blend) and sensed by its output
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from .._display import html_table, name_list
-from .._errors import ShapeError
+from .._errors import DataError, NameLookupError, ShapeError
 from .._validation import FloatArray, check_type, freeze
 from ..core._chain import EquivalentChain
 from ..model._numeric import NumericRocket
+from ..model._stations import Stations, stations_of
 
-__all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors"]
+__all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors", "chain_vectors",
+           "input_name"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,6 +44,24 @@ class MechanicalPlant:
         ``theta, phi1, ...`` for a rocket).
     D : ndarray, shape (n, n)
         Damping (the rocket model's dashpots; zero by default and for a chain).
+    inputs : tuple of str
+        Names of the plant's external inputs, the disturbances a loop's
+        :meth:`~segrocket.ClosedLoop.forced_response` takes besides its
+        actuator: for a rocket its inputs (``delta, f1, ...``) and a torque
+        ``torque_<attitude>`` [N m] on the body of every attitude output; empty
+        for a chain.
+    E : ndarray, shape (n, len(inputs))
+        Their generalised forces: ``M q'' + D q' + K q = b f0 + E d``. A torque
+        on the body of attitude ``alpha_j = C_j q`` does the virtual work
+        ``tau C_j dq``: its column is ``C_j^T``.
+    weights : ndarray, shape (len(inputs),)
+        The actuator in these inputs, ``b = E @ weights`` (the chain's input
+        weights times its sign; zero on the torques).
+    stations : object or None
+        Where a stacked rocket's signals sit along it (from its description),
+        so that inputs can be named by station (``"f@20"``: the thruster
+        nearest 20 m; ``"torque@4.5"``: the torque on the body holding 4.5 m);
+        ``None`` for other plants.
 
     Examples
     --------
@@ -57,13 +79,22 @@ class MechanicalPlant:
     names: tuple[str, ...]
     coordinates: tuple[str, ...] = ()
     D: FloatArray | None = None
+    inputs: tuple[str, ...] = ()
+    E: FloatArray | None = None
+    weights: FloatArray | None = None
+    stations: Stations | None = None
 
     def __post_init__(self) -> None:
         n = np.shape(self.M)[0]
         if self.D is None:
             object.__setattr__(self, "D", np.zeros((n, n)))
+        p = len(self.inputs)
+        if self.E is None:
+            object.__setattr__(self, "E", np.zeros((n, p)))
+        if self.weights is None:
+            object.__setattr__(self, "weights", np.zeros(p))
         shapes = {"M": (n, n), "K": (n, n), "b": (n,), "c": (n,), "Y": (len(self.names), n),
-                  "D": (n, n)}
+                  "D": (n, n), "E": (n, p), "weights": (p,)}
         for key, shape in shapes.items():
             if np.shape(getattr(self, key)) != shape:
                 raise ShapeError(f"plant {key} must have shape {shape}, "
@@ -73,7 +104,7 @@ class MechanicalPlant:
         if len(self.coordinates) != n:
             raise ShapeError(f"plant coordinates must name {n} coordinates, got "
                              f"{len(self.coordinates)}")
-        freeze(self, arrays=tuple(shapes), names=("names", "coordinates"))
+        freeze(self, arrays=tuple(shapes), names=("names", "coordinates", "inputs"))
 
     def __repr__(self) -> str:
         return (f"MechanicalPlant(n={self.n}, M q'' + D q' + K q = b f0; "
@@ -111,9 +142,17 @@ class MechanicalPlant:
         ('x1', 'x2')
         """
         from .._io import encode
+        optional: dict[str, Any] = {}
+        if self.inputs:
+            optional.update({"inputs": list(self.inputs), "E": encode(self.E),
+                             "weights": encode(self.weights)})
+        if self.stations is not None:
+            optional["stations"] = {"length": encode(self.stations.length),
+                                    "spans": encode(dict(self.stations.spans)),
+                                    "points": encode(dict(self.stations.points))}
         return {"kind": "MechanicalPlant",
                 **{key: encode(getattr(self, key)) for key in ("M", "K", "D", "b", "c", "Y")},
-                "names": list(self.names), "coordinates": list(self.coordinates)}
+                "names": list(self.names), "coordinates": list(self.coordinates), **optional}
 
     @classmethod
     def from_dict(cls, data: Any) -> MechanicalPlant:
@@ -147,13 +186,31 @@ class MechanicalPlant:
         >>> bool((MechanicalPlant.from_dict(plant.to_dict()).K == plant.K).all())
         True
         """
-        from .._io import check_kind, decode_array, field, names
+        from .._io import check_kind, decode_array, decode_float, field, names
         kind = "MechanicalPlant"
         data = check_kind(data, kind)
         arrays = {key: decode_array(key, field(data, key, kind), ndim)
                   for key, ndim in (("M", 2), ("K", 2), ("D", 2), ("b", 1), ("c", 1), ("Y", 2))}
+        inputs: tuple[str, ...] = ()
+        E = weights = None
+        if "inputs" in data:
+            inputs = names(data, "inputs", kind)
+            E = decode_array("E", field(data, "E", kind), 2)
+            weights = decode_array("weights", field(data, "weights", kind), 1)
+        stations = None
+        if "stations" in data:
+            raw = field(data, "stations", kind)
+            if not isinstance(raw, Mapping):
+                raise DataError(f"{kind} stations must be a mapping, got {raw!r}")
+            stations = Stations(
+                decode_float("stations length", field(raw, "length", kind)),
+                {str(k): tuple(decode_array(f"stations span {k!r}", v, 1).tolist())
+                 for k, v in field(raw, "spans", kind).items()},
+                {str(k): decode_float(f"stations point {k!r}", v)
+                 for k, v in field(raw, "points", kind).items()})
         return cls(arrays["M"], arrays["K"], arrays["b"], arrays["c"], arrays["Y"],
-                   names(data, "names", kind), names(data, "coordinates", kind), arrays["D"])
+                   names(data, "names", kind), names(data, "coordinates", kind), arrays["D"],
+                   inputs, E, weights, stations)
 
     def to_control(self) -> Any:
         """The plant as a named ``control.StateSpace`` (python-control).
@@ -244,22 +301,33 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
     Parameters
     ----------
     rocket : NumericRocket
+        The model the loop is closed around: the chain's own model, or any other
+        model of the same vehicle (another number of segments, another distribution,
+        with damping) when both are segmented rockets (models with stations, see
+        :mod:`segrocket.model._stations`).
     chain : EquivalentChain
-        The chain of one of the rocket's pairs or blends (from :func:`rocket_chain`):
-        the plant input is ``sign * sum_k w_k B[:, k]``, the sensor ``sum_i v_i C[i]``.
+        The chain of one of a rocket's pairs or blends (from :func:`rocket_chain`, on
+        every mode or a reduced model): the plant input is ``sign * sum_k w_k B[:, k]``,
+        the sensor ``sum_i v_i C[i]``. On another model each of the chain's inputs and
+        outputs is moved to its station there (``chain.stations``): an attitude sensor
+        to the segment that holds its station, a thruster to the thruster nearest its
+        station, the engine's gimbal to the gimbal.
 
     Returns
     -------
     MechanicalPlant
-        Reported positions: every segment attitude ``alpha1..alphaN`` and
-        the chain positions ``x = P q`` (named ``x1..xN``).
+        Reported positions: every segment attitude ``alpha1..alphaN`` and, on the
+        chain's own model, the chain positions ``x = P q`` (named ``x1..xn``).
 
     Raises
     ------
     ArgumentTypeError
         Arguments of the wrong kind, or a chain not built from a rocket pair.
     ShapeError
-        A chain of another size than the rocket.
+        A chain of another model than ``rocket`` without stations to move it by, or of a
+        vehicle of another length.
+    NameLookupError
+        A signal of the chain that ``rocket`` has no counterpart of.
 
     See Also
     --------
@@ -272,19 +340,118 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
     >>> plant = rocket_plant(vega, rocket_chain(vega, "-f3", "alpha3"))
     >>> plant.names
     ('alpha1', 'alpha2', 'alpha3', 'x1', 'x2', 'x3')
+
+    The 3-segment design flown on a 6-segment model of the same vehicle:
+
+    >>> from segrocket import rocket_matrices
+    >>> fine = rocket_matrices(6, {"m": 2.5e4, "I": 6.25e4, "h": 5.0, "k": 1.2e8, "T": 2.3e6})
+    >>> plant = rocket_plant(fine, rocket_chain(vega, "-f3", "alpha3"))
+    >>> plant.names  # alpha3 (20..30 m) reads segment 5 of 6 (20..25 m), f3 moves to f6
+    ('alpha1', 'alpha2', 'alpha3', 'alpha4', 'alpha5', 'alpha6')
+    >>> plant.c.tolist() == fine.C[4].tolist(), plant.b.tolist() == (-fine.B[:, 6]).tolist()
+    (True, True)
     """
     check_type("rocket", rocket, NumericRocket)
     check_type("chain", chain, EquivalentChain, " (see rocket_chain)")
     if not chain.input:
         raise ShapeError("rocket_plant needs the chain of a rocket pair (see rocket_chain); "
                          "this chain was built from raw modal data")
-    if chain.P.shape != rocket.M.shape:
-        raise ShapeError(f"chain of size {chain.n} for a rocket of {rocket.n_segments} segments")
-    w, v = blend_vectors(rocket, chain)
-    Y = np.vstack([rocket.C, chain.P])
-    names = (*rocket.outputs, *(f"x{k + 1}" for k in range(chain.n)))
+    w, v, own = chain_vectors(rocket, chain)
+    if own:
+        Y = np.vstack([rocket.C, chain.P])
+        names = (*rocket.outputs, *(f"x{k + 1}" for k in range(chain.n)))
+    else:
+        Y, names = np.array(rocket.C, dtype=float), tuple(rocket.outputs)
+    attitudes = _attitudes(rocket)
+    inputs = (*rocket.inputs, *(f"torque_{rocket.outputs[i]}" for i in attitudes))
+    E = np.hstack([rocket.B, rocket.C[attitudes].T])
+    weights = np.r_[chain.sign * w, np.zeros(len(attitudes))]
     return MechanicalPlant(rocket.M, rocket.K, chain.sign * (rocket.B @ w), v @ rocket.C, Y,
-                           names, rocket.coordinates, rocket.D)
+                           names, rocket.coordinates, rocket.D, inputs, E, weights,
+                           stations_of(rocket.description))
+
+
+def input_name(plant: MechanicalPlant, name: object) -> str:
+    """The plant input ``name`` names: itself, or for a name by station (``"f@20"``,
+    ``"torque@4.5"``) the input there; a NameLookupError listing the inputs otherwise."""
+    from .._validation import lookup_name
+    from ..model._stations import is_station_name
+    if isinstance(name, str) and name in plant.inputs:
+        return name
+    if plant.stations is not None and is_station_name(name):
+        assert isinstance(name, str)
+        stem, _, where = name.partition("@")
+        if stem.strip() == "torque":
+            try:
+                float(where)
+            except ValueError:
+                raise NameLookupError(f"input {name!r}: a torque by station reads "
+                                      f"torque@<station in m>, e.g. 'torque@4.5'") from None
+            bodies = tuple(k[len("torque_"):] for k in plant.inputs if k.startswith("torque_"))
+            stems = {_stem(b) for b in bodies if plant.stations.station(b) is not None}
+            if len(stems) == 1:
+                body, _s = plant.stations.resolve(f"{stems.pop()}@{where}", bodies, "output")
+                return f"torque_{body}"
+        else:
+            rocket_inputs = tuple(k for k in plant.inputs if not k.startswith("torque_"))
+            return plant.stations.resolve(name, rocket_inputs, "input")[0]
+    lookup_name(name, plant.inputs, "input")
+    raise AssertionError  # (lookup_name raised)
+
+
+def _stem(name: str) -> str:
+    """``name`` without its trailing digits (``alpha`` of ``alpha3``)."""
+    return name.rstrip("0123456789")
+
+
+def _attitudes(rocket: NumericRocket) -> list[int]:
+    """Indices of the outputs that are a body's absolute attitude (not a slosh sensor)."""
+    sensors = getattr(rocket.description, "sensors", None)
+    if not sensors:
+        return list(range(len(rocket.outputs)))
+    slosh = {sensor.name for sensor in sensors if sensor.slosh is not None}
+    return [i for i, name in enumerate(rocket.outputs) if name not in slosh]
+
+
+def chain_vectors(rocket: NumericRocket, chain: EquivalentChain
+                  ) -> tuple[FloatArray, FloatArray, bool]:
+    """``(w, v, own)``: the chain's input and output weights over ``rocket``'s inputs and
+    outputs, moved by station when ``rocket`` is another model of the vehicle, and whether
+    ``rocket`` is the chain's own model (its coordinates, so that ``x = P q`` applies).
+
+    Raises
+    ------
+    ShapeError, NameLookupError
+        As for :func:`rocket_plant`.
+    """
+    own = chain.P.shape[1] == rocket.n_segments and chain.coordinates == rocket.coordinates
+    stations = stations_of(rocket.description) if chain.stations else None
+    if stations is not None:
+        if not math.isclose(stations.length, chain.length, rel_tol=1e-9):
+            raise ShapeError(f"the chain is of a {chain.length:g} m vehicle and the rocket is "
+                             f"{stations.length:g} m long: a design moves by station only to "
+                             f"a model of the same vehicle")
+        return (*_moved(rocket, chain, stations), own)
+    if own:
+        return (*blend_vectors(rocket, chain), own)
+    raise ShapeError(f"chain of a model with {chain.P.shape[1]} coordinates "
+                     f"({name_list(chain.coordinates)}) for a rocket of "
+                     f"{rocket.n_segments} ({name_list(rocket.coordinates)}): a design "
+                     f"moves to another model by the stations of its signals, which only "
+                     f"segmented rockets have")
+
+
+def _moved(rocket: NumericRocket, chain: EquivalentChain, stations: Stations
+           ) -> tuple[FloatArray, FloatArray]:
+    """The chain's input and output weights moved by station onto ``rocket``."""
+    w, v = np.zeros(len(rocket.inputs)), np.zeros(len(rocket.outputs))
+    for name, value in chain.input_weights.items():
+        here = stations.move(name, chain.stations.get(name), rocket.inputs, "input")
+        w[rocket.input_index(here)] += value
+    for name, value in chain.output_weights.items():
+        here = stations.move(name, chain.stations.get(name), rocket.outputs, "output")
+        v[rocket.output_index(here)] += value
+    return w, v
 
 
 def blend_vectors(rocket: NumericRocket, chain: EquivalentChain) -> tuple[FloatArray, FloatArray]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, Protocol, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -21,35 +21,65 @@ from .._validation import (
 )
 from ..core._rocket_chain import rocket_chain
 from ..core._weights import BlendSpec
+from ..model._engine import NonlinearMultibody
 from ..model._numeric import NumericRocket
-from ._closed_loop import check_sensor_delay, close_loop
+from ._closed_loop import ClosedLoop, check_sensor_delay, close_loop
 from ._controller import wbc
-from ._nonlinear_loop import NonlinearPlant, nonlinear_step_response
+from ._forced import ForcedResponse
+from ._nonlinear_loop import NonlinearPlant, nonlinear_forced_response, nonlinear_step_response
 from ._plant import rocket_plant
 from ._step import StepResponse, analyse, default_duration, step_response
 
 __all__ = ["simulate", "RobustnessStudy", "robustness_study"]
 
 
+@overload
+def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
+             omega: float | None = ..., k0: float | None = ..., actuator_lag: float = ...,
+             sensor_delay: float = ..., r: float = ..., t_end: float | None = ...,
+             plant: NumericRocket | NonlinearPlant | None = ...,
+             saturation: Mapping[str, float] | None = ...,
+             rate_limit: Mapping[str, float] | None = ..., modes: int | None = ...,
+             max_frequency: float | None = ..., reference: None = None,
+             disturbances: None = None) -> StepResponse: ...
+@overload
+def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
+             omega: float | None = ..., k0: float | None = ..., actuator_lag: float = ...,
+             sensor_delay: float = ..., r: float = ..., t_end: float | None = ...,
+             plant: NumericRocket | NonlinearPlant | None = ...,
+             saturation: Mapping[str, float] | None = ...,
+             rate_limit: Mapping[str, float] | None = ..., modes: int | None = ...,
+             max_frequency: float | None = ..., reference: Any = ...,
+             disturbances: Mapping[str, Any] | None = ...) -> StepResponse | ForcedResponse: ...
 def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              omega: float | None = None, k0: float | None = None, actuator_lag: float = 0.0,
              sensor_delay: float = 0.0, r: float = 1.0, t_end: float | None = None,
-             plant: NonlinearPlant | None = None,
+             plant: NumericRocket | NonlinearPlant | None = None,
              saturation: Mapping[str, float] | None = None,
-             rate_limit: Mapping[str, float] | None = None) -> StepResponse:
+             rate_limit: Mapping[str, float] | None = None, modes: int | None = None,
+             max_frequency: float | None = None, reference: Any = None,
+             disturbances: Mapping[str, Any] | None = None
+             ) -> StepResponse | ForcedResponse:
     """WBC step response of the full rocket for one actuator/sensor pair (Fig. 4).
 
-    The chain of ``(input, output)`` (:func:`rocket_chain`) tunes the
-    controller (:func:`wbc`, ``omega = sqrt(k1/m1)``, ``k0 = k1`` unless
-    given); the loop is closed around the rocket in physical coordinates with
-    the input sign of Eq. 31. Reported: every segment attitude and the chain
-    positions ``x = P q``.
+    The chain of ``(input, output)`` (:func:`rocket_chain`, on every mode of
+    ``rocket`` or a reduced model of it) tunes the controller (:func:`wbc`,
+    ``omega = sqrt(k1/m1)``, ``k0 = k1`` unless given); the loop is closed
+    around the rocket, or the truth model ``plant``, in physical coordinates
+    with the input sign of Eq. 31. Reported: every segment attitude and, on the
+    design model, the chain positions ``x = P q``.
 
     With a nonlinear ``plant`` or actuator limits the same controller (designed on the
     linear ``rocket``) drives the plant in a numerical integration (DOP853, rtol 1e-9;
     :mod:`segrocket.wavecontrol._nonlinear_loop`): ``y`` is in the outputs' units (rad),
     ``final`` is the simulated end value and the settling times and overshoot are relative
     to ``r``; ``actuators`` holds the input histories.
+
+    With a ``reference`` signal or ``disturbances`` the result is the
+    :class:`ForcedResponse` to them on ``linspace(0, t_end, 2001)``, from rest: exact
+    (:meth:`ClosedLoop.forced_response`, the signals linear between the samples) for the
+    linear plant without limits, integrated as above (the functions evaluated at every
+    step of the integrator) otherwise.
 
     Parameters
     ----------
@@ -77,24 +107,46 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         Simulated time [s] (default: from the slowest closed-loop mode of the linear loop).
         A simulated loop is integrated over at most 20 000 periods
         of its fastest closed-loop mode.
-    plant : NonlinearNumericRocket or NonlinearMultibody, optional
-        The nonlinear plant to close the loop around, default the linear ``rocket``: the
+    plant : NumericRocket, NonlinearNumericRocket or NonlinearMultibody, optional
+        The truth model to close the loop around, default the linear ``rocket``. A linear
+        model of the same vehicle with any number of segments (or damping, or other
+        numbers): the design's actuator and sensor move to it by station (see
+        :func:`rocket_plant`), and the response is exact as for the design model. Or a
+        nonlinear plant: the
         Kane rocket (:func:`derive_nonlinear`, ``.numeric(params)``) or any description's
         :meth:`Multibody.nonlinear` (slosh masses, trees of bodies, torques). Its
-        coordinates and inputs must be the design model's, by name and in order (e.g.
+        coordinates and inputs are the design model's, by name and in order (e.g.
         ``rocket = description.numeric()``, ``plant = description.nonlinear()``; the
-        plant may differ in its numbers, to test robustness). The outputs reported are
-        the design model's sensors ``C q`` at the plant's state.
+        plant may differ in its numbers, to test robustness), or it is the
+        :meth:`Multibody.nonlinear` of another segmented model of the vehicle, which
+        the design drives and reads by station as a linear truth model. The outputs
+        reported are the plant's sensors ``C q`` at its state (the design model's
+        when they share coordinates); ``saturation`` and ``rate_limit`` name the plant's
+        inputs.
     saturation : mapping of str to float, optional
         Magnitude limits of the physical inputs, e.g. ``{"delta": 0.1}`` (rad) or
         ``{"f3": 2e5}`` (N). For a blend, each input's limit bounds the command by
         ``limit / |weight|``.
     rate_limit : mapping of str to float, optional
         Rate limits of the inputs [units/s]; needs ``actuator_lag > 0``.
+    modes, max_frequency : optional
+        Design on a reduced model: the rigid mode and the first ``modes`` elastic modes,
+        or those up to ``max_frequency`` [rad/s] (see :func:`rocket_chain`).
+    reference : float or callable, optional
+        A reference signal instead of the step ``r`` (then leave ``r`` at 1): a
+        number (a step) or a function of t [s] returning a number.
+    disturbances : mapping of str to float or callable, optional
+        Disturbance signals (numbers or functions of t) by the names of
+        :attr:`ClosedLoop.disturbance_names` of the loop around the plant: ``"u"`` at
+        the actuator command (limited with it), a rocket input (``"f2"``; the loop's
+        own actuator at its command) or a torque ``"torque_alpha3"`` [N m] on that
+        body (in the nonlinear plant the generalised force ``C_j^T tau``, exact since
+        its attitudes are ``C q``).
 
     Returns
     -------
-    StepResponse
+    StepResponse or ForcedResponse
+        A :class:`ForcedResponse` when ``reference`` or ``disturbances`` is given.
 
     Raises
     ------
@@ -129,6 +181,17 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     >>> bool(abs(big.actuators["delta"]).max() <= 0.1)
     True
 
+    A design on the rigid mode and two elastic modes of a 10-segment model, flown on
+    a damped 40-segment model of the same 30 m vehicle:
+
+    >>> from segrocket import beam_parameters, rocket_matrices
+    >>> beam = {"length": 30.0, "mass": 1.5e5, "EI": 6e8, "thrust": 2.3e6}
+    >>> design = rocket_matrices(10, beam_parameters(10, **beam))
+    >>> truth = rocket_matrices(40, {**beam_parameters(40, **beam), "zeta": 0.005})
+    >>> resp = simulate(design, "delta", "alpha1", modes=2, plant=truth)
+    >>> resp.stable, len(resp.y), round(resp.final["alpha40"], 9)
+    (True, 40, 1.0)
+
     A description flown nonlinearly (here with a slosh pendulum), designed on its own
     linear model:
 
@@ -139,14 +202,33 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     ...                 t_end=5.0)
     >>> resp.plant, resp.y["alpha1"].shape
     ('nonlinear', (2001,))
+
+    A torque pulse [N m] on the top segment of the nonlinear rocket, whose rotation the
+    loop stops at an offset [mrad]:
+
+    >>> import numpy as np
+    >>> pulse = lambda t: np.interp(t, [0.0, 0.5, 1.0], [1e4, 1e4, 0.0])
+    >>> gust = simulate(vega, "delta", "alpha1", plant=derive_nonlinear(3).numeric(),
+    ...                 disturbances={"torque_alpha3": pulse}, t_end=5.0)
+    >>> gust.plant, list(gust.inputs), round(gust.final["alpha3"] * 1e3, 3)
+    ('nonlinear', ['torque_alpha3'], 0.404)
     """
     check_type("rocket", rocket, NumericRocket, " (see SymbolicRocket.numeric)")
     check_sensor_delay(sensor_delay)
-    chain = rocket_chain(rocket, input, output)
+    chain = rocket_chain(rocket, input, output, modes=modes, max_frequency=max_frequency)
     controller = wbc(chain, omega=omega, k0=k0)
-    loop = close_loop(rocket_plant(rocket, chain), controller, actuator_lag=actuator_lag,
+    linear_truth = isinstance(plant, NumericRocket)
+    if linear_truth and (saturation is not None or rate_limit is not None):
+        raise TuningError("saturation and rate_limit are simulated on a nonlinear plant or "
+                          "on the design model; a linear truth model of another size "
+                          "takes the exact linear response only")
+    loop = close_loop(rocket_plant(plant if isinstance(plant, NumericRocket) else rocket,
+                                   chain), controller, actuator_lag=actuator_lag,
                       sensor_delay=sensor_delay)
-    if plant is None and saturation is None and rate_limit is None:
+    if reference is not None or disturbances is not None:
+        return _forced(loop, rocket, chain, controller, plant, r, t_end, saturation,
+                       rate_limit, reference, disturbances)
+    if (plant is None or linear_truth) and saturation is None and rate_limit is None:
         return step_response(loop, r, t_end=t_end)
     r = real_number("r", r, error=TuningError)
     if r == 0:
@@ -157,9 +239,53 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     duration = default_duration(loop) if t_end is None else positive_number(
         "t_end", t_end, error=TuningError, unit="s")
     _check_work(loop, duration)
+    assert not isinstance(plant, NumericRocket)  # a linear truth model returned above
+    if isinstance(plant, NonlinearMultibody) and plant.coordinates != rocket.coordinates:
+        # another model of the vehicle: the loop reads and drives it by station, through
+        # the names and rows of its own linear model
+        rocket = plant.model.numeric()
+        _check_work(close_loop(rocket_plant(rocket, chain), controller,
+                               actuator_lag=actuator_lag), duration)
     return nonlinear_step_response(rocket, chain, controller, plant, r=r, saturation=saturation,
                                    rate_limit=rate_limit, actuator_lag=loop.actuator_lag,
                                    t_end=duration)
+
+
+def _forced(loop: ClosedLoop, rocket: NumericRocket, chain: Any, controller: Any,
+            plant: NumericRocket | NonlinearPlant | None, r: object, t_end: float | None,
+            saturation: Mapping[str, float] | None, rate_limit: Mapping[str, float] | None,
+            reference: object, disturbances: object) -> ForcedResponse:
+    """:func:`simulate` with signals: the exact linear response, or the integrated loop."""
+    from ._forced import simulated_signals
+    if real_number("r", r, error=TuningError) != 1.0:
+        raise TuningError(f"give either the step r (here {r!r}) or a reference signal or "
+                          f"disturbances, not both: leave r at 1 and give "
+                          f"reference={r!r} for the step")
+    duration = default_duration(loop) if t_end is None else positive_number(
+        "t_end", t_end, error=TuningError, unit="s")
+    grid = np.linspace(0.0, duration, 2001)
+    if isinstance(plant, NumericRocket) or (plant is None and saturation is None
+                                            and rate_limit is None):
+        signals = simulated_signals(loop, reference, disturbances, len(rocket.inputs), grid)
+        on_grid = signals.on_grid(grid)
+        return loop.forced_response(
+            grid, reference=on_grid.get("r"),
+            disturbances={k: v for k, v in on_grid.items() if k != "r"} or None)
+    if loop.sensor_delay:
+        raise TuningError("sensor_delay is supported for the exact linear response only; "
+                          "simulate the nonlinear or saturated loop without it")
+    _check_work(loop, duration)
+    if isinstance(plant, NonlinearMultibody) and plant.coordinates != rocket.coordinates:
+        # another model of the vehicle (as for the step): its own linear model names the
+        # inputs and attitudes the signals act on
+        rocket = plant.model.numeric()
+        loop = close_loop(rocket_plant(rocket, chain), controller,
+                          actuator_lag=loop.actuator_lag)
+        _check_work(loop, duration)
+    signals = simulated_signals(loop, reference, disturbances, len(rocket.inputs), grid)
+    return nonlinear_forced_response(rocket, chain, controller, plant, signals=signals,
+                                     saturation=saturation, rate_limit=rate_limit,
+                                     actuator_lag=loop.actuator_lag, t_end=duration)
 
 
 #: The simulated (integrated) loop runs for at most this many periods of its fastest
