@@ -7,13 +7,14 @@ driven on the chain's input (a single input or a blend) and sensed by its output
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from .._display import html_table, name_list
-from .._errors import NameLookupError, ShapeError
+from .._errors import DataError, NameLookupError, ShapeError
 from .._validation import FloatArray, check_type, freeze
 from ..core._chain import EquivalentChain
 from ..core._weights import blend_label
@@ -124,6 +125,96 @@ class MechanicalPlant:
                                 f"M q'' + D q' + K q = b f0, "
                                 f"sensor x1 = c q; reported {', '.join(self.names[:8])}"
                                 f"{', ...' if len(self.names) > 8 else ''}{more}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """Strict-JSON dictionary of the plant (``kind`` ``"MechanicalPlant"``).
+
+        Returns
+        -------
+        dict
+            ``M, K, D, b, c, Y`` as (nested) lists, ``names``, ``coordinates``.
+
+        See Also
+        --------
+        from_dict
+
+        Examples
+        --------
+        >>> from segrocket import MechanicalPlant, chain_plant, equivalent_chain
+        >>> plant = chain_plant(equivalent_chain([0.0, 2.0], [0.5, 0.5], [1.0, 1.0]))
+        >>> MechanicalPlant.from_dict(plant.to_dict()).names
+        ('x1', 'x2')
+        """
+        from .._io import encode
+        optional: dict[str, Any] = {}
+        if self.inputs:
+            optional.update({"inputs": list(self.inputs), "E": encode(self.E),
+                             "weights": encode(self.weights)})
+        if self.stations is not None:
+            optional["stations"] = {"length": encode(self.stations.length),
+                                    "spans": encode(dict(self.stations.spans)),
+                                    "points": encode(dict(self.stations.points))}
+        return {"kind": "MechanicalPlant",
+                **{key: encode(getattr(self, key)) for key in ("M", "K", "D", "b", "c", "Y")},
+                "names": list(self.names), "coordinates": list(self.coordinates), **optional}
+
+    @classmethod
+    def from_dict(cls, data: Any) -> MechanicalPlant:
+        """The plant written by :meth:`to_dict`.
+
+        Parameters
+        ----------
+        data : mapping
+            A parsed :meth:`to_dict`.
+
+        Returns
+        -------
+        MechanicalPlant
+
+        Raises
+        ------
+        ArgumentTypeError
+            ``data`` not a mapping.
+        DataError, ShapeError
+            A missing key, arrays that are not rectangular lists of numbers or of
+            inconsistent shapes, or another ``kind``.
+
+        See Also
+        --------
+        to_dict
+
+        Examples
+        --------
+        >>> from segrocket import MechanicalPlant, chain_plant, equivalent_chain
+        >>> plant = chain_plant(equivalent_chain([0.0, 2.0], [0.5, 0.5], [1.0, 1.0]))
+        >>> bool((MechanicalPlant.from_dict(plant.to_dict()).K == plant.K).all())
+        True
+        """
+        from .._io import check_kind, decode_array, decode_float, field, names
+        kind = "MechanicalPlant"
+        data = check_kind(data, kind)
+        arrays = {key: decode_array(key, field(data, key, kind), ndim)
+                  for key, ndim in (("M", 2), ("K", 2), ("D", 2), ("b", 1), ("c", 1), ("Y", 2))}
+        inputs: tuple[str, ...] = ()
+        E = weights = None
+        if "inputs" in data:
+            inputs = names(data, "inputs", kind)
+            E = decode_array("E", field(data, "E", kind), 2)
+            weights = decode_array("weights", field(data, "weights", kind), 1)
+        stations = None
+        if "stations" in data:
+            raw = field(data, "stations", kind)
+            if not isinstance(raw, Mapping):
+                raise DataError(f"{kind} stations must be a mapping, got {raw!r}")
+            stations = Stations(
+                decode_float("stations length", field(raw, "length", kind)),
+                {str(k): tuple(decode_array(f"stations span {k!r}", v, 1).tolist())
+                 for k, v in field(raw, "spans", kind).items()},
+                {str(k): decode_float(f"stations point {k!r}", v)
+                 for k, v in field(raw, "points", kind).items()})
+        return cls(arrays["M"], arrays["K"], arrays["b"], arrays["c"], arrays["Y"],
+                   names(data, "names", kind), names(data, "coordinates", kind), arrays["D"],
+                   inputs, E, weights, stations)
 
     def to_control(self) -> Any:
         """The plant as a named ``control.StateSpace`` (python-control).
