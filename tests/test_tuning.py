@@ -31,6 +31,7 @@ def vega():
     ({"phase_margin": -1.0}, r"phase_margin must be in \[0, 180\)"),
     ({"delay_margin": -1e-3}, "delay_margin must be >= 0"),
     ({"actuator": -0.1}, "actuator must be >= 0"),
+    ({"actuator": "servo"}, "actuator must be a"),
 ])
 def test_requirements_are_checked_before_the_search(vega, kwargs, match):
     with pytest.raises(TuningError, match=match):

@@ -50,6 +50,7 @@ from ..model._numeric import NumericRocket
 from ._closed_loop import ClosedLoop, close_loop
 from ._controller import WBCController, wbc
 from ._plant import MechanicalPlant, rocket_plant
+from ._servo import Servo
 from ._step import StepResponse, analyse, step_response
 
 __all__ = ["WBCDesign", "tune_wbc"]
@@ -163,7 +164,7 @@ class _Trial:
 
 def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              plant: NumericRocket | None = None, modes: int | None = None,
-             actuator: float | None = None, gain_margin: float = 2.0,
+             actuator: Servo | float | None = None, gain_margin: float = 2.0,
              phase_margin: float = 30.0, delay_margin: float = 0.0) -> WBCDesign:
     """The fastest-settling WBC tuning that keeps the given margins on a truth model.
 
@@ -181,8 +182,10 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         to it by station (:func:`rocket_plant`).
     modes : int, optional
         Design on a reduced model (:func:`rocket_chain`'s ``modes``).
-    actuator : float, optional
-        Time constant [s] of a first-order actuator lag (default: ideal).
+    actuator : Servo or float, optional
+        The actuator model of the loop: a :class:`Servo` (its limits are not part of
+        the linear loop the margins are of), or the time constant [s] of a first-order
+        lag (default: ideal).
     gain_margin : float, default 2
         Required (upper) gain margin, a factor >= 1.
     phase_margin : float, default 30
@@ -235,9 +238,9 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     if not 0 <= need["phase_margin"] < 180:
         raise TuningError(f"phase_margin must be in [0, 180) deg, got "
                           f"{need['phase_margin']!r}")
-    lag = 0.0 if actuator is None else positive_number("actuator", actuator,
-                                                       error=TuningError, allow_zero=True,
-                                                       unit="s")
+    servo = actuator if isinstance(actuator, Servo) else None
+    lag = 0.0 if actuator is None or servo is not None else positive_number(
+        "actuator", actuator, error=TuningError, allow_zero=True, unit="s")
     chain = rocket_chain(rocket, input, output, modes=modes)
     rule = wbc(chain)
     full = rocket_plant(truth, chain)
@@ -248,8 +251,8 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     def trial(a: float, b: float) -> _Trial:
         key = (round(a, 9), round(b, 9))
         if key not in trials:
-            trials[key] = _evaluate(2.0 ** a, 2.0 ** b, chain, rule, surrogate or full, lag,
-                                    need, attitudes)
+            trials[key] = _evaluate(2.0 ** a, 2.0 ** b, chain, rule, surrogate or full,
+                                    (lag, servo), need, attitudes)
         return trials[key]
 
     grid = [trial(a, b) for a in _GRID for b in _GRID]
@@ -270,7 +273,8 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     evaluations = len(trials)
     if surrogate is not None:
         ranked = sorted((t for t in trials.values() if t.feasible), key=lambda t: t.settling)
-        checked = [_evaluate(t.rho, t.kappa, chain, rule, full, lag, need, attitudes)
+        checked = [_evaluate(t.rho, t.kappa, chain, rule, full, (lag, servo), need,
+                             attitudes)
                    for t in ranked[:_VERIFIED]]
         evaluations += len(checked)
         passed = [t for t in checked if t.feasible]
@@ -309,13 +313,13 @@ def _surrogate(plant: MechanicalPlant, truth: NumericRocket, cutoff: float
 
 
 def _evaluate(rho: float, kappa: float, chain: EquivalentChain, rule: WBCController,
-              plant: MechanicalPlant, lag: float, need: Mapping[str, float],
-              attitudes: list[str]) -> _Trial:
+              plant: MechanicalPlant, actuator: tuple[float, Servo | None],
+              need: Mapping[str, float], attitudes: list[str]) -> _Trial:
     """One tuning: stability, then margins, then (when they are met) the step response."""
     t = _Trial(rho, kappa)
     try:
         controller = wbc(chain, omega=rho * rule.omega, k0=kappa * rule.k0)
-        loop = close_loop(plant, controller, actuator_lag=lag)
+        loop = close_loop(plant, controller, actuator_lag=actuator[0], actuator=actuator[1])
         if not analyse(loop, 1.0).stable:
             return t
         t.margins = loop.margins()
