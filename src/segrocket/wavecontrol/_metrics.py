@@ -34,6 +34,14 @@ the second differences over the interval and :data:`_REACH` samples on either
 side (more than a period) reach at least ``4 sin^2(w dt / 2) / (w dt)^2
 cos(pi / 6) >= 0.59`` of ``dt^2 max |y''|``, so ``dt^2 / 8 max |y''| <= 0.21
 max |second difference|``; the bound used is half of it (a margin of 2.4).
+With modes the samples do not resolve (faster than ``2 pi / (3 dt)``), the
+response is ``s + c + g``: ``s`` the resolved modes, ``c`` a constant, ``g``
+the oscillating part of the others, ``|g| <= G(t)`` (a bound the caller gives,
+non-increasing in t). Then ``s`` rises above its end values by at most ``0.21
+max |second difference of s|``, those differ from the samples' by at most ``4
+G``, and ``|g| <= G`` at the ends and between them: the rise of the response is
+at most ``0.5 max |second difference| + 4 G`` (G at the window's first knot), and
+the evaluated intervals are cut into pieces whose nodes resolve every mode.
 The screening is by blocks of :data:`_BLOCK` samples: a block's
 maximum and minimum decide first, with the coarser bound ``|second
 difference| <= 2 (max - min)`` over the blocks the intervals' windows reach;
@@ -54,8 +62,8 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 from .._validation import FloatArray
 
-__all__ = ["SETTLING_BAND", "NODES", "FIT", "NodeValues", "locate", "batch_maximum",
-           "batch_last_crossing"]
+__all__ = ["SETTLING_BAND", "NODES", "FIT", "NodeValues", "FastBound", "locate",
+           "batch_maximum", "batch_last_crossing"]
 
 #: Settling band: |y - y_final| <= 2 % of the step.
 SETTLING_BAND = 0.02
@@ -74,14 +82,21 @@ _CURVATURE = 0.5
 _PEAK_FLOOR = 1e-12
 #: Intervals evaluated at once (their states: ``_CHUNK`` times the loop's order doubles).
 _CHUNK = 8192
+#: The unresolved modes' bound ``G`` enters the rise bound of an interval as ``_FAST G``
+#: (module notes).
+_FAST = 4.0
 
 #: ``nodes(ks, rows)``: the response of row ``rows[p]`` at the NODES equispaced points of
 #: knot interval ``ks[p]`` (ends included), shape (P, NODES).
 NodeValues = Callable[[np.ndarray, np.ndarray], FloatArray]
+#: ``fast(times)``: a bound on the oscillating part of the unresolved modes of every row at
+#: ``times``, shape (R, len(times)), non-increasing in time.
+FastBound = Callable[[FloatArray], FloatArray]
 
 
 def locate(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValues,
-           sampled: bool = False) -> tuple[FloatArray, FloatArray]:
+           sampled: bool = False, *, pieces: int = 1, fast: FastBound | None = None,
+           peak_tol: float = 0.0) -> tuple[FloatArray, FloatArray]:
     """Settling times and overshoots [%] of the rows of ``y``, located between the knots.
 
     Parameters
@@ -94,28 +109,45 @@ def locate(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValues,
         Final values (non-zero): the band is ``SETTLING_BAND |final|``, the overshoot is
         in the direction of ``sign(final)``.
     nodes : callable
-        ``nodes(ks, rows)`` -> (P, NODES) values at the equispaced points of the
-        intervals ``[t[ks], t[ks + 1]]`` of the rows ``rows`` (indices into ``y``).
+        ``nodes(ks, rows)`` -> (P, (NODES - 1) pieces + 1) values at the equispaced
+        points of the intervals ``[t[ks], t[ks + 1]]`` of the rows ``rows`` (indices into
+        ``y``): NODES nodes on each of ``pieces`` equal pieces of an interval.
     sampled : bool, default False
-        Whether the knots sample the response at least 3 times per period of its
-        fastest mode: it is then screened by blocks of :data:`_BLOCK` knots with the
-        curvature bound of the module notes. Otherwise (the knots of an integrator: no
-        bound) every interval that can matter is evaluated.
+        Whether the knots sample the response at least 3 times per period of every mode
+        but those ``fast`` bounds: it is then screened by blocks of :data:`_BLOCK` knots
+        with the curvature bound of the module notes. Otherwise (the knots of an
+        integrator: no bound) every interval that can matter is evaluated.
+    pieces : int, default 1
+        Pieces per interval on which the response is fitted (each piece's nodes resolve
+        every mode of the response).
+    fast : callable, optional
+        ``fast(times)`` -> (R, len(times)): a bound on the oscillating part of the modes
+        the knots do not resolve, non-increasing in time (module notes); with it
+        ``sampled`` knots are screened with that part as a bounded perturbation.
 
     Returns
     -------
     settling : ndarray, shape (R,)
     overshoot : ndarray, shape (R,)
     """
-    screen = _Screen(y, _BLOCK if sampled else None)
-    return (_settling(t, y, finals, nodes, screen), _overshoot(y, finals, nodes, screen))
+    screen = _Screen(y, _BLOCK if sampled else None, t, fast)
+    return (_settling(t, y, finals, nodes, screen, pieces),
+            _overshoot(y, finals, nodes, screen, pieces, peak_tol))
+
+
+def _fits(values: FloatArray, pieces: int) -> FloatArray:
+    """Monomial coefficients of every piece of ``values`` (P, (NODES - 1) pieces + 1),
+    piece by piece: shape (P pieces, NODES)."""
+    idx = (NODES - 1) * np.arange(pieces)[:, None] + np.arange(NODES)[None, :]
+    return np.asarray(values[:, idx].reshape(-1, NODES) @ FIT.T)
 
 
 class _Screen:
     """Blocks of ``m`` knots of every row: their maxima and minima (R, M), coarse bounds
     on the rise over each block, and the fine bounds of the intervals of some blocks."""
 
-    def __init__(self, y: FloatArray, block: int | None) -> None:
+    def __init__(self, y: FloatArray, block: int | None, t: FloatArray,
+                 fast: FastBound | None = None) -> None:
         R, n = y.shape
         self.y, self.n = y, n
         self.bounded = block is not None
@@ -129,6 +161,12 @@ class _Screen:
         # those reach
         self.pad = _REACH + 2
         self.r = -(-self.pad // m)
+        # the unresolved modes' share of the rise bound of the intervals whose windows
+        # start in each block, (R, M): _FAST times their bound at the window's first knot
+        self.fast = np.zeros((R, self.M))
+        if fast is not None and self.bounded:
+            first = np.maximum(np.arange(self.M) * m - self.pad, 0)
+            self.fast = _FAST * np.asarray(fast(t[first]))
 
     def spread(self, a: FloatArray, fn: np.ufunc) -> FloatArray:
         """``fn`` (maximum or minimum) of ``a`` (R, M) over the blocks within ``r``."""
@@ -144,7 +182,7 @@ class _Screen:
         if not self.bounded:
             return np.full(self.hi.shape, np.inf)
         wide = self.spread(self.hi, np.maximum) - self.spread(self.lo, np.minimum)
-        return np.asarray(2.0 * _CURVATURE * wide)
+        return np.asarray(2.0 * _CURVATURE * wide + self.spread(self.fast, np.maximum))
 
     def intervals(self, rows: np.ndarray, blocks: np.ndarray
                   ) -> tuple[FloatArray, FloatArray, np.ndarray]:
@@ -162,11 +200,11 @@ class _Screen:
         second = np.abs(win[:, 2:] - 2.0 * win[:, 1:-1] + win[:, :-2])
         second[(k[:, 1:-1] <= 0) | (k[:, 1:-1] >= n - 1)] = 0.0
         gain = _CURVATURE * sliding_window_view(second, 2 * _REACH + 2, axis=1).max(axis=2)
-        return ends, np.asarray(gain), kint
+        return ends, np.asarray(gain + self.fast[rows, blocks][:, None]), kint
 
 
 def _settling(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValues,
-              screen: _Screen) -> FloatArray:
+              screen: _Screen, pieces: int) -> FloatArray:
     n, m = screen.n, screen.m
     band = SETTLING_BAND * np.abs(finals)
     # the last knot outside the band: the last block outside, the last knot in it
@@ -201,11 +239,8 @@ def _settling(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValue
                 continue
             chosen = np.sort(keys[live])
             ks, rows = chosen % n, chosen // n
-            coef = nodes(ks, rows) @ FIT.T
-            ones = np.ones(rows.size)
-            excess = np.maximum(batch_maximum(coef, ones) - finals[rows],
-                                batch_maximum(coef, -ones) + finals[rows])
-            hit = excess > band[rows]
+            hit = (_excess(_fits(nodes(ks, rows), pieces), np.repeat(finals[rows], pieces))
+                   .reshape(-1, pieces) > band[rows, None]).any(axis=1)
             np.maximum.at(last, rows[hit], ks[hit])
     out[(last < 0) & np.isnan(out)] = 0.0
     active = np.flatnonzero(np.isnan(out))
@@ -214,8 +249,15 @@ def _settling(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValue
     # the last crossing of either edge of the band in that interval (the polynomial can
     # leave on one side and come back from the other)
     ks = last[active]
-    coef = nodes(ks, active) @ FIT.T
     f_a, b_a = finals[active], band[active]
+    # the last piece of the interval whose polynomial leaves the band (the first if none:
+    # its first node, the last knot outside, is outside)
+    coef = _fits(nodes(ks, active), pieces).reshape(ks.size, pieces, NODES)
+    leaves = _excess(coef.reshape(-1, NODES), np.repeat(f_a, pieces)).reshape(
+        ks.size, pieces) > b_a[:, None]
+    _any, piece = _last_true(leaves)
+    piece = np.where(_any, piece, 0)
+    coef = coef[np.arange(ks.size), piece]
     both = batch_last_crossing(np.vstack([coef, coef]), np.concatenate([f_a + b_a, f_a - b_a]))
     x = np.fmax(both[:ks.size], both[ks.size:])
     grazing = np.flatnonzero(np.isnan(x))
@@ -225,19 +267,28 @@ def _settling(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValue
         up, x_up = _maximum(coef[grazing], ones)
         down, x_down = _maximum(coef[grazing], -ones)
         x[grazing] = np.where(up - f_a[grazing] >= down + f_a[grazing], x_up, x_down)
-    h = t[ks + 1] - t[ks]
-    out[active] = t[ks] + 0.5 * h * (x + 1.0)
+    h = (t[ks + 1] - t[ks]) / pieces
+    out[active] = t[ks] + h * piece + 0.5 * h * (x + 1.0)
     return out
 
 
+def _excess(coef: FloatArray, finals: FloatArray) -> FloatArray:
+    """The largest ``|p(x) - final|`` of every row's polynomial on [-1, 1]."""
+    ones = np.ones(coef.shape[0])
+    return np.maximum(batch_maximum(coef, ones) - finals, batch_maximum(coef, -ones) + finals)
+
+
 def _overshoot(y: FloatArray, finals: FloatArray, nodes: NodeValues,
-               screen: _Screen) -> FloatArray:
+               screen: _Screen, pieces: int, peak_tol: float) -> FloatArray:
     n = screen.n
     sign = np.sign(finals)
     tops = np.where(sign[:, None] > 0, screen.hi, -screen.lo)  # block maxima of sign * y
     best = tops.max(axis=1)
     # only a peak above the final value counts (the overshoot is 0 otherwise)
     need = np.maximum(best, np.abs(finals) * (1.0 + _PEAK_FLOOR))
+    # an interval is evaluated only if it can beat the best peak by more than the tolerance
+    slack = peak_tol * np.abs(finals)
+    need = need + slack
     maybe = screen.spread(tops, np.maximum) + screen.coarse() >= need[:, None]
     pa, pb = np.nonzero(maybe)
     if pa.size:
@@ -255,13 +306,15 @@ def _overshoot(y: FloatArray, finals: FloatArray, nodes: NodeValues,
         for start in range(0, order.size, _CHUNK):
             part = order[start:start + _CHUNK]
             rows = keys[part] // n
-            live = part[upper[part] >= np.maximum(best, need)[rows]]
+            live = part[upper[part] >= np.maximum(best + slack, need)[rows]]
             if live.size:
                 chosen = np.sort(keys[live])
                 ks, rows = chosen % n, chosen // n
-                peaks = batch_maximum(nodes(ks, rows) @ FIT.T, sign[rows])
+                peaks = batch_maximum(_fits(nodes(ks, rows), pieces),
+                                      np.repeat(sign[rows], pieces)).reshape(-1, pieces)
+                peaks = peaks.max(axis=1)
                 np.maximum.at(best, rows, peaks)
-            if upper[part[-1]] < np.maximum(best, need).min():
+            if upper[part[-1]] < np.maximum(best + slack, need).min():
                 break
     return np.asarray(np.maximum(0.0, best - np.abs(finals)) / np.abs(finals) * 100.0)
 

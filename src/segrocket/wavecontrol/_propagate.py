@@ -22,7 +22,10 @@ at least 3 samples per period of the fastest resolved mode (``w dt <= 2.1``)
 the interpolation error is below ~1e-10 of that mode's amplitude (``(w
 dt)^12 / 12!`` times the node polynomial, ``<= 2e-5``), so crossings and
 extrema found as roots of the interpolant are accurate to far better than
-1e-6 s.
+1e-6 s. A grid that resolves only the slower modes is evaluated on ``pieces``
+equal pieces of each interval instead (12 nodes per piece, the powers of one
+``expm`` over ``dt / (11 pieces)`` times the output rows); :func:`fast_modes`
+bounds the modes it does not resolve.
 """
 
 from __future__ import annotations
@@ -30,10 +33,11 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
+from .._errors import IllConditionedError
 from .._validation import FloatArray
 from ._metrics import NODES
 
-__all__ = ["Propagation", "propagate", "balance"]
+__all__ = ["Propagation", "propagate", "balance", "FastModes", "fast_modes"]
 
 #: Most runs of samples; the stack of their propagators holds at most _STACK numbers.
 _MAX_RUNS = 64
@@ -61,7 +65,7 @@ class Propagation:
     """
 
     def __init__(self, A: FloatArray, B: FloatArray, Y: FloatArray, t_end: float,
-                 n_samples: int) -> None:
+                 n_samples: int, pieces: int = 1) -> None:
         N = A.shape[0]
         N1 = N + 1
         # work in balanced coordinates z = T z_b: expm of a balanced matrix is accurate even
@@ -72,13 +76,26 @@ class Propagation:
         self.n = n_samples
         self.dt = t_end / (n_samples - 1)
         self.t = np.linspace(0.0, t_end, n_samples)
+        self.pieces = pieces
         aug = np.zeros((N1, N1))
         aug[:N, :N], aug[:N, N] = A, B
-        # propagator over dt / (NODES - 1): its powers give the states at equispaced points
-        # of every sample interval (interpolation nodes) and, NODES - 1 of them, one sample
-        sub = _augmented(scipy.linalg.expm(aug * (self.dt / (NODES - 1))))
-        nodes = _powers(sub, NODES)
-        E = _augmented(nodes[-1])  # [[Phi, Gamma], [0, 1]]
+        # propagator over dt / ((NODES - 1) pieces): its powers give the states at the
+        # equispaced nodes of every piece of a sample interval and, NODES - 1 of them, one
+        # piece; ``pieces`` pieces make a sample
+        sub = _augmented(scipy.linalg.expm(aug * (self.dt / ((NODES - 1) * pieces))))
+        Ya = np.hstack([Y, np.zeros((Y.shape[0], 1))])
+        if pieces == 1:
+            nodes = _powers(sub, NODES)
+            E = _augmented(nodes[-1])  # [[Phi, Gamma], [0, 1]]
+            # every output row times the node propagators: the values at the nodes of
+            # interval k are RE[row] @ u_k (:meth:`node_values`)
+            self._RE = np.matmul(Ya, nodes).transpose(1, 0, 2)  # (n_out, NODES, N1)
+        else:
+            # the sample propagator by its own expm (not as a power of the node propagator:
+            # the samples' rounding grows with the powers taken); the rows times the node
+            # propagators directly (not the stack of the propagators: n_out <~ N1)
+            E = _augmented(scipy.linalg.expm(aug * self.dt))
+            self._RE = _row_powers(Ya, sub, (NODES - 1) * pieces + 1)
         m = max(1, min(_MAX_RUNS, n_samples, _STACK // (N1 * N1)))
         M = -(-n_samples // m)
         self.stride = M
@@ -96,15 +113,11 @@ class Propagation:
         self._U = U
         # E^(jM), j < m: the propagators from the first run of samples to the others
         self._pw = _powers(_augmented(np.linalg.matrix_power(E, M)), m)
-        Ya = np.hstack([Y, np.zeros((Y.shape[0], 1))])
         R = np.matmul(Ya, self._pw).transpose(1, 0, 2)  # (n_out, m, N1): Y E^(jM)
         # y[o, jM + i] = R[o, j] . u_i: every output sample as one matrix product, laid out
         # in time order
         flat = (R.reshape(Y.shape[0] * m, N1) @ U).reshape(Y.shape[0], m * M)
         self.y = flat[:, :n_samples]
-        # every output row times the node propagators: the values at the nodes of interval k
-        # are RE[row] @ u_k (:meth:`node_values`)
-        self._RE = np.matmul(Ya, nodes).transpose(1, 0, 2)  # (n_out, NODES, N1)
 
     def _states(self, ks: np.ndarray) -> FloatArray:
         """The (balanced, augmented) states at samples ``ks``, shape (N1, P): one product
@@ -112,7 +125,8 @@ class Propagation:
         j, i = np.divmod(ks, self.stride)
         states = np.empty((self._U.shape[0], ks.size))
         for jj, sel in _groups(j):
-            states[:, sel] = self._pw[jj] @ self._U[:, i[sel]]
+            # (the first run's states are kept as they are: E^0 = I)
+            states[:, sel] = self._pw[jj] @ self._U[:, i[sel]] if jj else self._U[:, i[sel]]
         return states
 
     def state(self, k: int) -> FloatArray:
@@ -130,8 +144,10 @@ class Propagation:
         return np.asarray(Vb @ self._states(ks[ks < self.n]))
 
     def node_values(self, ks: np.ndarray, rows: np.ndarray) -> FloatArray:
-        """Output ``rows[p]`` at the NODES equispaced points of ``[t_ks[p], t_ks[p] + dt]``
-        (ends included) for every p at once: shape ``(P, NODES)``.
+        """Output ``rows[p]`` at the ``(NODES - 1) pieces + 1`` equispaced points of
+        ``[t_ks[p], t_ks[p] + dt]`` (ends included) for every p at once: shape ``(P,
+        (NODES - 1) pieces + 1)``, the NODES nodes of piece ``j`` in columns ``(NODES - 1) j
+        ..  (NODES - 1) (j + 1)``.
 
         The states at the interval starts take one matrix product per run of samples
         (:meth:`_states`), the node values one product per output row (its node
@@ -139,7 +155,7 @@ class Propagation:
         ks = np.asarray(ks, dtype=np.int64)
         rows = np.asarray(rows, dtype=np.int64)
         states = self._states(ks)
-        values = np.empty((ks.size, NODES))
+        values = np.empty((ks.size, self._RE.shape[1]))
         for row, sel in _groups(rows):
             values[sel] = (self._RE[row] @ states[:, sel]).T
         return values
@@ -161,6 +177,24 @@ def _augmented(E: FloatArray) -> FloatArray:
     return E
 
 
+def _row_powers(Y: FloatArray, E: FloatArray, count: int) -> FloatArray:
+    """``Y E^0 .. Y E^(count - 1)`` as an (n_rows, count, n) array, by doubling (one product
+    of the rows found so far with ``E^h`` per doubling)."""
+    rows, n = Y.shape
+    out = np.empty((count, rows, n))
+    out[0] = Y
+    have = 1
+    step = E  # E^have
+    while have < count:
+        take = min(have, count - have)
+        out[have:have + take] = (out[:take].reshape(take * rows, n) @ step).reshape(
+            take, rows, n)
+        have += take
+        if have < count:
+            step = step @ step
+    return out.transpose(1, 0, 2)
+
+
 def _powers(E: FloatArray, count: int) -> FloatArray:
     """``E^0 .. E^(count - 1)`` as a (count, n, n) stack, by doubling (one product of the
     whole stack with ``E^h`` per doubling)."""
@@ -178,7 +212,68 @@ def _powers(E: FloatArray, count: int) -> FloatArray:
     return out
 
 
+class FastModes:
+    """A bound on the oscillating part of the step response's modes faster than a cutoff.
+
+    For ``z' = A z + B`` from 0 with distinct eigenvalues ``lambda_i`` (eigenvectors ``V``
+    of the balanced matrix), output ``o`` is ``sum_i c_oi beta_i / lambda_i (exp(lambda_i
+    t) - 1)`` (``c = Y V``, ``beta = V^-1 B``). The modes above the cutoff add a constant
+    (exact for any interpolating polynomial) and ``g_o(t) = sum_i c_oi beta_i / lambda_i
+    exp(lambda_i t)``, ``|g_o(t)| <= sum_i |c_oi beta_i / lambda_i| exp(Re lambda_i t)``.
+    The computed decomposition is accurate to about ``n eps kappa(V)`` of the modal sums
+    (first-order eigenvector perturbation, Golub and Van Loan, *Matrix Computations*, 4th
+    ed., 2013, Sec. 7.2): the amplitudes are enlarged by that factor and a floor of it
+    times every mode's ``|c_oi beta_i / lambda_i|`` is added.
+
+    Attributes: ``rates`` (n_f,) the ``Re lambda_i`` of the fast modes, ``amps`` (n_out,
+    n_f), ``floor`` (n_out,), ``count`` (distinct fast modes, conjugate pairs once).
+    """
+
+    def __init__(self, rates: FloatArray, amps: FloatArray, floor: FloatArray,
+                 count: int) -> None:
+        self.rates, self.amps, self.floor, self.count = rates, amps, floor, count
+
+    def bound(self, times: FloatArray, rows: np.ndarray | None = None) -> FloatArray:
+        """The bound at ``times`` for output ``rows`` (default all), shape (R, len(times))."""
+        amps = self.amps if rows is None else self.amps[rows]
+        floor = self.floor if rows is None else self.floor[rows]
+        grow = np.exp(np.multiply.outer(self.rates, np.asarray(times, dtype=float)))
+        return np.asarray(amps @ grow + floor[:, None])
+
+
+def fast_modes(A: FloatArray, B: FloatArray, Y: FloatArray, cutoff: float) -> FastModes:
+    """:class:`FastModes` of ``z' = A z + B``, outputs ``Y z``, above ``cutoff`` [rad/s].
+
+    Raises
+    ------
+    IllConditionedError
+        If the eigenvectors are too ill-conditioned (``n eps kappa(V) > 1e-3``) to bound
+        the fast modes.
+    """
+    Ab, t = balance(A)
+    Bb, Yb = B / t, Y * t[None, :]
+    lam, V = scipy.linalg.eig(Ab)
+    n = lam.size
+    kappa = float(np.linalg.cond(V))
+    rel = n * float(np.finfo(float).eps) * kappa
+    if not np.isfinite(rel) or rel > 1e-3:
+        raise IllConditionedError(
+            f"the closed-loop eigenvectors (condition number {kappa:.3g}) cannot bound the "
+            f"modes faster than {cutoff:.4g} rad/s (n eps kappa = {rel:.3g} > 1e-3): sample "
+            f"every mode (raise n_samples or lower t_end)")
+    beta = np.linalg.solve(V, Bb)
+    big = float(np.abs(lam).max()) if n else 0.0
+    live = np.abs(lam) > 1e3 * n * float(np.finfo(float).eps) * big  # (not the rigid zeros)
+    amp = np.zeros((Yb.shape[0], n))
+    amp[:, live] = np.abs((Yb @ V[:, live]) * (beta[live] / lam[live])[None, :])
+    fast = np.abs(lam) > cutoff
+    count = int(np.sum(fast & (lam.imag >= 0)))
+    return FastModes(lam.real[fast].copy(), amp[:, fast] * (1.0 + rel), rel * amp.sum(axis=1),
+                     count)
+
+
 def propagate(A: FloatArray, B: FloatArray, Y: FloatArray, t_end: float,
-              n_samples: int) -> Propagation:
-    """The step response ``Y z(t)`` of ``z' = A z + B`` on ``linspace(0, t_end, n_samples)``."""
-    return Propagation(A, B, Y, t_end, n_samples)
+              n_samples: int, pieces: int = 1) -> Propagation:
+    """The step response ``Y z(t)`` of ``z' = A z + B`` on ``linspace(0, t_end, n_samples)``,
+    evaluated between samples on ``pieces`` pieces of every sample interval."""
+    return Propagation(A, B, Y, t_end, n_samples, pieces)

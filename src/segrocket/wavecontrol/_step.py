@@ -24,7 +24,7 @@ from .._validation import (
 )
 from ._closed_loop import ClosedLoop
 from ._metrics import SETTLING_BAND, locate
-from ._propagate import balance, propagate
+from ._propagate import balance, fast_modes, propagate
 
 __all__ = ["StepResponse", "step_response", "SETTLING_BAND", "analyse", "default_duration"]
 
@@ -33,9 +33,17 @@ _ROWS = 12
 #: Lag and delay poles this many times faster than every other closed-loop mode are
 #: negligible: the ideal loop is propagated (``step_response`` Notes).
 _NEGLIGIBLE = 1e8
-#: The most samples of a step response (by default: four per period of the fastest
-#: resolved closed-loop mode over ``t_end``, from 2001 up to this).
+#: The most samples of a step response.
 MAX_SAMPLES = 2_000_001
+#: The most pieces a sample interval is cut into for the modes the samples do not resolve
+#: (an explicit grid coarser than that is refused by the sampling rule).
+MAX_PIECES = 16
+#: The pieces of the default grid of a loop whose fastest mode needs more than
+#: _DEFAULT_SAMPLES samples.
+_DEFAULT_PIECES = 8
+#: With modes the samples do not resolve, overshoots are certified to this fraction of
+#: |final| (their ripple on a settled tail would make every tail interval a candidate).
+PEAK_TOL_FAST = 1e-4
 #: The most samples chosen by default (a model whose fastest mode needs more is refused
 #: by the sampling rule, naming the n_samples it needs).
 _DEFAULT_SAMPLES = 400_001
@@ -181,17 +189,22 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
         Number of samples, 2 .. 2 000 001. By default 4 per period of the
         fastest closed-loop mode of the plant and controller (modes of the
         lag and delay models, which are damped, are not resolved), at least
-        2001, at most 400 001 (a response whose histories would take more than 4 GiB,
-        16 bytes per sample and output, is refused before it starts). The
-        sampling must give at least 3 samples per period of that mode (metrics are
-        located between samples, on the analytic response, so they do not depend
-        on the grid).
+        2001; when that is more than 400 001, 3 per period of 1/8 of that mode's
+        frequency (at most 400 001; the faster modes are then not resolved by the
+        samples, see Notes). A response whose histories would take more than 4 GiB,
+        16 bytes per sample and output, is refused before it starts. The
+        sampling must give at least 3 samples per period of 1/16 of the fastest
+        mode's frequency (metrics are located between samples, on the analytic
+        response, so they do not depend on the grid).
 
     Returns
     -------
     StepResponse
         Settling times and overshoots are located between the samples, on the
-        analytic response (accurate to far below 1e-6 s).
+        analytic response (to far below 1e-6 s when the response itself is
+        accurate to ~1e-9 of the step; see Notes for stiff loops). With modes the
+        samples do not resolve, overshoots are certified to ``PEAK_TOL_FAST`` =
+        1e-4 of ``|final|`` (reported at most that much below the peak).
 
     Raises
     ------
@@ -200,10 +213,12 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     TuningError
         If ``r`` is zero or not a finite real number, ``t_end`` is not a
         positive finite number, ``n_samples`` not an integer in range, or the
-        sampling is too coarse for the fastest closed-loop mode.
+        sampling is too coarse for the fastest closed-loop mode (the message gives
+        the bound of the modes it leaves unresolved).
     IllConditionedError
         If the final values disagree with the end of the simulated response
-        although the loop is at rest.
+        although the loop is at rest, or the eigenvectors are too ill-conditioned
+        to bound the modes the samples do not resolve.
 
     See Also
     --------
@@ -239,6 +254,22 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     (:mod:`segrocket.wavecontrol._propagate`); settling times and overshoots
     are located by the shared metric locator (:mod:`segrocket.wavecontrol._metrics`).
 
+    A grid of step ``dt`` resolves the modes up to ``w_r = 2 pi / (3 dt)``. When
+    a faster mode (up to ``w_max``) remains, every evaluated sample interval is cut
+    into ``p = ceil(w_max / w_r)`` pieces (at most 16) whose nodes resolve every
+    mode, and the screening of the samples treats the faster modes as a bounded
+    perturbation: with ``c = Y V``, ``beta = V^-1 B`` from the eigenvectors of the
+    balanced matrix, their oscillating part is at most ``sum |c_oi beta_i /
+    lambda_i| exp(Re lambda_i t)`` (plus the eigenvectors' rounding, ``n eps
+    kappa(V)`` of every mode's amplitude), which widens the curvature bound of the
+    samples by 4 times that bound (:mod:`segrocket.wavecontrol._metrics`). These
+    modes are not negligible in general: in the 30 m beam at N = 200 the bound of
+    the modes above 1e4 rad/s is ~6e-3 of the final value at 0.1 s and ~1e-7 at
+    10 s. Such a stiff loop (eigenvector condition number ~3e6 there) also limits
+    the samples themselves: their rounding grows with the number of steps, to
+    ~1e-7 of the step at 2 s on the default grid of that beam, which moves its
+    settling time by ~3e-7 s (against a long-double reference).
+
     Examples
     --------
     >>> from segrocket import chain_plant, close_loop, derive, rocket_chain, step_response, wbc
@@ -263,27 +294,47 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     # the output histories and their unit-step copy: 16 bytes per sample and output
     per_sample = 16.0 * loop.Yz.shape[0]
     if n_samples is None:
-        n_samples = int(np.clip(t_end * fastest / (2 * np.pi) * 4, 2001, _DEFAULT_SAMPLES))
+        periods = t_end * fastest / (2 * np.pi)
+        n_samples = int(max(2001, periods * 4))
+        if n_samples > _DEFAULT_SAMPLES:
+            # too many to resolve every mode: resolve the modes up to 1/_DEFAULT_PIECES of
+            # the fastest; the faster ones are bounded, and evaluated on pieces (Notes)
+            n_samples = int(np.clip(np.ceil(periods * 3 / _DEFAULT_PIECES) + 1, 2001,
+                                    _DEFAULT_SAMPLES))
     check_work(f"a step response of {n_samples} samples of {loop.Yz.shape[0]} outputs",
                n_samples * per_sample, error=TuningError,
                hint="lower t_end, or reduce the model (its fastest mode sets the sampling)")
     dt = t_end / (n_samples - 1)
-    if dt * fastest > 2 * np.pi / 3:
-        raise TuningError(
-            f"t_end = {t_end:g} s with {n_samples} samples gives a step of {dt:.3g} s, coarser "
-            f"than a third of the fastest closed-loop period {2 * np.pi / fastest:.3g} s: "
-            f"lower t_end or raise n_samples (to at least "
-            f"{int(np.ceil(t_end * fastest / (2 * np.pi) * 3)) + 1})")
     # lag and delay blocks more than _NEGLIGIBLE times faster than every resolved mode
     # move the responses by less than their rounding in the full (stiff) matrix does
     # (Notes): the ideal loop is propagated instead
     fast_blocks = (loop.dc_loop is not None and slow.size > 0
                    and loop.fast_pole > _NEGLIGIBLE * float(np.abs(slow).max()))
     run = loop.dc_loop if fast_blocks and loop.dc_loop is not None else loop
+    # the samples resolve the modes up to `resolved` (3 samples per period); faster ones are
+    # bounded and every evaluated interval is cut into pieces that resolve them (Notes)
+    resolved = 2 * np.pi / (3 * dt)
+    pieces = max(1, int(np.ceil(fastest / resolved)))
     # the response to a unit step, scaled by r at the end (metrics do not depend on r);
     # one BLAS thread for these dense products of moderate order (_threads)
     with blas_threads(run.A.shape[0]):
-        prop = propagate(run.A, run.B, run.Yz, t_end, n_samples)
+        fast = None
+        if pieces > 1:
+            fast = fast_modes(run.A, run.B, run.Yz, resolved)
+        if pieces > MAX_PIECES:
+            assert fast is not None
+            scale = np.maximum(np.abs(an.finals), np.finfo(float).tiny)
+            share = fast.bound(np.array([0.0, t_end])) / scale[:, None]
+            raise TuningError(
+                f"t_end = {t_end:g} s with {n_samples} samples gives a step of {dt:.3g} s, "
+                f"coarser than a third of the fastest closed-loop period "
+                f"{2 * np.pi / fastest:.3g} s by more than {MAX_PIECES} times: the "
+                f"{fast.count} modes faster than {resolved:.4g} rad/s (not resolved by the "
+                f"samples) reach {np.nanmax(share[:, 0]):.3g} of the final value at t = 0 "
+                f"and {np.nanmax(share[:, 1]):.3g} at t_end (bound); lower t_end or raise "
+                f"n_samples (to at least "
+                f"{int(np.ceil(t_end * fastest / (2 * np.pi) * 3 / MAX_PIECES)) + 1})")
+        prop = propagate(run.A, run.B, run.Yz, t_end, n_samples, pieces)
         unit = prop.y
         # velocities at every block start and at the end (enough for the at-rest verdict)
         V = prop.velocities(run.Vz)
@@ -293,8 +344,12 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
         ok = an.stable & np.isfinite(finals) & (finals != 0)
         if np.any(ok):
             rows = np.flatnonzero(ok)
+            bound = None if fast is None else (
+                lambda times, f=fast: f.bound(times, rows))
             times, peaks = locate(prop.t, unit if ok.all() else unit[rows], finals[rows],
-                                  lambda ks, sel: prop.node_values(ks, rows[sel]), sampled=True)
+                                  lambda ks, sel: prop.node_values(ks, rows[sel]), sampled=True,
+                                  pieces=pieces, fast=bound,
+                                  peak_tol=0.0 if fast is None else PEAK_TOL_FAST)
             for j, i in enumerate(rows):
                 settle[loop.names[i]] = float(times[j])
                 over[loop.names[i]] = float(peaks[j])
