@@ -21,9 +21,11 @@ checkout, ``control.step_response`` of the exported loop (``resp.loop.to_control
 the same time grid, and the one-GEMM limit: a single product of a (samples x states)
 by a (states x outputs) matrix, the work of producing every output sample once. Ratios
 are against this checkout (> 1: this checkout is faster), and this checkout's time over
-the GEMM's. ``--chain`` does the same for the WBC loop around a uniform free-free chain
-of N unit masses (``step_response`` of the loop), which reaches N = 200 where the beam's
-own modal form and chain do not yet.
+the GEMM's. A baseline that refuses a case (e.g. the N = 200 beam, whose fastest mode
+needed more samples than its default grid) prints ``refused``; ``control.step_response``
+runs where the grid's samples times states are at most ``CONTROL_WORK``. ``--chain``
+does the same for the WBC loop around a uniform free-free chain of N unit masses
+(``step_response`` of the loop).
 
 Every timing runs with one BLAS thread (``threadpoolctl``; every BLAS the libraries use is
 loaded before the limit is set): on a shared 2-core machine a threaded BLAS whose threads
@@ -94,6 +96,25 @@ def gemm_limit(samples: int, states: int, outputs: int) -> Callable[[], Any]:
     return lambda: left @ right
 
 
+#: control.step_response is timed when the grid's samples times states are at most this
+#: (beyond it its state history alone takes gigabytes).
+CONTROL_WORK = 5e7
+
+
+def attempt(fn: Callable[[], Any]) -> Callable[[], Any]:
+    """``fn``, returning the exception it raises instead of raising it (a refused case)."""
+    def run() -> Any:
+        try:
+            return fn()
+        except Exception as exc:  # (a refusal of the baseline is a result to print)
+            return exc
+    return run
+
+
+def _time(t: float, ok: bool) -> str:
+    return f"{t:.3f}" if ok else "refused"
+
+
 def scale(old: Any, sizes: list[int], repeat: int) -> None:
     import control  # (the comparison only)
 
@@ -107,14 +128,23 @@ def scale(old: Any, sizes: list[int], repeat: int) -> None:
         assert now.loop is not None
         sys = now.loop.to_control()
         gemm = gemm_limit(now.t.size, now.loop.n_states + 1, len(now.y))
-        (t_now, t_old, t_ctl, t_gemm), (now, then, _ctl, _g) = best(
-            [lambda r=now_rocket: segrocket.simulate(r, *PAIR),
-             lambda r=old_rocket: old.simulate(r, *PAIR),
-             lambda s=sys, t=now.t: control.step_response(s, T=t), gemm], repeat)
-        print(f"{N:>4} {now.loop.n_states:>6} {now.t.size:>8} | {t_old:10.3f} {t_now:8.3f} "
-              f"{t_ctl:9.3f} {t_gemm:7.3f} | {t_old / t_now:13.2f} {t_ctl / t_now:12.2f} "
-              f"{t_now / t_gemm:9.2f} | {then.settling_time['alpha1']:.9f} / "
-              f"{now.settling_time['alpha1']:.9f}", flush=True)
+        fns = [lambda r=now_rocket: segrocket.simulate(r, *PAIR),
+               attempt(lambda r=old_rocket: old.simulate(r, *PAIR)), gemm]
+        feasible = now.t.size * now.loop.n_states <= CONTROL_WORK
+        if feasible:
+            fns.append(lambda s=sys, t=now.t: control.step_response(s, T=t))
+        times, outs = best(fns, repeat)
+        t_now, t_old, t_gemm = times[:3]
+        t_ctl = times[3] if feasible else float("nan")
+        now, then = outs[0], outs[1]
+        ok = not isinstance(then, Exception)
+        ratio = f"{t_old / t_now:13.2f}" if ok else f"{'-':>13}"
+        settle = f"{then.settling_time['alpha1']:.9f}" if ok else "refused"
+        ctl = f"{t_ctl / t_now:12.2f}" if feasible else f"{'-':>12}"
+        print(f"{N:>4} {now.loop.n_states:>6} {now.t.size:>8} | {_time(t_old, ok):>10} "
+              f"{t_now:8.3f} {_time(t_ctl, feasible):>9} {t_gemm:7.3f} | {ratio} {ctl} "
+              f"{t_now / t_gemm:9.2f} | {settle} / {now.settling_time['alpha1']:.9f}",
+              flush=True)
 
 
 def chain_loop(package: Any, N: int) -> Any:
@@ -140,14 +170,18 @@ def chains(old: Any, sizes: list[int], repeat: int) -> None:
         now = segrocket.step_response(now_loop)
         sys = now_loop.to_control()
         gemm = gemm_limit(now.t.size, now_loop.n_states + 1, len(now.y))
-        (t_now, t_old, t_ctl, t_gemm), (now, then, _ctl, _g) = best(
+        times, outs = best(
             [lambda lp=now_loop: segrocket.step_response(lp),
-             lambda lp=old_loop: old.step_response(lp),
+             attempt(lambda lp=old_loop: old.step_response(lp)),
              lambda s=sys, t=now.t: control.step_response(s, T=t), gemm], repeat)
-        print(f"{N:>4} {now_loop.n_states:>6} {now.t.size:>8} | {t_old:10.3f} {t_now:8.3f} "
-              f"{t_ctl:9.3f} {t_gemm:7.3f} | {t_old / t_now:13.2f} {t_ctl / t_now:12.2f} "
-              f"{t_now / t_gemm:9.2f} | {then.settling_time['x1']:.9f} / "
-              f"{now.settling_time['x1']:.9f}", flush=True)
+        t_now, t_old, t_ctl, t_gemm = times
+        now, then = outs[0], outs[1]
+        ok = not isinstance(then, Exception)
+        ratio = f"{t_old / t_now:13.2f}" if ok else f"{'-':>13}"
+        settle = f"{then.settling_time['x1']:.9f}" if ok else "refused"
+        print(f"{N:>4} {now_loop.n_states:>6} {now.t.size:>8} | {_time(t_old, ok):>10} "
+              f"{t_now:8.3f} {t_ctl:9.3f} {t_gemm:7.3f} | {ratio} {t_ctl / t_now:12.2f} "
+              f"{t_now / t_gemm:9.2f} | {settle} / {now.settling_time['x1']:.9f}", flush=True)
 
 
 def main() -> None:

@@ -237,7 +237,8 @@ class FastModes:
         """The bound at ``times`` for output ``rows`` (default all), shape (R, len(times))."""
         amps = self.amps if rows is None else self.amps[rows]
         floor = self.floor if rows is None else self.floor[rows]
-        grow = np.exp(np.multiply.outer(self.rates, np.asarray(times, dtype=float)))
+        with np.errstate(over="ignore"):  # (a growing mode's bound: inf)
+            grow = np.exp(np.multiply.outer(self.rates, np.asarray(times, dtype=float)))
         return np.asarray(amps @ grow + floor[:, None])
 
 

@@ -44,8 +44,8 @@ _DEFAULT_PIECES = 8
 #: With modes the samples do not resolve, overshoots are certified to this fraction of
 #: |final| (their ripple on a settled tail would make every tail interval a candidate).
 PEAK_TOL_FAST = 1e-4
-#: The most samples chosen by default (a model whose fastest mode needs more is refused
-#: by the sampling rule, naming the n_samples it needs).
+#: The most samples chosen by default (a model whose fastest mode needs more is sampled
+#: for the modes up to 1/_DEFAULT_PIECES of its frequency).
 _DEFAULT_SAMPLES = 400_001
 
 
@@ -318,22 +318,15 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     # the response to a unit step, scaled by r at the end (metrics do not depend on r);
     # one BLAS thread for these dense products of moderate order (_threads)
     with blas_threads(run.A.shape[0]):
-        fast = None
-        if pieces > 1:
-            fast = fast_modes(run.A, run.B, run.Yz, resolved)
         if pieces > MAX_PIECES:
-            assert fast is not None
-            scale = np.maximum(np.abs(an.finals), np.finfo(float).tiny)
-            share = fast.bound(np.array([0.0, t_end])) / scale[:, None]
             raise TuningError(
                 f"t_end = {t_end:g} s with {n_samples} samples gives a step of {dt:.3g} s, "
                 f"coarser than a third of the fastest closed-loop period "
-                f"{2 * np.pi / fastest:.3g} s by more than {MAX_PIECES} times: the "
-                f"{fast.count} modes faster than {resolved:.4g} rad/s (not resolved by the "
-                f"samples) reach {np.nanmax(share[:, 0]):.3g} of the final value at t = 0 "
-                f"and {np.nanmax(share[:, 1]):.3g} at t_end (bound); lower t_end or raise "
-                f"n_samples (to at least "
+                f"{2 * np.pi / fastest:.3g} s by more than {MAX_PIECES} times: "
+                f"{_unresolved(run, an, resolved, t_end)}; lower t_end or raise n_samples "
+                f"(to at least "
                 f"{int(np.ceil(t_end * fastest / (2 * np.pi) * 3 / MAX_PIECES)) + 1})")
+        fast = fast_modes(run.A, run.B, run.Yz, resolved) if pieces > 1 else None
         prop = propagate(run.A, run.B, run.Yz, t_end, n_samples, pieces)
         unit = prop.y
         # velocities at every block start and at the end (enough for the at-rest verdict)
@@ -380,6 +373,19 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     return StepResponse(prop.t, y, final, settle, over, at_rest, an.stable, an.n_zero,
                         an.excited, an.eigenvalues, loop.names[loop.sensor_index], float(r),
                         loop=loop)
+
+
+def _unresolved(run: ClosedLoop, an: _Analysis, resolved: float, t_end: float) -> str:
+    """The modes faster than ``resolved`` and their bound at 0 and t_end, in words."""
+    try:
+        fast = fast_modes(run.A, run.B, run.Yz, resolved)
+    except IllConditionedError:
+        return f"the modes faster than {resolved:.4g} rad/s are not resolved by the samples"
+    scale = np.where(np.isfinite(an.finals) & (an.finals != 0), np.abs(an.finals), 1.0)
+    share = fast.bound(np.array([0.0, t_end])) / scale[:, None]
+    return (f"the {fast.count} modes faster than {resolved:.4g} rad/s (not resolved by the "
+            f"samples) reach {share[:, 0].max():.3g} of the final value at t = 0 and "
+            f"{share[:, 1].max():.3g} at t_end (bound)")
 
 
 @dataclass(frozen=True)
