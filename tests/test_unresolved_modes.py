@@ -39,9 +39,12 @@ def _fast_part(loop, cutoff, times):
     c_f = Yb @ (Z[:, :k] @ X + Z[:, k:])
     w = np.linalg.solve(S[k:, k:], b_f)
     out = np.empty((Yb.shape[0], times.size))
-    now = 0.0
+    now, steps = 0.0, {}
     for j, tj in enumerate(times):
-        w = scipy.linalg.expm(S[k:, k:] * (tj - now)) @ w
+        h = round(tj - now, 15)
+        if h not in steps:
+            steps[h] = scipy.linalg.expm(S[k:, k:] * h)
+        w = steps[h] @ w
         now = tj
         out[:, j] = np.real(c_f @ w)
     return out
