@@ -40,7 +40,7 @@ MAX_SAMPLES = 2_000_001
 MAX_PIECES = 16
 #: The pieces of the default grid of a loop whose fastest mode needs more than
 #: _DEFAULT_SAMPLES samples.
-_DEFAULT_PIECES = 8
+_DEFAULT_PIECES = 4
 #: With modes the samples do not resolve, overshoots are certified to this fraction of
 #: |final| (their ripple on a settled tail would make every tail interval a candidate).
 PEAK_TOL_FAST = 1e-4
@@ -189,7 +189,7 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
         Number of samples, 2 .. 2 000 001. By default 4 per period of the
         fastest closed-loop mode of the plant and controller (modes of the
         lag and delay models, which are damped, are not resolved), at least
-        2001; when that is more than 400 001, 3 per period of 1/8 of that mode's
+        2001; when that is more than 400 001, 3 per period of 1/4 of that mode's
         frequency (at most 400 001; the faster modes are then not resolved by the
         samples, see Notes). A response whose histories would take more than 4 GiB,
         16 bytes per sample and output, is refused before it starts. The
@@ -266,9 +266,10 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     modes are not negligible in general: in the 30 m beam at N = 200 the bound of
     the modes above 1e4 rad/s is ~6e-3 of the final value at 0.1 s and ~1e-7 at
     10 s. Such a stiff loop (eigenvector condition number ~3e6 there) also limits
-    the samples themselves: their rounding grows with the number of steps, to
-    ~1e-7 of the step at 2 s on the default grid of that beam, which moves its
-    settling time by ~3e-7 s (against a long-double reference).
+    the samples themselves: their rounding grows with the number of steps (~1e-6
+    of the step at 2 s on a 40 001-sample grid of that beam); its settling time on
+    the default grid is within ~7e-7 s of a long-double reference, and a ripple
+    peak 5.5e-7 inside the band edge one period later can be counted outside.
 
     Examples
     --------
