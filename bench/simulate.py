@@ -111,8 +111,8 @@ def attempt(fn: Callable[[], Any]) -> Callable[[], Any]:
     return run
 
 
-def _time(t: float, ok: bool) -> str:
-    return f"{t:.3f}" if ok else "refused"
+def _time(t: float, ok: bool, missing: str = "refused") -> str:
+    return f"{t:.3f}" if ok else missing
 
 
 def scale(old: Any, sizes: list[int], repeat: int) -> None:
@@ -142,7 +142,7 @@ def scale(old: Any, sizes: list[int], repeat: int) -> None:
         settle = f"{then.settling_time['alpha1']:.9f}" if ok else "refused"
         ctl = f"{t_ctl / t_now:12.2f}" if feasible else f"{'-':>12}"
         print(f"{N:>4} {now.loop.n_states:>6} {now.t.size:>8} | {_time(t_old, ok):>10} "
-              f"{t_now:8.3f} {_time(t_ctl, feasible):>9} {t_gemm:7.3f} | {ratio} {ctl} "
+              f"{t_now:8.3f} {_time(t_ctl, feasible, 'skipped'):>9} {t_gemm:7.3f} | {ratio} {ctl} "
               f"{t_now / t_gemm:9.2f} | {settle} / {now.settling_time['alpha1']:.9f}",
               flush=True)
 
