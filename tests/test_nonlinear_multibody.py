@@ -344,13 +344,16 @@ def test_hub_torque_loop():
 
 
 def test_plant_must_have_the_design_models_coordinates_and_inputs():
+    """A plant of another structure flies a design only when both are stacks (the
+    design moves by station, tests/test_reduced_order.py); a tree or a Kane rocket of
+    another size is refused."""
     design = segmented_rocket(3).numeric()
-    wet = rocket_with_slosh(3, tanks=TANKS[:1]).nonlinear()
+    tree = segrocket.hub_with_appendages().nonlinear()
     with pytest.raises(segrocket.ShapeError,
-                       match=r"plant has the coordinates \['theta', 'phi1', 'phi2', "
-                             r"'slosh1'\] and inputs .*; the design model has the "
-                             r"coordinates \['theta', 'phi1', 'phi2'\]"):
-        simulate(design, "delta", "alpha1", plant=wet)
+                       match=r"chain of a model with 3 coordinates .* for a model with 3 "
+                             r"\(\['theta', 'phi_left1', 'phi_right1'\]\): a design moves to "
+                             r"another model by the stations"):
+        simulate(design, "delta", "alpha1", plant=tree)
     with pytest.raises(segrocket.ShapeError, match=r"plant has 2 segments \(coordinates "
                                                    r"\['theta', 'phi1'\]\)"):
         simulate(design, "delta", "alpha1", plant=derive_nonlinear(2).numeric())

@@ -92,16 +92,20 @@ if TYPE_CHECKING:  # the real signatures, for type checkers (the runtime import 
     )
     from .wavecontrol import (
         ClosedLoop,
+        ForcedResponse,
         MechanicalPlant,
         RobustnessStudy,
+        Servo,
         StepResponse,
         WBCController,
+        WBCDesign,
         chain_plant,
         close_loop,
         robustness_study,
         rocket_plant,
         simulate,
         step_response,
+        tune_wbc,
         wbc,
     )
 
@@ -116,7 +120,8 @@ _LAZY = {
                      "rocket_chain"], "segrocket.core"),
     **dict.fromkeys(["WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant",
                      "rocket_plant", "close_loop", "StepResponse", "step_response", "simulate",
-                     "RobustnessStudy", "robustness_study", "FrequencyResponse"],
+                     "RobustnessStudy", "robustness_study", "FrequencyResponse", "WBCDesign",
+                     "tune_wbc", "ForcedResponse", "Servo"],
                     "segrocket.wavecontrol"),
     # continuum rockets and stability boundaries
     **dict.fromkeys(["beam_parameters", "rocket_matrices"], "segrocket.model"),
@@ -151,7 +156,8 @@ __all__ = [
     # 4. wave-based control
     "WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant", "rocket_plant",
     "close_loop", "StepResponse", "step_response", "simulate", "RobustnessStudy",
-    "robustness_study", "FrequencyResponse",
+    "robustness_study", "FrequencyResponse", "WBCDesign", "tune_wbc", "ForcedResponse",
+    "Servo",
     # continuum rockets and stability boundaries
     "beam_parameters", "segment_mass_properties", "piecewise", "Profile", "rocket_matrices",
     "critical_thrust", "CriticalThrust", "stability_map",

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,10 +25,15 @@ from .._validation import (
     freeze,
     integer,
     positive_number,
+    readonly,
 )
 from ._controller import WBCController
 from ._loop_matrices import _assemble
 from ._plant import MechanicalPlant
+from ._servo import Servo, check_servo
+
+if TYPE_CHECKING:
+    from ._forced import ForcedResponse
 
 __all__ = ["ClosedLoop", "close_loop", "check_sensor_delay", "MIN_SENSOR_DELAY"]
 
@@ -71,6 +76,13 @@ class ClosedLoop:
     block_poles : tuple of complex
         The poles of the lag (``-1/tau``) and of the Padé sections (``(-3 +-
         i sqrt(3)) / h`` each), empty for the ideal loop.
+    Uz : ndarray, shape (2, n_z + 1) or None
+        The actuator rows over ``[z, r]``: the commanded chain force ``f_r``
+        (the controller's output, with its feedthrough of ``r``) and the
+        applied ``f0`` (after the actuator model; ``f_r`` itself without one).
+    servo : Servo or None
+        The actuator model given to :func:`close_loop` (a first-order one is
+        also ``actuator_lag``); ``None`` for the ideal actuator or a plain lag.
 
     See Also
     --------
@@ -98,9 +110,13 @@ class ClosedLoop:
     dc_loop: ClosedLoop | None = None
     fast_pole: float = float("inf")
     block_poles: tuple[complex, ...] = ()
+    Uz: FloatArray | None = None
+    servo: Servo | None = None
 
     def __post_init__(self) -> None:
         freeze(self, arrays=("A", "B", "Yz", "Vz"))
+        if self.Uz is not None:
+            object.__setattr__(self, "Uz", readonly(np.asarray(self.Uz, dtype=float)))
 
     @property
     def n_states(self) -> int:
@@ -108,16 +124,27 @@ class ClosedLoop:
         return int(self.A.shape[0])
 
     @property
+    def n_actuator_states(self) -> int:
+        """States of the actuator model: 0 (ideal), 1 (lag), 2 (second-order servo)."""
+        if self.servo is not None:
+            return self.servo.order
+        return int(self.actuator_lag > 0)
+
+    @property
+    def _second_order(self) -> Servo | None:
+        return self.servo if self.servo is not None and self.servo.order == 2 else None
+
+    @property
     def state_names(self) -> tuple[str, ...]:
         """Names of the closed-loop states, in order.
 
         The plant coordinates and their velocities (``theta, ..., theta_dot,
         ...``), the controller states ``b0, b0_dot, a1, a1_dot``, the actuator
-        force ``f0`` (with a lag) and the Padé delay states ``delay1, ...``
-        (with a sensor delay).
+        force ``f0`` (with a lag; ``f0, f0_dot`` with a second-order servo) and
+        the Padé delay states ``delay1, ...`` (with a sensor delay).
         """
         from .._control import velocity_names
-        lag = ("f0",) if self.actuator_lag > 0 else ()
+        lag = ("f0", "f0_dot")[:self.n_actuator_states]
         n_delay = self.n_states - 2 * self.plant.n - 4 - len(lag)
         return (*velocity_names(self.plant.coordinates), "b0", "b0_dot", "a1", "a1_dot", *lag,
                 *(f"delay{i + 1}" for i in range(n_delay)))
@@ -127,11 +154,12 @@ class ClosedLoop:
         """``(A, B, C, D)`` of the loop broken at the actuator input (see :meth:`open_loop`)
         or at the sensor (``at="sensor"``: input the reading fed to the controller, output
         minus the plant's sensor ``x1``)."""
-        n_delay = self.n_states - 2 * self.plant.n - 4 - int(self.actuator_lag > 0)
+        n_delay = self.n_states - 2 * self.plant.n - 4 - self.n_actuator_states
         F, out, _Y, _V, _s = _assemble(self.plant, self.controller, self.actuator_lag,
                                        self.sensor_delay, max(n_delay // 2, 1),
                                        open_at_actuator=at == "actuator",
-                                       open_at_sensor=at == "sensor")
+                                       open_at_sensor=at == "sensor",
+                                       servo=self._second_order)
         N = self.n_states
         return F[:, :N], F[:, N + 1:N + 2], -out[None, :N], -out[None, N + 1:N + 2]
 
@@ -311,6 +339,142 @@ class ClosedLoop:
         from ._frequency import frequency_response
         return frequency_response(self, omega, at)
 
+    @property
+    def disturbance_names(self) -> tuple[str, ...]:
+        """The disturbance inputs :meth:`forced_response` takes, in order.
+
+        ``"u"``: added to the command into the actuator (through its lag; the
+        controller reads it in the applied force ``f0``); then the plant's
+        :attr:`~segrocket.MechanicalPlant.inputs`: a rocket's inputs
+        (``delta, f1, ...``: the loop's own single actuator at its command,
+        as ``"u"``; any other only on the structure) and the torques
+        ``torque_<attitude>`` [N m] on the bodies of its attitudes.
+        """
+        from ._forced import disturbance_names
+        return disturbance_names(self)
+
+    def forced_response(self, t: Any, reference: Any = None, *, disturbances: Any = None,
+                        x0: Any = None) -> ForcedResponse:
+        """The response to a reference signal, disturbances and an initial state.
+
+        ``z' = A z + B r(t) + sum_k B_k d_k(t)``, ``z(t[0]) = x0``, with every
+        signal linear between consecutive times of ``t`` (a first-order hold,
+        as :func:`control.forced_response`): exact at the samples for
+        piecewise-linear signals, one ``expm`` of an augmented matrix per step
+        length of the grid (:mod:`segrocket.wavecontrol._propagate`). As in
+        :func:`segrocket.step_response`, lag and delay poles more than 1e8
+        times faster than every mode of the ideal loop (and starting at rest)
+        are negligible, and the ideal loop :attr:`dc_loop` is propagated.
+
+        Parameters
+        ----------
+        t : array_like of float, shape (n_t,)
+            Times [s], strictly increasing (any spacing: steps of one length
+            share their propagator), at least 2; ``x0`` is the state at ``t[0]``.
+        reference : float, array_like or callable, optional
+            The reference ``r`` (the loop's input, in its units: rad for a
+            rocket attitude): a constant (a step at ``t[0]``), samples on ``t``,
+            or a function of t (called with the array ``t``, or with each time
+            if it takes only numbers). Default: no reference.
+        disturbances : mapping of str to signal, optional
+            Disturbance signals (as ``reference``) by the names of
+            :attr:`disturbance_names`: ``"u"`` at the actuator command, a rocket
+            input (``"delta"``, ``"f2"``, ... in its units) or a torque
+            ``"torque_alpha3"`` [N m] on the body of that attitude; on a stacked
+            rocket also by station (``"f@20"``, ``"torque@4.5"``, see
+            :attr:`~segrocket.MechanicalPlant.stations`).
+        x0 : array_like or mapping of str to float, optional
+            Initial state: one value per name of :attr:`state_names`, in that
+            order, or a mapping of some names (the others 0). Default: at rest.
+
+        Returns
+        -------
+        ForcedResponse
+            Every reported position at every time, the input signals on
+            the grid, and peaks and final values.
+
+        Raises
+        ------
+        ArgumentTypeError
+            A signal that is neither a number, samples nor a function, or
+            ``disturbances`` not a mapping.
+        NameLookupError
+            An unknown disturbance or state name (the message lists the valid ones).
+        ShapeError, DataError
+            ``t`` not 1-D, shorter than 2, not finite or not strictly increasing;
+            samples not of the length of ``t``; a signal or ``x0`` that is not
+            finite; a response too large for the work bound.
+
+        See Also
+        --------
+        initial_response, disturbance_names, segrocket.step_response, to_control
+
+        References
+        ----------
+        C. F. Van Loan, IEEE Trans. Autom. Control 23 (1978) 395-404 (integrals
+        of the matrix exponential by an augmented ``expm``); G. F. Franklin,
+        J. D. Powell and M. L. Workman, *Digital Control of Dynamic Systems*,
+        3rd ed. (1998), Sec. 6.3.2 (the triangle-hold equivalent).
+
+        Examples
+        --------
+        A ramp of the reference; then a torque pulse of 10 kN m on the top
+        segment, whose rotation the loop stops at an offset [mrad]:
+
+        >>> import numpy as np
+        >>> from segrocket import derive, simulate
+        >>> loop = simulate(derive(3).numeric(), "delta", "alpha1").loop
+        >>> t = np.linspace(0.0, 30.0, 3001)
+        >>> resp = loop.forced_response(t, reference=np.clip(t, 0.0, 1.0))
+        >>> round(resp.final["alpha3"], 6)
+        1.0
+        >>> pulse = np.interp(t, [0.0, 0.5, 1.0], [1e4, 1e4, 0.0])
+        >>> gust = loop.forced_response(t, disturbances={"torque_alpha3": pulse})
+        >>> round(gust.final["alpha1"] * 1e3, 3), round(gust.final["alpha3"] * 1e3, 3)
+        (0.404, 0.404)
+        """
+        from ._forced import forced_response
+        return forced_response(self, t, reference, disturbances, x0)
+
+    def initial_response(self, t: Any, x0: Any) -> ForcedResponse:
+        """The free response (no input) from an initial state: ``Yz expm(A (t - t[0])) x0``.
+
+        Parameters
+        ----------
+        t : array_like of float, shape (n_t,)
+            Times [s], strictly increasing, at least 2.
+        x0 : array_like or mapping of str to float
+            The state at ``t[0]``: one value per name of :attr:`state_names`, or a
+            mapping of some names (the others 0).
+
+        Returns
+        -------
+        ForcedResponse
+            With no inputs.
+
+        Raises
+        ------
+        ArgumentTypeError, NameLookupError, ShapeError, DataError
+            As for :meth:`forced_response`; ``x0`` missing.
+
+        See Also
+        --------
+        forced_response, state_names
+
+        Examples
+        --------
+        The rocket released with the top segment bent by 1 mrad:
+
+        >>> import numpy as np
+        >>> from segrocket import derive, simulate
+        >>> loop = simulate(derive(3).numeric(), "delta", "alpha1").loop
+        >>> resp = loop.initial_response(np.linspace(0.0, 20.0, 2001), {"phi2": 1e-3})
+        >>> float(resp.y["alpha3"][0]), bool(abs(resp.final["alpha3"]) < 1e-9)
+        (0.001, True)
+        """
+        from ._forced import initial_response
+        return initial_response(self, t, x0)
+
     def margins(self) -> dict[str, float]:
         """Gain, phase and delay margins of the loop broken at the actuator input.
 
@@ -428,17 +592,22 @@ class ClosedLoop:
              "and velocities")],
             ["WBC controller", 4,
              f"ω = {self.controller.omega:.6g} rad/s, k0 = {self.controller.k0:.6g}"],
-            ["actuator", int(self.actuator_lag > 0),
-             f"first-order lag {self.actuator_lag:.4g} s" if self.actuator_lag else "ideal"],
-            ["sensor", self.n_states - 2 * plant.n - 4 - int(self.actuator_lag > 0),
+            ["actuator", self.n_actuator_states, self._actuator_text() or "ideal"],
+            ["sensor", self.n_states - 2 * plant.n - 4 - self.n_actuator_states,
              f"delay {self.sensor_delay:.4g} s (Padé sections)" if self.sensor_delay
              else "ideal"]]
         return html_table(rows, f"ClosedLoop: {self.n_states} states, input r, sensor "
                                 f"{self.names[self.sensor_index]}, reported "
                                 f"{name_list(self.names, 8, quoted=False)}")
 
+    def _actuator_text(self) -> str:
+        if self.servo is not None:
+            return self.servo.describe()
+        return f"first-order lag {self.actuator_lag:.4g} s" if self.actuator_lag else ""
+
     def __repr__(self) -> str:
-        extras = [f"actuator lag {self.actuator_lag:g} s" if self.actuator_lag else "",
+        extras = [(self.servo.describe() if self.servo is not None
+                   else f"actuator lag {self.actuator_lag:g} s" if self.actuator_lag else ""),
                   f"sensor delay {self.sensor_delay:g} s" if self.sensor_delay else ""]
         extra = "; ".join(e for e in extras if e) or "ideal actuator and sensor"
         return (f"ClosedLoop({self.n_states} states, sensor {self.names[self.sensor_index]!r}, "
@@ -491,7 +660,7 @@ def _check_loop_scales(plant: MechanicalPlant, controller: WBCController, lag: f
 
 def close_loop(plant: MechanicalPlant, controller: WBCController, *,
                actuator_lag: float = 0.0, sensor_delay: float = 0.0,
-               pade_sections: int = 6) -> ClosedLoop:
+               pade_sections: int = 6, actuator: Servo | None = None) -> ClosedLoop:
     """Close the WBC loop around a plant.
 
     Parameters
@@ -507,6 +676,12 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
         (phase error below 1e-3 rad up to ``w * delay = 6`` with 6 sections).
     pade_sections : int, default 6
         Number of [2/2] Padé sections, 1..50.
+    actuator : Servo, optional
+        The actuator model instead of ``actuator_lag``: a second-order gimbal
+        servo ``f0'' + 2 zeta w f0' + w^2 f0 = w^2 f_r`` (two states ``f0,
+        f0_dot``), or a first-order lag ``Servo(1 / tau, None)`` (the same loop
+        as ``actuator_lag=tau``). Linear here: its limits act only in
+        :func:`simulate`.
 
     Returns
     -------
@@ -515,9 +690,10 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
     Raises
     ------
     ArgumentTypeError
-        If the plant or controller are of the wrong type.
+        If the plant, controller or actuator are of the wrong type.
     TuningError
-        Negative or non-finite lag or delay, a bad Padé order, or magnitudes
+        Negative or non-finite lag or delay, a bad Padé order, both ``actuator``
+        and ``actuator_lag``, or magnitudes
         (tuning, lag, delay, plant) whose products would overflow the double
         range in the closed-loop matrix (the message names the largest).
     DataError
@@ -534,6 +710,12 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
     >>> loop = close_loop(chain_plant(chain), wbc(chain), sensor_delay=0.002)
     >>> loop.n_states  # 3 positions, 3 velocities, 4 controller states, 12 delay states
     22
+
+    A gimbal servo of 30 rad/s and damping 0.7 adds the states ``f0, f0_dot``:
+
+    >>> from segrocket import Servo
+    >>> close_loop(chain_plant(chain), wbc(chain), actuator=Servo(30.0, 0.7)).state_names[-2:]
+    ('f0', 'f0_dot')
     """
     check_type("plant", plant, MechanicalPlant, " (see chain_plant, rocket_plant)")
     check_type("controller", controller, WBCController, " (see wbc)")
@@ -541,23 +723,39 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
                                    allow_zero=True, unit="s")
     sensor_delay = check_sensor_delay(sensor_delay)
     pade_sections = integer("pade_sections", pade_sections, low=1, high=50, error=TuningError)
+    servo = check_servo(actuator, actuator_lag)
+    if servo is not None and servo.order == 1:
+        actuator_lag = servo.lag
+    second = servo if servo is not None and servo.order == 2 else None
     _check_loop_scales(plant, controller, actuator_lag, sensor_delay, pade_sections)
+    if second is not None:
+        check_scales("the closed loop", [("servo bandwidth^2", second.bandwidth, 2)],
+                     error=TuningError)
 
-    F, _fr, Yz, Vz, sensor = _assemble(plant, controller, actuator_lag, sensor_delay,
-                                       pade_sections)
+    F, fr, Yz, Vz, sensor = _assemble(plant, controller, actuator_lag, sensor_delay,
+                                      pade_sections, servo=second)
     N = F.shape[0]
+    applied = fr[:N + 1]
+    if actuator_lag > 0 or second is not None:   # f0 follows the four controller states
+        applied = np.zeros(N + 1)
+        applied[2 * plant.n + 4] = 1.0
+    Uz = np.vstack([fr[:N + 1], applied])
     dc_loop = None
     fast = float("inf")
     poles: list[complex] = []
-    if actuator_lag > 0 or sensor_delay > 0:
+    if actuator_lag > 0 or sensor_delay > 0 or second is not None:
         dc_loop = close_loop(plant, controller)
         if actuator_lag > 0:
             fast = 1.0 / actuator_lag
             poles.append(complex(-1.0 / actuator_lag))
+        if second is not None:
+            fast = min(abs(p) for p in second.poles)
+            poles += list(second.poles)
         if sensor_delay > 0:
             h = sensor_delay / pade_sections
             fast = min(fast, float(np.sqrt(12.0)) / h)
             poles += [complex(-3.0, sign * np.sqrt(3.0)) / h
                       for _ in range(pade_sections) for sign in (1.0, -1.0)]
     return ClosedLoop(F[:, :N], F[:, N], Yz, Vz, plant.names, sensor, plant, controller,
-                      float(actuator_lag), float(sensor_delay), dc_loop, fast, tuple(poles))
+                      float(actuator_lag), float(sensor_delay), dc_loop, fast, tuple(poles),
+                      Uz, servo)
