@@ -88,6 +88,7 @@ def examples(vega):
         "Uniform": s.Uniform(0.0, 0.005),
         "LogNormal": s.LogNormal([1.0] * 40, 0.1),
         "Fixed": s.Fixed(),
+        "SmoothStep": s.SmoothStep(1.5),
         "WBCDesign": s.WBCDesign(tuned.controller, pair, tuned, response, tuned.margins(),
                                  max(response.settling_time.values()),
                                  {"omega": 1.0, "k0": 1.0},

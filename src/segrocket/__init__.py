@@ -96,6 +96,7 @@ if TYPE_CHECKING:  # the real signatures, for type checkers (the runtime import 
         MechanicalPlant,
         RobustnessStudy,
         Servo,
+        SmoothStep,
         StepResponse,
         WBCController,
         WBCDesign,
@@ -121,7 +122,7 @@ _LAZY = {
     **dict.fromkeys(["WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant",
                      "rocket_plant", "close_loop", "StepResponse", "step_response", "simulate",
                      "RobustnessStudy", "robustness_study", "FrequencyResponse", "WBCDesign",
-                     "tune_wbc", "ForcedResponse", "Servo"],
+                     "tune_wbc", "ForcedResponse", "Servo", "SmoothStep"],
                     "segrocket.wavecontrol"),
     # continuum rockets and stability boundaries
     **dict.fromkeys(["beam_parameters", "rocket_matrices"], "segrocket.model"),
@@ -157,7 +158,7 @@ __all__ = [
     "WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant", "rocket_plant",
     "close_loop", "StepResponse", "step_response", "simulate", "RobustnessStudy",
     "robustness_study", "FrequencyResponse", "WBCDesign", "tune_wbc", "ForcedResponse",
-    "Servo",
+    "Servo", "SmoothStep",
     # continuum rockets and stability boundaries
     "beam_parameters", "segment_mass_properties", "piecewise", "Profile", "rocket_matrices",
     "critical_thrust", "CriticalThrust", "stability_map",

@@ -8,7 +8,8 @@ Public names (also ``segrocket.<name>``): :func:`wbc`,
 :class:`MechanicalPlant`, :func:`close_loop`, :class:`ClosedLoop`,
 :func:`step_response`, :class:`StepResponse`, :func:`simulate`,
 :func:`robustness_study`, :class:`RobustnessStudy`, :class:`FrequencyResponse`,
-:func:`tune_wbc`, :class:`WBCDesign`, :class:`ForcedResponse`, :class:`Servo`.
+:func:`tune_wbc`, :class:`WBCDesign`, :class:`ForcedResponse`, :class:`Servo`,
+:class:`SmoothStep`.
 """
 
 from ._closed_loop import ClosedLoop, close_loop
@@ -17,6 +18,7 @@ from ._forced import ForcedResponse
 from ._frequency import FrequencyResponse
 from ._plant import MechanicalPlant, chain_plant, rocket_plant
 from ._servo import Servo
+from ._shaping import SmoothStep
 from ._simulation import RobustnessStudy, robustness_study, simulate
 from ._step import StepResponse, step_response
 from ._tuning import WBCDesign, tune_wbc
@@ -24,4 +26,4 @@ from ._tuning import WBCDesign, tune_wbc
 __all__ = ["WBCController", "wbc", "MechanicalPlant", "ClosedLoop", "chain_plant",
            "rocket_plant", "close_loop", "StepResponse", "step_response", "simulate",
            "RobustnessStudy", "robustness_study", "FrequencyResponse", "WBCDesign", "tune_wbc",
-           "ForcedResponse", "Servo"]
+           "ForcedResponse", "Servo", "SmoothStep"]

@@ -34,6 +34,7 @@ from ._nonlinear_loop import (
 )
 from ._plant import chain_vectors, rocket_plant
 from ._servo import Servo
+from ._shaping import SmoothStep, check_shaping
 from ._step import StepResponse, analyse, default_duration, step_response
 
 __all__ = ["simulate", "RobustnessStudy", "robustness_study"]
@@ -81,6 +82,7 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              saturation: Mapping[str, float] | None = ...,
              rate_limit: Mapping[str, float] | None = ..., modes: int | None = ...,
              max_frequency: float | None = ..., actuator: Servo | None = ...,
+             shaping: SmoothStep | None = ...,
              reference: None = None, disturbances: None = None) -> StepResponse: ...
 @overload
 def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
@@ -90,6 +92,7 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              saturation: Mapping[str, float] | None = ...,
              rate_limit: Mapping[str, float] | None = ..., modes: int | None = ...,
              max_frequency: float | None = ..., actuator: Servo | None = ...,
+             shaping: SmoothStep | None = ...,
              reference: Any = ...,
              disturbances: Mapping[str, Any] | None = ...) -> StepResponse | ForcedResponse: ...
 def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
@@ -99,8 +102,8 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              saturation: Mapping[str, float] | None = None,
              rate_limit: Mapping[str, float] | None = None, modes: int | None = None,
              max_frequency: float | None = None, actuator: Servo | None = None,
-             reference: Any = None, disturbances: Mapping[str, Any] | None = None
-             ) -> StepResponse | ForcedResponse:
+             shaping: SmoothStep | None = None, reference: Any = None,
+             disturbances: Mapping[str, Any] | None = None) -> StepResponse | ForcedResponse:
     """WBC step response of the full rocket for one actuator/sensor pair (Fig. 4).
 
     The chain of ``(input, output)`` (:func:`rocket_chain`, on every mode of
@@ -180,6 +183,10 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         ``position_limit`` and ``rate_limit`` bound every physical input of the
         loop's actuator (as ``saturation`` and ``rate_limit`` would; not both
         for the same input) in the time-stepped loop.
+    shaping : SmoothStep, optional
+        A smooth step of the reference instead of the paper's step (exact linear
+        response only; see :func:`step_response`). For a nonlinear or limited loop give
+        the shaped step as a signal, ``reference=lambda t: r * shape.value(t)``.
     reference : float or callable, optional
         A reference signal instead of the step ``r`` (then leave ``r`` at 1): a
         number (a step) or a function of t [s] returning a number.
@@ -263,6 +270,15 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     """
     check_type("rocket", rocket, NumericRocket, " (see SymbolicRocket.numeric)")
     check_sensor_delay(sensor_delay)
+    limited = (saturation is not None or rate_limit is not None
+               or getattr(actuator, "position_limit", None) is not None
+               or getattr(actuator, "rate_limit", None) is not None)
+    if check_shaping(shaping) is not None and (
+            reference is not None or disturbances is not None or limited
+            or not (plant is None or isinstance(plant, NumericRocket))):
+        raise TuningError("shaping shapes the step of the exact linear response; for signals, "
+                          "limits or a nonlinear plant give the shaped step as a signal, "
+                          "reference=lambda t: r * shaping.value(t)")
     chain = rocket_chain(rocket, input, output, modes=modes, max_frequency=max_frequency)
     controller = wbc(chain, omega=omega, k0=k0)
     linear_truth = isinstance(plant, NumericRocket)
@@ -280,7 +296,7 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         return _forced(loop, rocket, chain, controller, plant, r, t_end, saturation,
                        rate_limit, reference, disturbances)
     if (plant is None or linear_truth) and saturation is None and rate_limit is None:
-        return _with_inputs(step_response(loop, r, t_end=t_end),
+        return _with_inputs(step_response(loop, r, t_end=t_end, shaping=shaping),
                             plant if isinstance(plant, NumericRocket) else rocket, chain)
     r = real_number("r", r, error=TuningError)
     if r == 0:

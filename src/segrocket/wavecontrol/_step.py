@@ -26,6 +26,7 @@ from .._validation import (
 from ._closed_loop import ClosedLoop
 from ._metrics import SETTLING_BAND, locate
 from ._propagate import balance, fast_modes, propagate
+from ._shaping import SmoothStep, check_shaping, shaped
 
 __all__ = ["StepResponse", "step_response", "SETTLING_BAND", "analyse", "default_duration"]
 
@@ -220,7 +221,8 @@ class StepResponse:
 
 
 def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = None,
-                  n_samples: int | None = None) -> StepResponse:
+                  n_samples: int | None = None,
+                  shaping: SmoothStep | None = None) -> StepResponse:
     """Exact step response of a linear closed loop (zero-order hold is exact for a step).
 
     Parameters
@@ -243,6 +245,11 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
         sampling must give at least 3 samples per period of 1/16 of the fastest
         mode's frequency (metrics are located between samples, on the analytic
         response, so they do not depend on the grid).
+    shaping : SmoothStep, optional
+        Shape the step: the reference passes through the binomial filter of
+        :class:`SmoothStep` (outside the loop: the loop, its eigenvalues and final
+        values are unchanged; the default ``t_end`` grows by twice its duration).
+        By default the step is the paper's.
 
     Returns
     -------
@@ -334,10 +341,11 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
         t_end = positive_number("t_end", t_end, error=TuningError, unit="s")
     if n_samples is not None:
         n_samples = integer("n_samples", n_samples, low=2, high=MAX_SAMPLES, error=TuningError)
+    shape = check_shaping(shaping)
     an = analyse(loop, 1.0)
     slow = an.others[np.abs(an.others) < 0.5 * loop.fast_pole]
     if t_end is None:
-        t_end = _default_t_end(an)
+        t_end = _default_t_end(an) + (0.0 if shape is None else 2.0 * shape.duration)
     fastest = float(np.abs(slow).max()) if slow.size else 1.0
     # the output and actuator histories and their unit-step copy: 16 bytes per sample and row
     per_sample = 16.0 * (loop.Yz.shape[0] + (0 if loop.Uz is None else loop.Uz.shape[0]))
@@ -367,7 +375,17 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     # one BLAS thread for these dense products of moderate order (_threads)
     rows_out = run.Yz.shape[0]
     rows_all = run.Yz if run.Uz is None else np.vstack([run.Yz, run.Uz[:, :-1]])
-    with blas_threads(run.A.shape[0]):
+    A, B, Vz = run.A, run.B, run.Vz
+    feedthrough = 0.0 if run.Uz is None else run.Uz[:, -1:]
+    if shape is not None:
+        # the filter's states in front of the reference; the commands' direct term in r
+        # becomes a row on the filter's output
+        direct = None if run.Uz is None else np.concatenate([np.zeros(rows_out),
+                                                             run.Uz[:, -1]])
+        A, B, rows_all = shaped(A, B, rows_all, direct, shape)
+        Vz = np.hstack([Vz, np.zeros((Vz.shape[0], shape.order))])
+        feedthrough = 0.0
+    with blas_threads(A.shape[0]):
         if pieces > MAX_PIECES:
             raise TuningError(
                 f"t_end = {t_end:g} s with {n_samples} samples gives a step of {dt:.3g} s, "
@@ -376,12 +394,12 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
                 f"{_unresolved(run, an, resolved, t_end)}; lower t_end or raise n_samples "
                 f"(to at least "
                 f"{int(np.ceil(t_end * fastest / (2 * np.pi) * 3 / MAX_PIECES)) + 1})")
-        fast = fast_modes(run.A, run.B, run.Yz, resolved) if pieces > 1 else None
-        prop = propagate(run.A, run.B, rows_all, t_end, n_samples, pieces)
+        fast = fast_modes(A, B, rows_all[:rows_out], resolved) if pieces > 1 else None
+        prop = propagate(A, B, rows_all, t_end, n_samples, pieces)
         unit = prop.y[:rows_out]
-        drive = prop.y[rows_out:] + (0.0 if run.Uz is None else run.Uz[:, -1:])
+        drive = prop.y[rows_out:] + feedthrough
         # velocities at every block start and at the end (enough for the at-rest verdict)
-        V = prop.velocities(run.Vz)
+        V = prop.velocities(Vz)
         finals = an.finals
         settle: dict[str, float] = {}
         over: dict[str, float] = {}
