@@ -59,7 +59,8 @@ def test_metrics_are_the_public_calls_on_the_dispersed_vehicle(reference, rocket
     """Each metric recomputed from the drawn parameters with the public functions: the
     nominal design flown on the dispersed rocket, the delay margin of the loop with its
     sensor delay as a Padé cascade (agrees with 'margin of the ideal sensor minus the delay'
-    to the Padé accuracy)."""
+    to the Padé accuracy). The campaign's response reports only the attitudes: the same
+    rows of the same propagation, to rounding."""
     chain = segrocket.rocket_chain(rocket, "delta", "alpha1")
     for i in (0, 3):
         p = {name: reference.parameters[name][i] for name in ("k", "m", "I", "T")}
@@ -70,7 +71,7 @@ def test_metrics_are_the_public_calls_on_the_dispersed_vehicle(reference, rocket
                                     sensor_delay=float(reference.parameters["sensor_delay"][i]))
         resp = segrocket.step_response(loop)
         slowest = max(resp.settling_time[a] for a in vehicle.outputs)
-        assert reference.metrics["settling_time"][i] == slowest
+        np.testing.assert_allclose(reference.metrics["settling_time"][i], slowest, rtol=1e-12)
         np.testing.assert_allclose(reference.metrics["delay_margin"][i], loop.delay_margin(),
                                    rtol=1e-8)
         feasible = len(segrocket.screen(segrocket.modal_form(vehicle)).feasible)

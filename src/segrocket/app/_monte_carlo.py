@@ -214,6 +214,11 @@ class _Campaign:
         return {name: dist.draw(rng, self.nominal[name], shape)
                 for name, dist, shape in self.draws}
 
+    @cached_property
+    def controller(self) -> Any:
+        """The nominal design's controller, built once (``design="nominal"``)."""
+        return wbc(self.chain)
+
 
 class _UnstableError(Exception):
     """The flown loop is unstable (recorded as the status ``"unstable"``)."""
@@ -259,18 +264,24 @@ class _Sample:
     def loop(self) -> Any:
         c = self.campaign
         flown = c.chain if c.design == "nominal" else self.chain
-        controller = wbc(flown, omega=self.loop_value("omega", None),
-                         k0=self.loop_value("k0", None))
+        omega, k0 = self.loop_value("omega", None), self.loop_value("k0", None)
+        if c.design == "nominal" and omega is None and k0 is None:
+            controller = c.controller
+        else:
+            controller = wbc(flown, omega=omega, k0=k0)
         return close_loop(rocket_plant(self.rocket, flown), controller,
                           actuator_lag=self.loop_value("actuator_lag", 0.0) or 0.0,
                           sensor_delay=self.loop_value("sensor_delay", 0.0) or 0.0)
 
     @cached_property
     def ideal_sensor_loop(self) -> Any:
-        """The flown loop without its sensor delay (the same loop when it has none)."""
+        """The flown loop without its sensor delay (the same loop when it has none; its
+        ideal loop when it has no actuator lag either)."""
         loop = self.loop
         if not loop.sensor_delay:
             return loop
+        if not loop.actuator_lag and loop.dc_loop is not None:
+            return loop.dc_loop
         return close_loop(loop.plant, loop.controller, actuator_lag=loop.actuator_lag)
 
     def delay_margin(self) -> float:
@@ -285,7 +296,9 @@ class _Sample:
 
     @cached_property
     def response(self) -> Any:
-        return step_response(self.loop)
+        """The step response of the flown loop reporting the attitudes (and the sensor)
+        only: the metrics need no other output."""
+        return step_response(_reporting(self.loop, self.rocket.outputs))
 
     def stable_response(self) -> Any:
         if not self.response.stable:
@@ -303,6 +316,20 @@ class _Sample:
     def attitudes(self) -> list[str]:
         names = self.stable_response().settling_time
         return [name for name in self.rocket.outputs if name in names]
+
+
+def _reporting(loop: Any, names: Sequence[str]) -> Any:
+    """``loop`` (and its ideal loop) reporting only the positions ``names`` and the sensor."""
+    from dataclasses import replace
+    sensor = loop.names[loop.sensor_index]
+    kept = tuple(n for n in loop.names if n in names or n == sensor)
+    rows = [loop.names.index(n) for n in kept]
+
+    def cut(part: Any) -> Any:
+        return replace(part, Yz=part.Yz[rows], names=kept, sensor_index=kept.index(sensor))
+
+    ideal = loop.dc_loop
+    return replace(cut(loop), dc_loop=None if ideal is None else cut(ideal))
 
 
 def _peak_actuator(s: _Sample) -> float:

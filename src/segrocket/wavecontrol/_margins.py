@@ -18,16 +18,21 @@ its crossovers on the imaginary axis: the gain crossovers ``|L(j w)| = 1``
 2. **Sweep.** A logarithmic grid (24 points a decade) from ``floor`` to ten
    times the largest pole, plus points at ``Im p + k |Re p|`` around every pole
    ``p`` (resonances as narrow as their damping, at least ``1e-6 |p|``),
-   refined by bisection wherever ``L`` changes by more than 10 % (50 % away
-   from ``|L| = 1`` and the negative real axis) between neighbours, except
-   between neighbours both beyond ``|L| = 1e4`` or both below ``1e-4`` (the
-   approach to a pole or a zero on the axis). The sweep evaluates the plant by
-   its partial fractions where its eigenvectors are well conditioned (``O(n)`` a
+   refined wherever ``L`` changes by more than 10 % (50 % away from ``|L| =
+   1`` and the negative real axis) between neighbours, except between
+   neighbours both beyond ``|L| = 1e4`` or both below ``1e-4`` (the approach
+   to a pole or a zero on the axis): an interval whose change is ``r`` times
+   the allowed one is split into ``ceil(r)`` (2 to 8) geometrically equal
+   pieces, one next to a pole on the axis (``L`` not finite at an end) gets
+   at once the points that repeated bisection towards the pole would place.
+   The sweep evaluates the plant and the controller by their partial
+   fractions where their eigenvectors are well conditioned (``O(n)`` a
    frequency), the refinement always on the Schur form.
 3. **Bracketing and refinement.** Every sign change of ``log |L|`` and of
    ``Im L`` (with ``Re L < 0``) between neighbours is refined, all brackets
    together, by the Illinois variant of regula falsi with a bisection whenever
-   a step fails to halve the bracket (Dowell and Jarratt 1971), to 4 ulp, and
+   three steps fail to halve the bracket (Dowell and Jarratt 1971; the
+   bracket at least halves every four evaluations), to 4 ulp, and
    kept only if the crossing holds on ``L``
    itself to 1e-8 (phase crossovers also only where ``|L| < 1e8``: closer to
    an undamped pole the crossing is set by rounding, and a lower gain margin
@@ -61,8 +66,10 @@ falsi method for computing the root of an equation", BIT 11 (1971) 168-174.
 from __future__ import annotations
 
 import math
+import threading
+import weakref
 from collections.abc import Callable
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 import scipy.linalg
@@ -84,6 +91,8 @@ AROUND = np.array([-16.0, -8.0, -4.0, -2.0, -1.0, -0.5, -0.25, 0.0,
                    0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0])
 #: Largest relative change of ``L`` between neighbours near a crossing / elsewhere.
 NEAR, FAR = 0.1, 0.5
+#: Most pieces an interval of the sweep is split into in one round.
+SPLIT = 8
 #: Bound on the number of frequencies of one sweep.
 MAX_POINTS = 200_000
 #: Frequencies evaluated together.
@@ -93,6 +102,8 @@ CHUNK = 4096
 BIG = 1e4
 #: Lag and delay poles this many times above every crossover are "fast".
 FAST = 1e4
+#: Regula falsi steps allowed to shrink a bracket by less than half before a bisection.
+_PATIENCE = 3
 
 
 class _Response(Protocol):
@@ -241,8 +252,7 @@ class _LoopResponse:
         self._plant = _StateSpace(Ap, Bp, Cp, np.zeros((1, 1)))
         Ac, Bc, Cc = (np.asarray(x, dtype=float) for x in (ctrl.A, ctrl.B, ctrl.C))
         Dc = np.asarray(ctrl.D, dtype=float)
-        self._kx = _StateSpace(Ac, Bc[:, 0:1], Cc, Dc[:, 0:1])
-        self._kf = _StateSpace(Ac, Bc[:, 1:2], Cc, Dc[:, 1:2])
+        self._kx, self._kf, controller_poles = _controller_parts(ctrl)
         self._tau = loop.actuator_lag
         n_delay = loop.n_states - 2 * n - 4 - int(loop.actuator_lag > 0)
         self._sections = n_delay // 2
@@ -254,7 +264,7 @@ class _LoopResponse:
                                                  np.array([[(d01 - 1.0) / self._tau]])]])
         else:
             inner = Ac + np.outer(Bc[:, 1], Cc[0]) / (1.0 - d01)
-        self.poles = np.concatenate([self._plant.poles, np.linalg.eigvals(Ac),
+        self.poles = np.concatenate([self._plant.poles, controller_poles,
                                      np.linalg.eigvals(inner), np.array(loop.block_poles)])
         lag_inf = 0.0 if self._tau > 0 else 1.0
         self.at_infinity = -d01 * lag_inf if at == "actuator" else 0.0
@@ -264,9 +274,10 @@ class _LoopResponse:
         return self._combine(w, self._plant(w), self._kx(w), self._kf(w))
 
     def sweep(self, w: FloatArray) -> np.ndarray:
-        """``L(j w)`` for bracketing (the plant by its partial fractions)."""
+        """``L(j w)`` for bracketing (the plant and the controller by their partial
+        fractions)."""
         w = np.atleast_1d(np.asarray(w, dtype=float))
-        return self._combine(w, self._plant.sweep(w), self._kx(w), self._kf(w))
+        return self._combine(w, self._plant.sweep(w), self._kx.sweep(w), self._kf.sweep(w))
 
     def _combine(self, w: FloatArray, G: np.ndarray, Kx: np.ndarray, Kf: np.ndarray
                  ) -> np.ndarray:
@@ -279,6 +290,29 @@ class _LoopResponse:
             if self._at == "actuator":
                 return np.asarray(-(Kx * pade * G + Kf) * lag)
             return np.asarray(-G * lag * Kx * pade / (1.0 - lag * Kf))
+
+
+#: The controllers' frequency responses, by controller and thread: the responses keep
+#: scratch space, and a campaign flies one controller on many plants.
+_CONTROLLERS: dict[tuple[int, int], tuple[Any, tuple[_StateSpace, _StateSpace, np.ndarray]]] = {}
+
+
+def _controller_parts(ctrl: Any) -> tuple[_StateSpace, _StateSpace, np.ndarray]:
+    """``(K_x, K_f, poles)`` of a WBC controller: the responses from the reading and from
+    the applied force, and the eigenvalues of its ``A`` (built once per controller and
+    thread)."""
+    key = (id(ctrl), threading.get_ident())
+    hit = _CONTROLLERS.get(key)
+    if hit is not None and hit[0]() is ctrl:
+        return hit[1]
+    Ac, Bc, Cc = (np.asarray(x, dtype=float) for x in (ctrl.A, ctrl.B, ctrl.C))
+    Dc = np.asarray(ctrl.D, dtype=float)
+    parts = (_StateSpace(Ac, Bc[:, 0:1], Cc, Dc[:, 0:1]),
+             _StateSpace(Ac, Bc[:, 1:2], Cc, Dc[:, 1:2]), np.linalg.eigvals(Ac))
+    if len(_CONTROLLERS) >= 16:
+        _CONTROLLERS.clear()
+    _CONTROLLERS[key] = (weakref.ref(ctrl), parts)
+    return parts
 
 
 def _grid(poles: np.ndarray, floor: float) -> FloatArray:
@@ -302,7 +336,13 @@ def _near(L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _needs_points(w: FloatArray, L: np.ndarray) -> np.ndarray:
-    """Neighbours between which ``L`` may hide a crossing (``True``: bisect)."""
+    """Neighbours between which ``L`` may hide a crossing (``True``: refine)."""
+    return np.asarray(_excess(w, L) > 1)
+
+
+def _excess(w: FloatArray, L: np.ndarray) -> FloatArray:
+    """The change of ``L`` between neighbours over what they may differ by (> 1: refine;
+    ``inf`` where ``L`` is not finite at an end, 0 where the interval is resolved)."""
     a, b = L[:-1], L[1:]
     wide = w[1:] > w[:-1] * (1 + 1e-12)
     finite = np.isfinite(a) & np.isfinite(b)
@@ -313,26 +353,55 @@ def _needs_points(w: FloatArray, L: np.ndarray) -> np.ndarray:
         negative = ((a.real < 0) & (np.abs(a.imag) < 0.5 * ma)) | \
             ((b.real < 0) & (np.abs(b.imag) < 0.5 * mb))
         tol = np.where(near_one | negative, NEAR, FAR)
-        change = np.abs(b - a) > tol * small
+        ratio = np.abs(b - a) / (tol * small)
         extreme = (small >= BIG) | (np.maximum(ma, mb) <= 1.0 / BIG)
-    return np.asarray(wide & ((change & ~extreme) | ~finite))
+        ratio = np.where(extreme | ~(ratio > 1), 0.0, ratio)  # (NaN ratio: 0 / 0)
+    return np.where(wide, np.where(finite, ratio, np.inf), 0.0)
+
+
+def _new_points(w: FloatArray, L: np.ndarray, excess: FloatArray, bad: np.ndarray
+                ) -> tuple[np.ndarray, FloatArray]:
+    """The points refining the intervals ``bad``: ``(interval, w)``, in order.
+
+    An interval whose ends differ by ``excess`` times what they may is split into
+    ``ceil(excess)`` (2 to :data:`SPLIT`) geometrically equal pieces, so that the
+    approach to a zero takes few rounds. One with ``L`` finite at one end only (a pole on
+    the axis at the other) gets at once every point that repeated bisection towards that
+    end would place until the interval is below ``1e-12`` relative."""
+    lo, hi = w[bad], w[bad + 1]
+    fa, fb = np.isfinite(L[bad]), np.isfinite(L[bad + 1])
+    one_sided = fa != fb
+    with np.errstate(all="ignore"):
+        depth = np.ceil(np.log2(np.log(hi / lo) / 1e-12))
+        pieces = np.clip(np.ceil(np.nan_to_num(excess[bad], posinf=2.0)), 2, SPLIT)
+    count = np.where(one_sided, np.clip(depth, 1, 60), pieces - 1).astype(int)
+    owner = np.repeat(np.arange(bad.size), count)
+    k = np.arange(owner.size) - np.repeat(np.cumsum(count) - count, count) + 1
+    half = 0.5 ** k
+    frac = np.where(one_sided[owner], np.where(fb[owner], half, 1.0 - half),
+                    k / np.repeat(pieces, count))
+    order = np.lexsort((frac, owner))
+    owner, frac = owner[order], frac[order]
+    return bad[owner], lo[owner] * (hi[owner] / lo[owner]) ** frac
 
 
 def _sweep(response: _Response, w: FloatArray) -> tuple[FloatArray, np.ndarray]:
-    """``L`` on ``w`` refined by bisection until :func:`_needs_points` holds nowhere."""
+    """``L`` on ``w`` refined (:func:`_new_points`) until :func:`_needs_points` holds
+    nowhere."""
     L = response.sweep(w)
     while True:
-        bad = np.flatnonzero(_needs_points(w, L))
+        excess = _excess(w, L)
+        bad = np.flatnonzero(excess > 1)
         if not len(bad):
             return w, L
-        if len(w) + len(bad) > MAX_POINTS:
+        owner, mid = _new_points(w, L, excess, bad)
+        if len(w) + len(mid) > MAX_POINTS:
             raise IllConditionedError(
                 f"margins: the frequency response does not resolve on {MAX_POINTS} "
                 f"frequencies between {w[0]:.3g} and {w[-1]:.3g} rad/s")
-        mid = np.sqrt(w[bad] * w[bad + 1])
         Lm = response.sweep(mid)
-        w = np.insert(w, bad + 1, mid)
-        L = np.insert(L, bad + 1, Lm)
+        w = np.insert(w, owner + 1, mid)
+        L = np.insert(L, owner + 1, Lm)
 
 
 def _log_gain(L: np.ndarray) -> np.ndarray:
@@ -394,7 +463,9 @@ def _roots(response: _Response, f: Callable[[np.ndarray], np.ndarray], a: FloatA
         root = np.where(fa == 0, a, np.where(fb == 0, b, np.nan))
         active = (fa != 0) & (fb != 0) & ((fa > 0) != (fb > 0))
         side = np.zeros(len(a), dtype=int)  # which end stayed last time (Illinois halving)
-        slow = np.zeros(len(a), dtype=bool)  # the last step did not halve the bracket
+        slow = np.zeros(len(a), dtype=bool)  # the last _PATIENCE steps did not halve it
+        ref = np.abs(b - a)  # the bracket's width when it last halved (or at the start)
+        steps = np.zeros(len(a), dtype=int)  # steps since then
         for _ in range(400):
             if not active.any():
                 break
@@ -402,6 +473,11 @@ def _roots(response: _Response, f: Callable[[np.ndarray], np.ndarray], a: FloatA
             ai, bi, fai, fbi = a[i], b[i], fa[i], fb[i]
             c = bi - fbi * (bi - ai) / (fbi - fai)
             lo, hi = np.minimum(ai, bi), np.maximum(ai, bi)
+            # a step to within 2 ulp of an end is taken as 2 ulp into the bracket: a root
+            # found at one end then closes the bracket from the other at once
+            tol = 2 * np.finfo(float).eps * np.maximum(np.abs(lo), np.abs(hi))
+            c = np.where((c <= lo + tol) & (c >= lo), lo + tol, c)
+            c = np.where((c >= hi - tol) & (c <= hi), hi - tol, c)
             bad = ~((c > lo) & (c < hi)) | slow[i]
             c = np.where(bad, 0.5 * (ai + bi), c)
             fc = f(response(c))
@@ -411,7 +487,13 @@ def _roots(response: _Response, f: Callable[[np.ndarray], np.ndarray], a: FloatA
             new_a = np.where(same, ai, bi)
             new_fa = np.where(same, np.where(side[i] == 1, fai / 2, fai), fbi)
             side[i] = np.where(same, 1, 0)
-            slow[i] = np.abs(c - new_a) > 0.5 * np.abs(bi - ai)
+            width = np.abs(c - new_a)
+            halved = width <= 0.5 * ref[i]
+            steps[i] += 1
+            slow[i] = ~halved & (steps[i] >= _PATIENCE)
+            restart = halved | slow[i]
+            ref[i] = np.where(restart, width, ref[i])
+            steps[i] = np.where(restart, 0, steps[i])
             a[i], fa[i], b[i], fb[i] = new_a, new_fa, c, fc
             done = zero | (np.abs(c - new_a) <= 4 * np.finfo(float).eps * np.abs(c))
             root[i[done]] = c[done]
@@ -541,8 +623,9 @@ def _margins(response: _Response, floor: float,
             elif lower < gain < 1.0:
                 lower, w_lower = gain, w
     pm, w_pm, delay, w_delay = math.inf, math.nan, math.inf, math.nan
-    for w in gain_w:
-        phase = math.degrees(np.angle(complex(response(np.array([w]))[0])))
+    at_gain = response(np.array(gain_w, dtype=float))
+    for w, value in zip(gain_w, at_gain, strict=True):
+        phase = math.degrees(np.angle(complex(value)))
         margin = (phase + 360.0) % 360.0 - 180.0  # 180 + phase, in [-180, 180)
         if abs(margin) < abs(pm):
             pm, w_pm = margin, w

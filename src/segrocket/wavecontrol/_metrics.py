@@ -304,7 +304,10 @@ def _maximum(coef: FloatArray, sign: FloatArray) -> tuple[FloatArray, FloatArray
     for _ in range(8):
         den = _horner_rows(d2, x)
         step = _horner_rows(d1, x) / np.where(den == 0, -1.0, den)
-        x = np.clip(x - step, lo, hi)
+        moved = np.clip(x - step, lo, hi)
+        if np.array_equal(moved, x):  # a fixed point: the remaining steps stay on it
+            break
+        x = moved
     refined = _horner_rows(c, x)
     better = refined > best
     return np.where(better, refined, best), np.where(better, x, _GRID[i])
@@ -323,6 +326,7 @@ def batch_last_crossing(coef: FloatArray, level: FloatArray) -> FloatArray:
     f_lo = v[np.arange(v.shape[0]), last]
     deriv = coef[:, :-1] * _DERIV1
     x = 0.5 * (lo + hi)
+    done = ~has  # rows without a crossing, and converged ones, stay where they are
     for _ in range(64):
         f = _horner_rows(coef, x) - level
         if not np.any(f):
@@ -336,8 +340,9 @@ def batch_last_crossing(coef: FloatArray, level: FloatArray) -> FloatArray:
             newton = x - f / d
         inside = (newton > lo) & (newton < hi)
         x_new = np.where(inside, newton, 0.5 * (lo + hi))
-        done = (np.abs(x_new - x) <= 1e-15) | (hi - lo <= 1e-15) | (f == 0)
-        x = np.where(f == 0, x, x_new)
+        converged = (np.abs(x_new - x) <= 1e-15) | (hi - lo <= 1e-15) | (f == 0)
+        x = np.where((f == 0) | done, x, x_new)
+        done |= converged
         if done.all():
             break
     out = x

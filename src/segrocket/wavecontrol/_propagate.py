@@ -125,9 +125,13 @@ class Propagation:
         run and at the last sample: shape (n_v, P)."""
         Vb = np.hstack([Vz * self.scaling[None, :], np.zeros((Vz.shape[0], 1))])
         M, m = self.stride, self._pw.shape[0]
-        ks = np.unique(np.r_[np.arange(0, M, max(1, M // 1024)), np.arange(m) * M,
-                             self.n - 1])
-        return np.asarray(Vb @ self._states(ks[ks < self.n]))
+        first = np.arange(0, M, max(1, M // 1024))
+        starts = np.arange(1, m) * M
+        starts = starts[starts < self.n - 1]
+        # the first run's states are kept; a run's start is E^(jM) times the first state
+        states = np.hstack([self._U[:, first], (self._pw[1:1 + starts.size] @ self._U[:, 0]).T,
+                            self._states(np.array([self.n - 1]))])
+        return np.asarray(Vb @ states)
 
     def node_values(self, ks: np.ndarray, rows: np.ndarray) -> FloatArray:
         """Output ``rows[p]`` at the NODES equispaced points of ``[t_ks[p], t_ks[p] + dt]``
