@@ -8,7 +8,8 @@ of (delta, alpha1).
     python bench/montecarlo.py --n 10000 --backends processes
     python bench/montecarlo.py --dask          # also a LocalCluster of 2 workers
 
-The per-call profile times one sample's public calls (one BLAS thread, as in a campaign).
+The per-call profile times one sample's public calls (one BLAS thread, as in a campaign);
+"none" also reports the CPU time a sample takes (independent of other load on the machine).
 """
 
 from __future__ import annotations
@@ -26,11 +27,12 @@ DISPERSIONS = {"k": Uniform(rel=0.1), "m": Uniform(rel=0.1), "I": Uniform(rel=0.
 METRICS = ("feasible_pairs", "settling_time", "delay_margin")
 
 
-def campaign(n: int, backend: object) -> tuple[float, segrocket.MonteCarloResult]:
-    start = time.perf_counter()
+def campaign(n: int, backend: object) -> tuple[float, float, segrocket.MonteCarloResult]:
+    """Wall time, this process's CPU time and the result of ``n`` samples."""
+    start, cpu = time.perf_counter(), time.process_time()
     result = segrocket.monte_carlo(segrocket.rocket_matrices(3), DISPERSIONS, n,
                                    metrics=METRICS, backend=backend)
-    return time.perf_counter() - start, result
+    return time.perf_counter() - start, time.process_time() - cpu, result
 
 
 def _same(a: segrocket.MonteCarloResult, b: segrocket.MonteCarloResult) -> bool:
@@ -58,7 +60,7 @@ def profile(repeats: int = 30) -> None:
             marks.append(time.perf_counter())
             segrocket.step_response(loop)
             marks.append(time.perf_counter())
-            loop.delay_margin()
+            loop.dc_loop.delay_margin()  # the campaign's: the loop without its delay
             marks.append(time.perf_counter())
             for name, a, b in zip(["rocket_matrices", "modal_form", "screen", "close_loop",
                                    "step_response", "delay_margin"], marks, marks[1:],
@@ -78,19 +80,24 @@ def main() -> None:
     parser.add_argument("--dask", action="store_true")
     args = parser.parse_args()
     reference = None
-    for name in args.backends:
-        seconds, result = campaign(args.n, None if name == "none" else name)
+
+    def report(name: str, seconds: float, cpu: float, result: segrocket.MonteCarloResult
+               ) -> None:
+        nonlocal reference
         same = "" if reference is None else f", identical to the first: {_same(reference, result)}"
         reference = reference or result
+        # the CPU time is this process's: per sample for the in-process run only
+        per = f", {1e3 * cpu / args.n:5.2f} ms CPU a sample" if name == "none" else ""
         print(f"{name:10s} {args.n} samples in {seconds:6.1f} s: {args.n / seconds:6.1f} "
-              f"samples/s{same}")
+              f"samples/s{per}{same}", flush=True)
+
+    for name in args.backends:
+        report(name, *campaign(args.n, None if name == "none" else name))
     if args.dask:
         from distributed import Client, LocalCluster
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True) as cluster, \
-                Client(cluster) as client:
-            seconds, result = campaign(args.n, client)
-            print(f"{'dask':10s} {args.n} samples in {seconds:6.1f} s: "
-                  f"{args.n / seconds:6.1f} samples/s")
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            report("dask", *campaign(args.n, client))
     profile()
 
 

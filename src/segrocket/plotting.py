@@ -6,6 +6,7 @@ other global setting.
 """
 
 from .app._blend_plots import plot_blend_map, plot_blends
+from .app._monte_carlo_plots import plot_metric_histogram, plot_metric_scatter, plot_worst_cases
 from .app._plotting import (
     plot_chains,
     plot_convergence,
@@ -17,4 +18,5 @@ from .app._plotting import (
 )
 
 __all__ = ["plot_step_responses", "plot_chains", "plot_robustness", "plot_stability_map",
-           "plot_convergence", "plot_nonlinear", "plot_blend_map", "plot_blends", "save"]
+           "plot_convergence", "plot_nonlinear", "plot_blend_map", "plot_blends",
+           "plot_metric_histogram", "plot_metric_scatter", "plot_worst_cases", "save"]

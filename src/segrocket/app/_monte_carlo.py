@@ -699,6 +699,85 @@ class MonteCarloResult:
                  "status": str(self.status[index[j]]), "spawn_key": (int(index[j]),)}
                 for j in order]
 
+    def _parameter_columns(self) -> dict[str, FloatArray]:
+        """Every dispersed value as a column: ``k[1]``, ``k[2]``, ... for per-segment ones."""
+        columns: dict[str, FloatArray] = {}
+        for name, values in self.parameters.items():
+            if values.ndim == 1:
+                columns[name] = values
+            else:
+                for j in range(values.shape[1]):
+                    columns[f"{name}[{j + 1}]"] = values[:, j]
+        return columns
+
+    def rank_correlations(self, metric: str) -> list[dict[str, Any]]:
+        """The dispersed parameters ranked by their Spearman rank correlation with a metric.
+
+        Over the samples that have run with a finite value of the metric; one entry per
+        dispersed column (``k[1]``, ``k[2]``, ... for per-segment parameters), the
+        largest ``|rho|`` first; a column that does not vary (``Fixed``) has ``rho`` NaN
+        and comes last.
+
+        Parameters
+        ----------
+        metric : str
+            A scalar metric.
+
+        Returns
+        -------
+        list of dict
+            ``parameter`` (the column), ``rho`` (in [-1, 1]) and ``p_value`` (of the
+            test of no correlation, :func:`scipy.stats.spearmanr`).
+
+        Raises
+        ------
+        OptionError
+            Unknown or vector metric, no dispersed parameter, fewer than 3 samples with
+            a finite value.
+
+        See Also
+        --------
+        segrocket.plotting.plot_metric_scatter, worst
+
+        References
+        ----------
+        C. Spearman, Amer. J. Psychol. 15 (1904) 72-101; A. Saltelli et al., *Global
+        Sensitivity Analysis: The Primer*, Wiley (2008), Sec. 1.2.3.
+
+        Examples
+        --------
+        >>> import segrocket
+        >>> r = segrocket.monte_carlo(segrocket.rocket_matrices(3),
+        ...                           {"T": segrocket.Uniform(rel=0.05)}, 5,
+        ...                           metrics=["settling_time"])
+        >>> [(e["parameter"], e["rho"]) for e in r.rank_correlations("settling_time")]
+        [('T', -1.0)]
+        """
+        import warnings
+
+        from scipy.stats import spearmanr
+        values = self._values(metric)
+        columns = self._parameter_columns()
+        if not columns:
+            raise OptionError("the campaign has no dispersed parameter to correlate with")
+        finite = np.isfinite(values)
+        if int(finite.sum()) < 3:
+            raise OptionError(f"metric {metric!r} has {int(finite.sum())} finite samples; rank "
+                              f"correlations need at least 3")
+        y = values[finite]
+        out = []
+        for name, column in columns.items():
+            x = column[self.done][finite]
+            if np.ptp(x) == 0 or np.ptp(y) == 0:
+                rho, p_value = math.nan, math.nan
+            else:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")  # a near-constant column: nan, kept
+                    res = spearmanr(x, y)
+                rho, p_value = float(res.statistic), float(res.pvalue)
+            out.append({"parameter": name, "rho": rho, "p_value": p_value})
+        return sorted(out, key=lambda e: -abs(e["rho"]) if np.isfinite(e["rho"]) else 1.0)
+
     def rerun(self, index: int) -> dict[str, Any]:
         """Run sample ``index`` again, in this process: the same draw, the same metrics.
 
@@ -776,14 +855,14 @@ class MonteCarloResult:
         ['sample', 'status', 'T', 'feasible_pairs']
         """
         import pandas as pd  # type: ignore[import-untyped,unused-ignore]
-        columns: dict[str, Any] = {"sample": np.arange(self.n), "status": self.status}
-        for group in (self.parameters, self.metrics):
-            for name, values in group.items():
-                if values.ndim == 1:
-                    columns[name] = values
-                else:
-                    for j in range(values.shape[1]):
-                        columns[f"{name}[{j + 1}]"] = values[:, j]
+        columns: dict[str, Any] = {"sample": np.arange(self.n), "status": self.status,
+                                   **self._parameter_columns()}
+        for name, values in self.metrics.items():
+            if values.ndim == 1:
+                columns[name] = values
+            else:
+                for j in range(values.shape[1]):
+                    columns[f"{name}[{j + 1}]"] = values[:, j]
         return pd.DataFrame(columns)
 
     def to_dict(self) -> dict[str, Any]:
