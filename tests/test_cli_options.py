@@ -20,7 +20,7 @@ from segrocket.app._cli import build_parser, main
 COMMANDS = {
     "derive": [], "paper": [], "screen": [], "records": [], "cache": [], "converge": [],
     "optimise": [], "chain": ["--input", "delta", "--output", "alpha1"],
-    "simulate": ["--input", "delta", "--output", "alpha1"],
+    "simulate": ["--input", "delta", "--output", "alpha1"], "montecarlo": ["campaign.toml"],
 }
 
 

@@ -511,6 +511,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_converge_parser(command)
     from ._cli_optimise import add_optimise_parser
     add_optimise_parser(command)
+    from ._cli_montecarlo import add_montecarlo_parser
+    add_montecarlo_parser(command)
 
     p = command("cache", "show (or --clear) the cache of derived symbolic models")
     p.add_argument("--clear", action="store_true", help="delete every cached model")
