@@ -45,6 +45,11 @@ EXPECTED = {
     "08_multibody": ["EquivalentChain(delta, alpha1; n=5, free-free)",
                      "wheel  theta_hub        yes       +1    +++++",
                      "r = 0.001 rad: largest |alpha1 / r - linear| over 20 s"],
+    # Hanson and Beard (NASA/TP-2010-216447): 0 failures in 852 samples show p >= 0.9973 at
+    # 90 %, 22 samples bound the 90th percentile by their maximum; a worst case reruns exactly
+    "09_monte_carlo": ["outcomes: ok 60", "0 failures in 852 samples: p >= 0.9973",
+                       "at 90 % confidence: 22", "rerun reproduces the sample: True",
+                       "exit code 0 - the file holds {'ok': 8}"],
 }
 #: A cell that calls one of these draws a figure.
 FIGURE_CALL = re.compile(r"\bplot_\w+\(|plt\.subplots\(")
