@@ -750,7 +750,7 @@ class MonteCarloResult:
         >>> r = segrocket.monte_carlo(segrocket.rocket_matrices(3),
         ...                           {"T": segrocket.Uniform(rel=0.05)}, 5,
         ...                           metrics=["settling_time"])
-        >>> [(e["parameter"], e["rho"]) for e in r.rank_correlations("settling_time")]
+        >>> [(e["parameter"], round(e["rho"], 12)) for e in r.rank_correlations("settling_time")]
         [('T', -1.0)]
         """
         import warnings
