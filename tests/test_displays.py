@@ -38,6 +38,9 @@ def examples(vega):
     big_chain = s.rocket_chain(big, "delta", "alpha1")
     big_plant = s.rocket_plant(big, big_chain)
     nonlinear = s.derive_nonlinear(3)
+    pair = s.rocket_chain(vega, "delta", "alpha1")
+    tuned = s.close_loop(s.rocket_plant(vega, pair), s.wbc(pair))
+    response = s.step_response(tuned)
     return {
         "SymbolicRocket": s.derive(8),
         "NonlinearRocket": nonlinear,
@@ -56,11 +59,14 @@ def examples(vega):
         "FrequencyResponse": s.close_loop(big_plant, s.wbc(big_chain)).frequency_response(
             np.logspace(-1, 3, 200)),
         "StepResponse": s.simulate(big, "delta", "alpha1"),
+        "ForcedResponse": s.close_loop(big_plant, s.wbc(big_chain)).forced_response(
+            np.linspace(0.0, 1.0, 101), reference=1.0, disturbances={"torque_alpha40": 1e3}),
         "RobustnessStudy": s.robustness_study(s.derive(3), "delta", "alpha1",
                                               delays=[0.0, 0.002, 0.012],
                                               stiffness_errors=[0.0]),
         "CriticalThrust": s.critical_thrust(40),
         "StabilityMap": s.stability_map(4, n_thrusts=101),
+        "Servo": s.Servo(50.0, 0.7, position_limit=0.1, rate_limit=0.5),
         "ContinuumBeam": s.continuum_beam(**BEAM),
         "ConvergenceStudy": s.convergence(**BEAM, segments=[4, 8, 16], reference=False,
                                           settling=False),
@@ -82,6 +88,11 @@ def examples(vega):
         "Uniform": s.Uniform(0.0, 0.005),
         "LogNormal": s.LogNormal([1.0] * 40, 0.1),
         "Fixed": s.Fixed(),
+        "WBCDesign": s.WBCDesign(tuned.controller, pair, tuned, response, tuned.margins(),
+                                 max(response.settling_time.values()),
+                                 {"omega": 1.0, "k0": 1.0},
+                                 {"gain_margin": 1.0, "phase_margin": 0.0,
+                                  "delay_margin": 0.0}, 1),
     }
 
 
