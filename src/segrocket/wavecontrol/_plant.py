@@ -16,11 +16,15 @@ from .._display import html_table, name_list
 from .._errors import NameLookupError, ShapeError
 from .._validation import FloatArray, check_type, freeze
 from ..core._chain import EquivalentChain
+from ..core._weights import blend_label
 from ..model._numeric import NumericRocket
 from ..model._stations import Stations, stations_of
 
 __all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors", "chain_vectors",
-           "input_name"]
+           "input_name", "reported_positions"]
+
+#: Relative tolerance of "the same vehicle": the lengths of a design and a truth model.
+_SAME_LENGTH = 1e-9
 
 
 @dataclass(frozen=True, eq=False)
@@ -217,10 +221,12 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
     chain : EquivalentChain
         The chain of one of a rocket's pairs or blends (from :func:`rocket_chain`, on
         every mode or a reduced model): the plant input is ``sign * sum_k w_k B[:, k]``,
-        the sensor ``sum_i v_i C[i]``. On another model each of the chain's inputs and
-        outputs is moved to its station there (``chain.stations``): an attitude sensor
-        to the segment that holds its station, a thruster to the thruster nearest its
-        station, the engine's gimbal to the gimbal.
+        the sensor ``sum_i v_i C[i]``. On a model with the chain's coordinates (its own
+        model, or the same model with other numbers: a dispersed vehicle, other segment
+        lengths) the signals are the chain's, by name. On another model each of the
+        chain's inputs and outputs is moved to its station there (``chain.stations``):
+        an attitude sensor to the segment that holds its station, a thruster to the
+        thruster nearest its station, the engine's gimbal to the gimbal.
 
     Returns
     -------
@@ -233,8 +239,9 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
     ArgumentTypeError
         Arguments of the wrong kind, or a chain not built from a rocket pair.
     ShapeError
-        A chain of another model than ``rocket`` without stations to move it by, or of a
-        vehicle of another length.
+        A chain of a model with other coordinates than ``rocket`` without stations to
+        move it by, or moved by station to a vehicle of another length (beyond 1e-9
+        relative).
     NameLookupError
         A signal of the chain that ``rocket`` has no counterpart of.
 
@@ -266,11 +273,7 @@ def rocket_plant(rocket: NumericRocket, chain: EquivalentChain) -> MechanicalPla
         raise ShapeError("rocket_plant needs the chain of a rocket pair (see rocket_chain); "
                          "this chain was built from raw modal data")
     w, v, own = chain_vectors(rocket, chain)
-    if own:
-        Y = np.vstack([rocket.C, chain.P])
-        names = (*rocket.outputs, *(f"x{k + 1}" for k in range(chain.n)))
-    else:
-        Y, names = np.array(rocket.C, dtype=float), tuple(rocket.outputs)
+    Y, names, _ = reported_positions(rocket, chain, v, own)
     attitudes = _attitudes(rocket)
     inputs = (*rocket.inputs, *(f"torque_{rocket.outputs[i]}" for i in attitudes))
     E = np.hstack([rocket.B, rocket.C[attitudes].T])
@@ -322,6 +325,29 @@ def _attitudes(rocket: NumericRocket) -> list[int]:
     return [i for i, name in enumerate(rocket.outputs) if name not in slosh]
 
 
+def reported_positions(rocket: NumericRocket, chain: EquivalentChain, v: FloatArray,
+                       own: bool) -> tuple[FloatArray, tuple[str, ...], str]:
+    """``(Y, names, sensor)``: the rows a loop around ``rocket`` reports (every output and,
+    on the chain's own model, the chain positions ``x = P q``) and the name of the row
+    that reads the loop's sensor ``v @ C``.
+
+    A blended sensor that no row reads (on another model, or on a reduced chain's own
+    model, where ``x1`` sees the kept modes only) is appended, named by its blend over
+    ``rocket``'s outputs (``"alpha1=0.5,alpha5=0.5"``).
+    """
+    C = np.array(rocket.C, dtype=float)
+    Y = np.vstack([C, chain.P]) if own else C
+    names = (*rocket.outputs, *(f"x{k + 1}" for k in range(chain.n) if own))
+    c = v @ C
+    # the closed loop finds its sensor by the same test (close_loop)
+    same = np.flatnonzero(np.all(np.isclose(Y, c[None, :]), axis=1))
+    if same.size:
+        return Y, names, names[int(same[0])]
+    label = blend_label({name: float(x) for name, x in zip(rocket.outputs, v, strict=True)
+                         if x})
+    return np.vstack([Y, c]), (*names, label), label
+
+
 def chain_vectors(rocket: NumericRocket, chain: EquivalentChain
                   ) -> tuple[FloatArray, FloatArray, bool]:
     """``(w, v, own)``: the chain's input and output weights over ``rocket``'s inputs and
@@ -334,20 +360,26 @@ def chain_vectors(rocket: NumericRocket, chain: EquivalentChain
         As for :func:`rocket_plant`.
     """
     own = chain.P.shape[1] == rocket.n_segments and chain.coordinates == rocket.coordinates
+    if own:
+        # the design's own model, or the same model with other numbers (a dispersed or
+        # perturbed vehicle, other segment lengths): the same signals, by name
+        return (*blend_vectors(rocket, chain), own)
     stations = stations_of(rocket.description) if chain.stations else None
     if stations is not None:
-        if not math.isclose(stations.length, chain.length, rel_tol=1e-9):
-            raise ShapeError(f"the chain is of a {chain.length:g} m vehicle and the rocket is "
-                             f"{stations.length:g} m long: a design moves by station only to "
-                             f"a model of the same vehicle")
+        if not math.isclose(stations.length, chain.length, rel_tol=_SAME_LENGTH):
+            raise ShapeError(f"the chain is of a {chain.length:.12g} m vehicle and the rocket "
+                             f"is {stations.length:.12g} m long: a design moves by station "
+                             f"only to a model of the same vehicle (lengths equal to "
+                             f"{_SAME_LENGTH:g} relative)")
         return (*_moved(rocket, chain, stations), own)
-    if own:
-        return (*blend_vectors(rocket, chain), own)
+    why = ("the rocket has no stations (it is not a stack of bodies along one axis)"
+           if chain.stations else
+           "the chain has no stations (it was built from modal data without them; "
+           "rocket_chain of a segmented NumericRocket has them)")
     raise ShapeError(f"chain of a model with {chain.P.shape[1]} coordinates "
                      f"({name_list(chain.coordinates)}) for a model with "
                      f"{rocket.n_segments} ({name_list(rocket.coordinates)}): a design "
-                     f"moves to another model by the stations of its signals, which only "
-                     f"segmented rockets have")
+                     f"moves to another model by the stations of its signals, and {why}")
 
 
 def _moved(rocket: NumericRocket, chain: EquivalentChain, stations: Stations
