@@ -162,8 +162,8 @@ def test_step_response_table_is_the_response(vega):
     resp = segrocket.simulate(vega, "delta", "alpha1")
     frame = resp.to_pandas()
     assert np.array_equal(frame.index.to_numpy(), resp.t)
-    assert list(frame.columns) == list(resp.y)
-    for name, y in resp.y.items():
+    assert list(frame.columns) == [*resp.y, *resp.actuators]
+    for name, y in {**resp.y, **resp.actuators}.items():
         assert np.array_equal(frame[name].to_numpy(), y)
     assert frame.attrs["final"] == dict(resp.final)
     simulated = segrocket.simulate(vega, "delta", "alpha1", saturation={"delta": 0.5},

@@ -315,7 +315,8 @@ def _row_norms(A: FloatArray) -> FloatArray:
 
 def _is_symmetric(A: FloatArray) -> bool:
     """Symmetric to rounding: ``|A - A^T| <= 4 u max(|A|, |A^T|)`` entrywise."""
-    return bool(np.all(np.abs(A - A.T) <= 4 * _U * np.maximum(np.abs(A), np.abs(A.T))))
+    with np.errstate(over="ignore", invalid="ignore"):  # beyond the double range: not
+        return bool(np.all(np.abs(A - A.T) <= 4 * _U * np.maximum(np.abs(A), np.abs(A.T))))
 
 
 def _cholesky(Mf: FloatArray) -> FloatArray | None:
