@@ -73,7 +73,7 @@ class SmoothStep:
     >>> from segrocket import SmoothStep
     >>> shape = SmoothStep(1.0)
     >>> round(shape.tau, 6), round(float(shape.value(1.0)), 6)
-    (0.133209, 0.98)
+    (0.133039, 0.98)
     """
 
     duration: float
