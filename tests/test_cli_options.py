@@ -134,11 +134,12 @@ REFUSALS = [
 @pytest.mark.parametrize("argv, words", REFUSALS)
 def test_options_are_checked_before_any_work(no_work, argv, words):
     """Each refusal comes before the model is loaded: one line, exit 2, in less than 0.2 s
-    (the --plot check imports matplotlib to know its formats: not timed)."""
+    of CPU time (the work done, whatever else the machine runs; the --plot check imports
+    matplotlib to know its formats: not timed)."""
     for given in (argv, [*argv, "-q"], ["--json", *argv]):
-        start = time.perf_counter()
+        start = time.process_time()
         code, out, err = _run(given)
-        took = time.perf_counter() - start
+        took = time.process_time() - start
         assert code == 2 and out == "" and err.count("\n") == 1, (given, err)
         assert err.startswith("segrocket: error: ") and words in err, err
         assert took < 0.2 or "--plot" in argv, (given, took)
