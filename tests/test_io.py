@@ -206,3 +206,29 @@ def test_stability_map_table_is_the_map():
         assert np.array_equal(frame[f"lambda{i + 1}"].to_numpy(), smap.eigenvalues[:, i])
     assert np.array_equal(frame["stable"].to_numpy(), smap.stable)
     assert frame.attrs["critical"]["thrust"] == smap.critical.thrust
+
+
+def test_to_xarray_is_the_table_as_a_dataset(vega):
+    """to_xarray() holds the same columns over the same index as to_pandas(), and the
+    same attrs, for a time response and a study over a multi-index."""
+    xr = pytest.importorskip("xarray")
+    pytest.importorskip("pandas")
+    resp = segrocket.simulate(vega, "delta", "alpha1")
+    data = resp.to_xarray()
+    assert isinstance(data, xr.Dataset)
+    assert np.array_equal(data["t"].to_numpy(), resp.t)
+    for name, y in {**resp.y, **resp.actuators}.items():
+        assert np.array_equal(data[name].to_numpy(), y)
+    assert data.attrs["final"] == dict(resp.final)
+    study = segrocket.stability_map(3, n_thrusts=11)
+    frame, data = study.to_pandas(), study.to_xarray()
+    assert set(data.data_vars) == set(frame.columns)
+    assert data.attrs == frame.attrs
+
+
+def test_to_xarray_without_xarray_says_how_to_install_it(vega, monkeypatch):
+    pytest.importorskip("pandas")
+    import sys
+    monkeypatch.setitem(sys.modules, "xarray", None)
+    with pytest.raises(ImportError, match=r"to_xarray\(\) needs xarray: pip install"):
+        segrocket.simulate(vega, "delta", "alpha1").to_xarray()

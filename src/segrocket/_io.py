@@ -23,7 +23,7 @@ import numpy.typing as npt
 
 from ._errors import ArgumentTypeError, DataError
 
-__all__ = ["import_pandas", "encode", "decode_float", "decode_array", "check_kind",
+__all__ = ["import_pandas", "dataset", "encode", "decode_float", "decode_array", "check_kind",
            "field", "names", "save_npz", "TABLES", "step_frame", "frequency_frame",
            "robustness_frame", "convergence_frame"]
 
@@ -40,6 +40,21 @@ def import_pandas() -> Any:
     except ImportError as exc:
         raise ImportError(f"to_pandas() needs pandas: {TABLES}") from exc
     return pandas
+
+
+def dataset(obj: Any) -> Any:
+    """``obj.to_pandas()`` as an ``xarray.Dataset``: one variable per column over the
+    frame's index (a dimension per level of a multi-index), the frame's ``attrs`` as the
+    dataset's; an ImportError that says how to install xarray when it is missing."""
+    try:
+        import xarray  # type: ignore[import-untyped,unused-ignore]
+    except ImportError as exc:
+        raise ImportError("to_xarray() needs xarray: pip install 'segrocket[tables]'  "
+                          "(or: pip install xarray)") from exc
+    frame = obj.to_pandas()
+    data = xarray.Dataset.from_dataframe(frame)
+    data.attrs.update(frame.attrs)
+    return data
 
 
 def _float(x: float) -> float | str:

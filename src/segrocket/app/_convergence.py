@@ -353,6 +353,22 @@ class ConvergenceStudy:
         from .._io import convergence_frame
         return convergence_frame(self)
 
+    def to_xarray(self) -> Any:
+        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
+        index, its ``attrs`` as the dataset's).
+
+        Returns
+        -------
+        xarray.Dataset
+
+        Raises
+        ------
+        ImportError
+            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
+        """
+        from .._io import dataset
+        return dataset(self)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (``nan`` as ``None``)."""
         def clean(x: Any) -> Any:

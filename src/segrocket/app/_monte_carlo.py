@@ -865,6 +865,22 @@ class MonteCarloResult:
                     columns[f"{name}[{j + 1}]"] = values[:, j]
         return pd.DataFrame(columns)
 
+    def to_xarray(self) -> Any:
+        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
+        index, its ``attrs`` as the dataset's).
+
+        Returns
+        -------
+        xarray.Dataset
+
+        Raises
+        ------
+        ImportError
+            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
+        """
+        from .._io import dataset
+        return dataset(self)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (NaN and inf as ``None``).
 

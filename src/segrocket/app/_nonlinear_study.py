@@ -144,6 +144,22 @@ class NonlinearStudy:
         from .._io import import_pandas
         return import_pandas().DataFrame.from_records(list(self.rows))
 
+    def to_xarray(self) -> Any:
+        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
+        index, its ``attrs`` as the dataset's).
+
+        Returns
+        -------
+        xarray.Dataset
+
+        Raises
+        ------
+        ImportError
+            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
+        """
+        from .._io import dataset
+        return dataset(self)
+
     def table(self) -> str:
         """Aligned text table of the rows."""
         return text_table(self._table_rows(), "lrlrrrrr")

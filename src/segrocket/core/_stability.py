@@ -1310,6 +1310,22 @@ class StabilityMap:
         frame.attrs["critical"] = self.critical.to_dict()
         return frame
 
+    def to_xarray(self) -> Any:
+        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
+        index, its ``attrs`` as the dataset's).
+
+        Returns
+        -------
+        xarray.Dataset
+
+        Raises
+        ------
+        ImportError
+            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
+        """
+        from .._io import dataset
+        return dataset(self)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: thrusts, real and imaginary parts, the critical thrust."""
         return {"thrusts": self.thrusts.tolist(), "real": self.eigenvalues.real.tolist(),

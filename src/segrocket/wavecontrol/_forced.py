@@ -172,6 +172,22 @@ class ForcedResponse:
             columns.update({f"input:{k}": v for k, v in self.inputs.items()})
         return pd.DataFrame(columns, index=pd.Index(self.t, name="t"))
 
+    def to_xarray(self) -> Any:
+        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
+        index, its ``attrs`` as the dataset's).
+
+        Returns
+        -------
+        xarray.Dataset
+
+        Raises
+        ------
+        ImportError
+            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
+        """
+        from .._io import dataset
+        return dataset(self)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary: ``t``, ``y``, ``inputs``, ``x0`` (by state name), ``sensor``.
 

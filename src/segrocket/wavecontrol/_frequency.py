@@ -113,6 +113,22 @@ class FrequencyResponse:
         from .._io import frequency_frame
         return frequency_frame(self)
 
+    def to_xarray(self) -> Any:
+        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
+        index, its ``attrs`` as the dataset's).
+
+        Returns
+        -------
+        xarray.Dataset
+
+        Raises
+        ------
+        ImportError
+            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
+        """
+        from .._io import dataset
+        return dataset(self)
+
     def _rows(self) -> list[list[str]]:
         k = np.unique(np.linspace(0, len(self.omega) - 1, min(_ROWS, len(self.omega)))
                       .round().astype(int))

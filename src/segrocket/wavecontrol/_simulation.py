@@ -473,6 +473,22 @@ class RobustnessStudy:
         from .._io import robustness_frame
         return robustness_frame(self)
 
+    def to_xarray(self) -> Any:
+        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
+        index, its ``attrs`` as the dataset's).
+
+        Returns
+        -------
+        xarray.Dataset
+
+        Raises
+        ------
+        ImportError
+            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
+        """
+        from .._io import dataset
+        return dataset(self)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (``None`` for ``inf``)."""
         def clean(a: FloatArray) -> list[float | None]:

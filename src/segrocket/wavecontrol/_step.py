@@ -205,6 +205,22 @@ class StepResponse:
         from .._io import step_frame
         return step_frame(self)
 
+    def to_xarray(self) -> Any:
+        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
+        index, its ``attrs`` as the dataset's).
+
+        Returns
+        -------
+        xarray.Dataset
+
+        Raises
+        ------
+        ImportError
+            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
+        """
+        from .._io import dataset
+        return dataset(self)
+
     def summary(self) -> str:
         """Aligned text table of the metrics, then the stability verdict."""
         return text_table(self._rows(), "lrrr") + "\n" + self._status()
