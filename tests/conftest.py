@@ -1,9 +1,18 @@
 import os
 import shutil
+import sys
 import tempfile
 
 import pytest
 import sympy as sp
+
+# The run writes bytecode caches (``__pycache__``, ignored by git) even where the
+# environment sets PYTHONDONTWRITEBYTECODE: otherwise every pytest-xdist worker and every CLI
+# and notebook subprocess compiles the package and the rewritten test modules again (a
+# tenth to a fifth of the default run on two cores). Set here, at the first conftest import,
+# before the test modules are imported and the workers and subprocesses are started.
+sys.dont_write_bytecode = False
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
 
 
 def pytest_configure(config):

@@ -32,7 +32,7 @@ def test_docs_page_examples_run(page):
     blocks = re.findall(r"```python\n(.*?)```", page.read_text(encoding="utf-8"), re.S)
     if any("segrocket.plotting" in block for block in blocks):
         matplotlib = pytest.importorskip("matplotlib")
-        matplotlib.use("svg")
+        matplotlib.use("agg")
     namespace: dict = {}
     try:
         for block in blocks:

@@ -18,7 +18,7 @@ STATED = {"3.11", "12", "2"}
 @pytest.fixture(scope="module")
 def example():
     matplotlib = pytest.importorskip("matplotlib")
-    matplotlib.use("svg")
+    matplotlib.use("agg")
     import matplotlib.pyplot as plt
 
     blocks = re.findall(r"```python\n(.*?)```", TEXT, re.S)
