@@ -23,8 +23,8 @@ import numpy.typing as npt
 
 from ._errors import ArgumentTypeError, DataError
 
-__all__ = ["import_pandas", "dataset", "encode", "decode_float", "decode_array", "check_kind",
-           "field", "names", "save_npz", "TABLES", "step_frame", "frequency_frame",
+__all__ = ["import_pandas", "dataset", "Tables", "encode", "decode_float", "decode_array",
+           "check_kind", "field", "names", "save_npz", "TABLES", "step_frame", "frequency_frame",
            "robustness_frame", "convergence_frame"]
 
 #: What to install when pandas is missing.
@@ -55,6 +55,28 @@ def dataset(obj: Any) -> Any:
     data = xarray.Dataset.from_dataframe(frame)
     data.attrs.update(frame.attrs)
     return data
+
+
+class Tables:
+    """Base of the results that have ``to_pandas()``: their :meth:`to_xarray` (private)."""
+
+    def to_pandas(self) -> Any:  # pragma: no cover - every subclass defines it
+        raise NotImplementedError
+
+    def to_xarray(self) -> Any:
+        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
+        index, its ``attrs`` as the dataset's).
+
+        Returns
+        -------
+        xarray.Dataset
+
+        Raises
+        ------
+        ImportError
+            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
+        """
+        return dataset(self)
 
 
 def _float(x: float) -> float | str:

@@ -14,6 +14,7 @@ import numpy as np
 
 from .._display import html_table, text_table
 from .._errors import ParameterError, SegmentCountError, SignConditionError, SpectrumError
+from .._io import Tables
 from .._progress import ProgressArg, track
 from .._validation import FloatArray, check_bool, freeze, integer, positive_number
 from ..core._chain import EquivalentChain
@@ -185,7 +186,7 @@ class ConvergenceRow:
 
 
 @dataclass(frozen=True, eq=False)
-class ConvergenceStudy:
+class ConvergenceStudy(Tables):
     """The same rocket at several N, extrapolated to the continuum and compared with a beam.
 
     Made by :func:`convergence`.
@@ -352,22 +353,6 @@ class ConvergenceStudy:
         """
         from .._io import convergence_frame
         return convergence_frame(self)
-
-    def to_xarray(self) -> Any:
-        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
-        index, its ``attrs`` as the dataset's).
-
-        Returns
-        -------
-        xarray.Dataset
-
-        Raises
-        ------
-        ImportError
-            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
-        """
-        from .._io import dataset
-        return dataset(self)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (``nan`` as ``None``)."""

@@ -34,6 +34,7 @@ from .._errors import (
     SegrocketError,
     ShapeError,
 )
+from .._io import Tables
 from .._progress import ProgressArg, check_progress, track
 from .._threads import THREADED_SIZE, blas_threads
 from .._validation import (
@@ -442,7 +443,7 @@ def _worker_setup() -> None:
 
 # -- the result ------------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
-class MonteCarloResult:
+class MonteCarloResult(Tables):
     """The samples of a campaign: parameters, metrics, outcome; order-statistic summaries.
 
     Made by :func:`monte_carlo` (or :meth:`load`). Arrays are read-only; a sample that
@@ -864,22 +865,6 @@ class MonteCarloResult:
                 for j in range(values.shape[1]):
                     columns[f"{name}[{j + 1}]"] = values[:, j]
         return pd.DataFrame(columns)
-
-    def to_xarray(self) -> Any:
-        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
-        index, its ``attrs`` as the dataset's).
-
-        Returns
-        -------
-        xarray.Dataset
-
-        Raises
-        ------
-        ImportError
-            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
-        """
-        from .._io import dataset
-        return dataset(self)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (NaN and inf as ``None``).

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from .._display import html_table, text_table
+from .._io import Tables
 from .._progress import ProgressArg, track
 from .._validation import as_finite_vector, check_type
 from ..core._rocket_chain import rocket_chain
@@ -80,7 +81,7 @@ def equal_authority_limits(model: NumericRocket, gimbal: float = 0.1) -> dict[st
 
 
 @dataclass(frozen=True, eq=False)
-class NonlinearStudy:
+class NonlinearStudy(Tables):
     """Rows of the validation study (one per pair, step and limit setting).
 
     Attributes
@@ -143,22 +144,6 @@ class NonlinearStudy:
         """
         from .._io import import_pandas
         return import_pandas().DataFrame.from_records(list(self.rows))
-
-    def to_xarray(self) -> Any:
-        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
-        index, its ``attrs`` as the dataset's).
-
-        Returns
-        -------
-        xarray.Dataset
-
-        Raises
-        ------
-        ImportError
-            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
-        """
-        from .._io import dataset
-        return dataset(self)
 
     def table(self) -> str:
         """Aligned text table of the rows."""

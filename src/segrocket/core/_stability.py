@@ -90,6 +90,7 @@ from .._errors import (
     SegmentCountError,
     SpectrumError,
 )
+from .._io import Tables
 from .._threads import blas_threads
 from .._validation import FloatArray, as_finite_vector, freeze, integer
 from ..model._engine import linear_parts_of
@@ -1229,7 +1230,7 @@ def _certify_flutter(pencil: DeflatedPencil, n: int, bracket: tuple[float, float
 
 
 @dataclass(frozen=True, eq=False)
-class StabilityMap:
+class StabilityMap(Tables):
     """Eigenvalue loci of a rocket against its thrust (the data of the stability map figure).
 
     Made by :func:`stability_map`. The arrays are read-only.
@@ -1309,22 +1310,6 @@ class StabilityMap:
                              index=pd.Index(np.asarray(self.thrusts), name="T"))
         frame.attrs["critical"] = self.critical.to_dict()
         return frame
-
-    def to_xarray(self) -> Any:
-        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
-        index, its ``attrs`` as the dataset's).
-
-        Returns
-        -------
-        xarray.Dataset
-
-        Raises
-        ------
-        ImportError
-            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
-        """
-        from .._io import dataset
-        return dataset(self)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: thrusts, real and imaginary parts, the critical thrust."""

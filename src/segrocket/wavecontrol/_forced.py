@@ -34,6 +34,7 @@ import numpy.typing as npt
 
 from .._display import html_table, name_list, text_table
 from .._errors import ArgumentTypeError, DataError, ShapeError
+from .._io import Tables
 from .._threads import blas_threads
 from .._validation import (
     FloatArray,
@@ -61,7 +62,7 @@ _ROWS = 12
 
 
 @dataclass(frozen=True, eq=False)
-class ForcedResponse:
+class ForcedResponse(Tables):
     """Response of every reported position of a closed loop to input signals and an initial state.
 
     Made by :meth:`ClosedLoop.forced_response` and :meth:`ClosedLoop.initial_response`.
@@ -171,22 +172,6 @@ class ForcedResponse:
         if inputs:
             columns.update({f"input:{k}": v for k, v in self.inputs.items()})
         return pd.DataFrame(columns, index=pd.Index(self.t, name="t"))
-
-    def to_xarray(self) -> Any:
-        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
-        index, its ``attrs`` as the dataset's).
-
-        Returns
-        -------
-        xarray.Dataset
-
-        Raises
-        ------
-        ImportError
-            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
-        """
-        from .._io import dataset
-        return dataset(self)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary: ``t``, ``y``, ``inputs``, ``x0`` (by state name), ``sensor``.

@@ -9,6 +9,7 @@ import numpy as np
 
 from .._display import html_table, name_list, text_table
 from .._errors import ParameterError
+from .._io import Tables
 from .._validation import FloatArray, as_finite_vector, check_choice, freeze
 from ._margins import StateSpaceResponse
 from ._minimal import loop_realisation
@@ -23,7 +24,7 @@ _ROWS = 8
 
 
 @dataclass(frozen=True, eq=False)
-class FrequencyResponse:
+class FrequencyResponse(Tables):
     """``G(j omega)`` of a loop at real frequencies, one row per output.
 
     Made by :meth:`ClosedLoop.frequency_response`.
@@ -112,22 +113,6 @@ class FrequencyResponse:
         """
         from .._io import frequency_frame
         return frequency_frame(self)
-
-    def to_xarray(self) -> Any:
-        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
-        index, its ``attrs`` as the dataset's).
-
-        Returns
-        -------
-        xarray.Dataset
-
-        Raises
-        ------
-        ImportError
-            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
-        """
-        from .._io import dataset
-        return dataset(self)
 
     def _rows(self) -> list[list[str]]:
         k = np.unique(np.linspace(0, len(self.omega) - 1, min(_ROWS, len(self.omega)))

@@ -10,6 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .._errors import ArgumentTypeError, TuningError
+from .._io import Tables
 from .._progress import ProgressArg, track
 from .._validation import (
     FloatArray,
@@ -375,7 +376,7 @@ def _check_work(loop: Any, t_end: float) -> None:
 
 
 @dataclass(frozen=True, eq=False)
-class RobustnessStudy:
+class RobustnessStudy(Tables):
     """Settling times of the sensor output and of the far segment.
 
     Made by :func:`robustness_study`.
@@ -472,22 +473,6 @@ class RobustnessStudy:
         """
         from .._io import robustness_frame
         return robustness_frame(self)
-
-    def to_xarray(self) -> Any:
-        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
-        index, its ``attrs`` as the dataset's).
-
-        Returns
-        -------
-        xarray.Dataset
-
-        Raises
-        ------
-        ImportError
-            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
-        """
-        from .._io import dataset
-        return dataset(self)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (``None`` for ``inf``)."""

@@ -11,6 +11,7 @@ import scipy.linalg
 
 from .._display import html_table, text_table
 from .._errors import IllConditionedError, TuningError
+from .._io import Tables
 from .._threads import blas_threads
 from .._validation import (
     FloatArray,
@@ -52,7 +53,7 @@ _DEFAULT_SAMPLES = 400_001
 
 
 @dataclass(frozen=True, eq=False)
-class StepResponse:
+class StepResponse(Tables):
     """Response of every reported position to a step of the reference r.
 
     Made by :func:`step_response` and :func:`simulate`. Arrays are read-only.
@@ -204,22 +205,6 @@ class StepResponse:
         """
         from .._io import step_frame
         return step_frame(self)
-
-    def to_xarray(self) -> Any:
-        """:meth:`to_pandas` as an ``xarray.Dataset`` (its columns as variables over its
-        index, its ``attrs`` as the dataset's).
-
-        Returns
-        -------
-        xarray.Dataset
-
-        Raises
-        ------
-        ImportError
-            If pandas or xarray is not installed (``pip install 'segrocket[tables]'``).
-        """
-        from .._io import dataset
-        return dataset(self)
 
     def summary(self) -> str:
         """Aligned text table of the metrics, then the stability verdict."""
