@@ -232,7 +232,7 @@ def test_design_converges_on_the_finer_truth_model():
 @pytest.mark.slow
 @pytest.mark.parametrize("modes", [None, 4])
 def test_ten_segment_design_on_the_damped_eighty_segment_model(modes):
-    """Issue acceptance: the N = 10 design (every mode, or rigid + 4 modes) closed around
+    """The truth-model requirement: the N = 10 design (every mode, or rigid + 4 modes) closed around
     the damped N = 80 model (zeta = 0.005) is stable and its slowest attitude settles
     within 10 % of the design model's (the design model damped alike)."""
     design = beam(10, zeta=0.005)
@@ -522,7 +522,7 @@ def test_limits_on_a_moved_design_name_the_inputs_it_drives(vega):
 
 @pytest.mark.slow
 def test_thruster_design_by_station_on_the_damped_eighty_segment_model():
-    """Issue acceptance for another pair, named by station: the N = 10 design on the rigid
+    """The truth-model requirement for a pair named by station: the N = 10 design on the rigid
     mode and the first elastic mode of the thruster nearest 15 m and the attitude at 20 m
     (f5, alpha7), flown on the damped N = 80 model (f40, alpha54), is stable and its
     slowest attitude settles within 10 % of the design model's (t_end 45 s: the default,

@@ -59,7 +59,7 @@ def test_shaping_keeps_the_loop_and_its_final_values(vega):
 
 
 def test_shaped_step_keeps_the_gimbal_within_its_limits(launcher):
-    """Issue acceptance: a 0.05 rad step of the 30 m vehicle with the paper's tuning asks
+    """The shaping requirement: a 0.05 rad step of the 30 m vehicle with the paper's tuning asks
     for a gimbal jump beyond 0.1 rad; shaped over 1 s it keeps |delta| <= 0.1 rad and
     |delta'| <= 0.5 rad/s (the launcher study's servo limits) without saturating."""
     plain = segrocket.simulate(launcher, "delta", "alpha1", r=0.05)

@@ -40,8 +40,8 @@ def test_requirements_are_checked_before_the_search(vega, kwargs, match):
 
 @pytest.mark.slow
 def test_vega_design_meets_the_margins_it_was_asked_for(vega):
-    """The paper's tuning of (delta, alpha1) keeps about 12 deg of phase (the issue's
-    measurement); asked for 20 deg and a gain margin of 2, tune_wbc returns a tuning that
+    """The paper's tuning of (delta, alpha1) keeps about 12 deg of phase (checked here);
+    asked for 20 deg and a gain margin of 2, tune_wbc returns a tuning that
     keeps them, and its loop, margins and settling time are those of an independent
     closed loop at that tuning."""
     chain = rocket_chain(vega, "delta", "alpha1")

@@ -126,7 +126,7 @@ def _local_settling(loop, name, around, half=5e-4, h=1e-7):
 
 @pytest.mark.slow
 def test_the_30_m_beam_at_N_200_simulates():
-    """Issue 26 acceptance: simulate of the 30 m beam at N = 200 (modes up to 1.07e5
+    """The scale requirement: simulate of the 30 m beam at N = 200 (modes up to 1.07e5
     rad/s) succeeds on the default grid, which resolves the modes up to 1/4 of the
     fastest; the sensor's settling time equals the last band crossing of an exact 1e-7 s
     stepping around it (1.8193103 s; a long-double propagation gives 1.81931033 s) to
