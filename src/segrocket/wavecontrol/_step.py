@@ -392,9 +392,9 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
                 f"t_end = {t_end:g} s with {n_samples} samples gives a step of {dt:.3g} s, "
                 f"coarser than a third of the fastest closed-loop period "
                 f"{2 * np.pi / fastest:.3g} s by more than {MAX_PIECES} times: "
-                f"{_unresolved(run, an, resolved, t_end)}; lower t_end or raise n_samples "
-                f"(to at least "
-                f"{int(np.ceil(t_end * fastest / (2 * np.pi) * 3 / MAX_PIECES)) + 1})")
+                f"{_unresolved(run, an, resolved, t_end)}; lower t_end, or give "
+                f"step_response n_samples of at least "
+                f"{int(np.ceil(t_end * fastest / (2 * np.pi) * 3 / MAX_PIECES)) + 1}")
         fast = fast_modes(A, B, rows_all[:rows_out], resolved) if pieces > 1 else None
         prop = propagate(A, B, rows_all, t_end, n_samples, pieces)
         unit = prop.y[:rows_out]
