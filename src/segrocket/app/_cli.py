@@ -62,21 +62,28 @@ def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
 
+def read_text(path: str, kind: str, limit: int) -> str:
+    """The UTF-8 text of the ``kind`` file at ``path`` (a pipe works too), read up to
+    ``limit`` bytes; a one-line CLIError if it cannot be read, is larger or is not UTF-8."""
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(limit + 1)
+    except OSError as exc:
+        raise CLIError(f"cannot read {kind} file {path!r}: {exc.strerror or exc}") from None
+    if len(raw) > limit:
+        raise CLIError(f"{kind} file {path!r} is larger than {limit} bytes")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise CLIError(f"{kind} file {path!r} is not UTF-8 text (invalid byte at "
+                       f"position {exc.start})") from None
+
+
 def _load_params(path: str | None) -> dict[str, Any] | None:
     if path is None:
         return None
-    try:
-        with open(path, "rb") as fh:  # a pipe works too: --params <(echo '{"T": 0}')
-            raw = fh.read(MAX_PARAMS_BYTES + 1)
-    except OSError as exc:
-        raise CLIError(f"cannot read parameter file {path!r}: {exc.strerror or exc}") from None
-    if len(raw) > MAX_PARAMS_BYTES:
-        raise CLIError(f"parameter file {path!r} is larger than {MAX_PARAMS_BYTES} bytes")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise CLIError(f"parameter file {path!r} is not UTF-8 text (invalid byte at "
-                       f"position {exc.start})") from None
+    # a pipe works too: --params <(echo '{"T": 0}')
+    text = read_text(path, "parameter", MAX_PARAMS_BYTES)
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:

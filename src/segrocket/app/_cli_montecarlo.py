@@ -75,19 +75,8 @@ _LARGE_IS_BAD = ("settling_time", "overshoot", "peak_actuator")
 
 def _read(path: str) -> dict[str, Any]:
     """The campaign file as a mapping: TOML (``.toml``) or JSON (anything else)."""
-    from ._cli import CLIError
-    try:
-        with open(path, "rb") as fh:
-            raw = fh.read(MAX_CAMPAIGN_BYTES + 1)
-    except OSError as exc:
-        raise CLIError(f"cannot read campaign file {path!r}: {exc.strerror or exc}") from None
-    if len(raw) > MAX_CAMPAIGN_BYTES:
-        raise CLIError(f"campaign file {path!r} is larger than {MAX_CAMPAIGN_BYTES} bytes")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise CLIError(f"campaign file {path!r} is not UTF-8 text (invalid byte at position "
-                       f"{exc.start})") from None
+    from ._cli import CLIError, read_text
+    text = read_text(path, "campaign", MAX_CAMPAIGN_BYTES)
     if Path(path).suffix.lower() == ".toml":
         import tomllib
         try:
