@@ -41,6 +41,10 @@ SLOW_DOCTESTS = frozenset({
     "segrocket.wavecontrol._tuning.tune_wbc",
     "segrocket.wavecontrol._tuning.WBCDesign",
     "segrocket.symbolic._multibody.SymbolicMultibody.numeric",
+    "segrocket.wavecontrol._frontier.tuning_frontier",
+    "segrocket.wavecontrol._frontier.TuningFrontier",
+    "segrocket.wavecontrol._frontier.TuningFrontier.to_pandas",
+    "segrocket.app._control_plots.plot_tuning_frontier",
 })
 
 

@@ -94,6 +94,14 @@ def examples(vega):
                                  {"omega": 1.0, "k0": 1.0},
                                  {"gain_margin": 1.0, "phase_margin": 0.0,
                                   "delay_margin": 0.0}, 1),
+        "LinearController": s.pd_controller(pair, bandwidth=2.0),
+        "TuningFrontier": s.TuningFrontier(
+            "delta", "alpha1", np.array([0.0, 1.0]), {"gain_margin": 2.0, "phase_margin": 30.0},
+            ("wbc",), {"wbc": np.array([True, False])},
+            *({"wbc": np.array([v, np.inf])} for v in (1.8, 12.0)),
+            *({"wbc": np.array([v, v / 2])} for v in (2.0, 31.0, 0.02)),
+            *({"wbc": np.array([v, np.inf])} for v in (3.0, 40.0)),
+            {"wbc": (tuned.controller, None)}, {"wbc": (response, None)}),
     }
 
 

@@ -267,7 +267,7 @@ def _bad_inputs():
         ("loop-plant", lambda f: sr.close_loop(f["chain"], sr.wbc(f["chain"])),
          ArgumentTypeError, "plant must be a MechanicalPlant"),
         ("loop-controller", lambda f: sr.close_loop(f["plant"], 3.0), ArgumentTypeError,
-         r"controller must be a WBCController \(see wbc\), got float"),
+         r"controller must be a LinearController \(see wbc, pd_controller, .*\), got float"),
         # modal_form
         ("modal-0x0", lambda f: sr.modal_form(np.zeros((0, 0)), np.zeros((0, 0)),
                                               np.zeros((0, 1)), np.zeros((1, 0))),

@@ -93,20 +93,25 @@ if TYPE_CHECKING:  # the real signatures, for type checkers (the runtime import 
     from .wavecontrol import (
         ClosedLoop,
         ForcedResponse,
+        LinearController,
         MechanicalPlant,
         RobustnessStudy,
         Servo,
         SmoothStep,
         StepResponse,
+        TuningFrontier,
         WBCController,
         WBCDesign,
         chain_plant,
         close_loop,
+        lqg_controller,
+        pd_controller,
         robustness_study,
         rocket_plant,
         simulate,
         step_response,
         tune_wbc,
+        tuning_frontier,
         wbc,
     )
 
@@ -124,6 +129,9 @@ _LAZY = {
                      "RobustnessStudy", "robustness_study", "FrequencyResponse", "WBCDesign",
                      "tune_wbc", "ForcedResponse", "Servo", "SmoothStep"],
                     "segrocket.wavecontrol"),
+    # baseline controllers and tuning frontiers
+    **dict.fromkeys(["LinearController", "pd_controller", "lqg_controller", "TuningFrontier",
+                     "tuning_frontier"], "segrocket.wavecontrol"),
     # continuum rockets and stability boundaries
     **dict.fromkeys(["beam_parameters", "rocket_matrices"], "segrocket.model"),
     **dict.fromkeys(["segment_mass_properties", "piecewise", "Profile"], "segrocket.model"),
@@ -159,6 +167,8 @@ __all__ = [
     "close_loop", "StepResponse", "step_response", "simulate", "RobustnessStudy",
     "robustness_study", "FrequencyResponse", "WBCDesign", "tune_wbc", "ForcedResponse",
     "Servo", "SmoothStep",
+    # baseline controllers and tuning frontiers
+    "LinearController", "pd_controller", "lqg_controller", "TuningFrontier", "tuning_frontier",
     # continuum rockets and stability boundaries
     "beam_parameters", "segment_mass_properties", "piecewise", "Profile", "rocket_matrices",
     "critical_thrust", "CriticalThrust", "stability_map",

@@ -12,10 +12,11 @@ from typing import Any
 
 from .._errors import ArgumentTypeError, OptionError, ShapeError
 from ..wavecontrol._closed_loop import ClosedLoop
+from ..wavecontrol._frontier import TuningFrontier
 from ..wavecontrol._step import StepResponse
-from ._figures import _pyplot
+from ._figures import _axes, _math, _pyplot
 
-__all__ = ["plot_bode", "plot_nyquist"]
+__all__ = ["plot_bode", "plot_nyquist", "plot_tuning_frontier"]
 
 _WHERE = ("actuator", "closed")
 
@@ -169,3 +170,67 @@ def plot_nyquist(loop: Any, *, omega: Any = None, ax: Any = None,
         raise ShapeError(f"plot_nyquist needs a loop gain with one input and one output, got "
                          f"{system.ninputs} inputs and {system.noutputs} outputs")
     return _figure(control.nyquist_plot(system, omega, ax=ax, **dict(options or {})))
+
+
+#: Line styles of the frontier's families.
+_FAMILY_STYLE = {"wbc": ("o-", "WBC (tune_wbc)"), "pd": ("s--", "PD"), "lqg": ("^-.", "LQG")}
+
+
+def plot_tuning_frontier(frontier: TuningFrontier, *, ax: Any = None) -> Any:
+    """Settling time against required delay margin: one line per controller family.
+
+    Each point is the fastest design of its family that meets the delay margin on the
+    abscissa (and the frontier's gain and phase margins); a requirement no design met
+    has no point (the families' lines stop there).
+
+    Parameters
+    ----------
+    frontier : TuningFrontier
+    ax : matplotlib Axes, optional
+        Default: a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``frontier`` of another kind.
+    ImportError
+        If matplotlib is missing.
+
+    See Also
+    --------
+    segrocket.tuning_frontier
+
+    Examples
+    --------
+    >>> from segrocket import derive, tuning_frontier
+    >>> from segrocket.plotting import plot_tuning_frontier
+    >>> front = tuning_frontier(derive(3).numeric(), "delta", "alpha1", delay_margins=[0.01],
+    ...                         phase_margin=20.0, families=("pd",))
+    >>> fig = plot_tuning_frontier(front)
+    >>> [line.get_label() for line in fig.axes[0].lines]
+    ['PD']
+    """
+    if not isinstance(frontier, TuningFrontier):
+        raise ArgumentTypeError(f"frontier must be a TuningFrontier, got "
+                                f"{type(frontier).__name__}")
+    fig, (axis,) = _axes(ax, 1, (5.5, 3.8))
+    x = frontier.delay_margins * 1e3
+    for family in frontier.families:
+        style, label = _FAMILY_STYLE[family]
+        ok = frontier.feasible[family]
+        axis.plot(x[ok], frontier.settling_time[family][ok], style, label=label)
+    axis.set_xlabel("required delay margin [ms]")
+    axis.set_ylabel("2 % settling time [s]")
+    axis.grid(alpha=0.3)
+    axis.legend(fontsize=8)
+    need = frontier.requirements
+    axis.set_title(_math(f"({frontier.input}, {frontier.output}): gain margin >= "
+                         f"{need['gain_margin']:g}, phase margin >= "
+                         f"{need['phase_margin']:g} deg"), fontsize=9)
+    if ax is None:
+        fig.tight_layout()
+    return fig

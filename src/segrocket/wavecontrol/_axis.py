@@ -169,9 +169,9 @@ def open_loop_realisation(loop: ClosedLoop
     plant rows are not decoupled."""
     from .._control import velocity_names
     from ._minimal import remove_structural_zeros
-    n2 = 2 * loop.plant.n
-    red = remove_structural_zeros(*loop._open_matrices("actuator"), support=n2 + 4,
-                                  prefer=tuple(range(n2, n2 + 4)))
+    n2, nc = 2 * loop.plant.n, loop.controller.order
+    red = remove_structural_zeros(*loop._open_matrices("actuator"), support=n2 + nc,
+                                  prefer=tuple(range(n2, n2 + nc)))
     A, B, C, D = red.A, red.B, red.C, red.D
     names = tuple(loop.state_names[i] for i in red.kept)
     physical = set(velocity_names(loop.plant.coordinates))

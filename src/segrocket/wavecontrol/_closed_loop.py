@@ -1,4 +1,4 @@
-"""Closed loops of a WBC controller around a mechanical plant (chain or rocket).
+"""Closed loops of a controller (WBC or any linear one) around a mechanical plant.
 
 A plant is ``M q'' + K q = b f0`` with the sensor ``x1 = c q`` and reported
 positions ``Y q``. The controller (:mod:`segrocket.controller`) reads ``x1``,
@@ -28,7 +28,7 @@ from .._validation import (
     positive_number,
     readonly,
 )
-from ._controller import WBCController
+from ._controller import LinearController, WBCController, controller_from_dict
 from ._loop_matrices import _assemble
 from ._plant import MechanicalPlant
 from ._servo import Servo, check_servo
@@ -44,7 +44,7 @@ class ClosedLoop:
     """``z' = A z + B r`` with position outputs ``Yz z`` and velocity rows ``Vz z``.
 
     Made by :func:`close_loop`. States: plant positions and velocities, the
-    four controller states, the actuator state (with a lag), the delay
+    controller states (four for WBC), the actuator state (with a lag), the delay
     states (with a sensor delay).
 
     Attributes
@@ -61,7 +61,8 @@ class ClosedLoop:
     sensor_index : int
         Which reported position is the sensor.
     plant : MechanicalPlant
-    controller : WBCController
+    controller : LinearController
+        A :class:`WBCController` or any other :class:`LinearController`.
     actuator_lag, sensor_delay : float
         [s]; 0 for the ideal actuator and sensor.
     dc_loop : ClosedLoop or None
@@ -105,7 +106,7 @@ class ClosedLoop:
     names: tuple[str, ...]
     sensor_index: int
     plant: MechanicalPlant
-    controller: WBCController
+    controller: LinearController
     actuator_lag: float
     sensor_delay: float
     dc_loop: ClosedLoop | None = None
@@ -140,14 +141,14 @@ class ClosedLoop:
         """Names of the closed-loop states, in order.
 
         The plant coordinates and their velocities (``theta, ..., theta_dot,
-        ...``), the controller states ``b0, b0_dot, a1, a1_dot``, the actuator
+        ...``), the controller states (``b0, b0_dot, a1, a1_dot`` for WBC), the actuator
         force ``f0`` (with a lag; ``f0, f0_dot`` with a second-order servo) and
         the Padé delay states ``delay1, ...`` (with a sensor delay).
         """
         from .._control import velocity_names
         lag = ("f0", "f0_dot")[:self.n_actuator_states]
-        n_delay = self.n_states - 2 * self.plant.n - 4 - len(lag)
-        return (*velocity_names(self.plant.coordinates), "b0", "b0_dot", "a1", "a1_dot", *lag,
+        n_delay = self.n_states - 2 * self.plant.n - self.controller.order - len(lag)
+        return (*velocity_names(self.plant.coordinates), *self.controller.state_names, *lag,
                 *(f"delay{i + 1}" for i in range(n_delay)))
 
     def _open_matrices(self, at: str = "actuator"
@@ -155,7 +156,8 @@ class ClosedLoop:
         """``(A, B, C, D)`` of the loop broken at the actuator input (see :meth:`open_loop`)
         or at the sensor (``at="sensor"``: input the reading fed to the controller, output
         minus the plant's sensor ``x1``)."""
-        n_delay = self.n_states - 2 * self.plant.n - 4 - self.n_actuator_states
+        n_delay = (self.n_states - 2 * self.plant.n - self.controller.order
+                   - self.n_actuator_states)
         F, out, _Y, _V, _s = _assemble(self.plant, self.controller, self.actuator_lag,
                                        self.sensor_delay, max(n_delay // 2, 1),
                                        open_at_actuator=at == "actuator",
@@ -189,7 +191,8 @@ class ClosedLoop:
         >>> bool((back.A == loop.A).all()), back.sensor_delay
         (True, 0.002)
         """
-        n_delay = self.n_states - 2 * self.plant.n - 4 - int(self.actuator_lag > 0)
+        n_delay = (self.n_states - 2 * self.plant.n - self.controller.order
+                   - int(self.actuator_lag > 0))
         return {"kind": "ClosedLoop", "plant": self.plant.to_dict(),
                 "controller": self.controller.to_dict(), "actuator_lag": float(self.actuator_lag),
                 "sensor_delay": float(self.sensor_delay),
@@ -232,7 +235,7 @@ class ClosedLoop:
         kind = "ClosedLoop"
         data = check_kind(data, kind)
         return close_loop(MechanicalPlant.from_dict(field(data, "plant", kind)),
-                          WBCController.from_dict(field(data, "controller", kind)),
+                          controller_from_dict(field(data, "controller", kind)),
                           actuator_lag=field(data, "actuator_lag", kind),
                           sensor_delay=field(data, "sensor_delay", kind),
                           pade_sections=field(data, "pade_sections", kind))
@@ -727,15 +730,21 @@ class ClosedLoop:
             ["plant", 2 * plant.n,
              (f"{plant.n} coordinates ({name_list(plant.coordinates, 4, quoted=False)}) "
              "and velocities")],
-            ["WBC controller", 4,
-             f"ω = {self.controller.omega:.6g} rad/s, k0 = {self.controller.k0:.6g}"],
+            ["controller", self.controller.order, self._controller_text()],
             ["actuator", self.n_actuator_states, self._actuator_text() or "ideal"],
-            ["sensor", self.n_states - 2 * plant.n - 4 - self.n_actuator_states,
+            ["sensor", self.n_states - 2 * plant.n - self.controller.order
+             - self.n_actuator_states,
              f"delay {self.sensor_delay:.4g} s (Padé sections)" if self.sensor_delay
              else "ideal"]]
         return html_table(rows, f"ClosedLoop: {self.n_states} states, input r, sensor "
                                 f"{self.names[self.sensor_index]}, reported "
                                 f"{name_list(self.names, 8, quoted=False)}")
+
+    def _controller_text(self) -> str:
+        ctrl = self.controller
+        if isinstance(ctrl, WBCController):
+            return f"WBC, ω = {ctrl.omega:.6g} rad/s, k0 = {ctrl.k0:.6g}"
+        return ctrl.describe()
 
     def _actuator_text(self) -> str:
         if self.servo is not None:
@@ -748,10 +757,17 @@ class ClosedLoop:
                   f"sensor delay {self.sensor_delay:g} s" if self.sensor_delay else ""]
         extra = "; ".join(e for e in extras if e) or "ideal actuator and sensor"
         return (f"ClosedLoop({self.n_states} states, sensor {self.names[self.sensor_index]!r}, "
-                f"{extra}; omega = {self.controller.omega:.6g}, k0 = {self.controller.k0:.6g})\n"
+                f"{extra}; {self._controller_repr()})\n"
                 f"  reported: {name_list(self.names, 8, quoted=False)}"
                 + (f"\n  plant M diagonal = {short_array(np.diag(self.plant.M), 4)}"
                    if self.plant.n <= 8 else ""))
+
+
+    def _controller_repr(self) -> str:
+        ctrl = self.controller
+        if isinstance(ctrl, WBCController):
+            return f"omega = {ctrl.omega:.6g}, k0 = {ctrl.k0:.6g}"
+        return ctrl.describe()
 
 
 #: Smallest non-zero sensor delay [s]: the Padé sections' coefficients ~ (sections /
@@ -771,7 +787,7 @@ def check_sensor_delay(sensor_delay: object) -> float:
     return delay
 
 
-def _check_loop_scales(plant: MechanicalPlant, controller: WBCController, lag: float,
+def _check_loop_scales(plant: MechanicalPlant, controller: LinearController, lag: float,
                        delay: float, sections: int) -> None:
     """Entry check of :func:`close_loop`: a TuningError (DataError for the plant) if the
     closed-loop matrix could hold inf or NaN, from the magnitudes that multiply in it."""
@@ -784,9 +800,14 @@ def _check_loop_scales(plant: MechanicalPlant, controller: WBCController, lag: f
         raise DataError("the plant's mass matrix M is singular")
     factors = [("|K| / s_min(M)", float(np.abs(plant.K).max()) / s_min, 1),
                ("|b| / s_min(M)", float(np.abs(plant.b).max()) / s_min, 1),
-               ("|c|", float(np.abs(plant.c).max()), 1),
-               ("omega^2", controller.omega, 2), ("k0", controller.k0, 1),
-               ("1/k0", controller.k0, -1)]
+               ("|c|", float(np.abs(plant.c).max()), 1)]
+    if isinstance(controller, WBCController):
+        factors += [("omega^2", controller.omega, 2), ("k0", controller.k0, 1),
+                    ("1/k0", controller.k0, -1)]
+    else:
+        factors += [(f"|{key}| of the controller", float(np.abs(m).max(initial=0.0)) or 1.0, 1)
+                    for key, m in (("A", controller.A), ("B", controller.B),
+                                   ("C", controller.C), ("D", controller.D))]
     if lag > 0:
         factors.append(("1/actuator_lag", lag, -1))
     if delay > 0:
@@ -795,16 +816,18 @@ def _check_loop_scales(plant: MechanicalPlant, controller: WBCController, lag: f
     check_scales("the closed loop", factors, error=TuningError)
 
 
-def close_loop(plant: MechanicalPlant, controller: WBCController, *,
+def close_loop(plant: MechanicalPlant, controller: LinearController, *,
                actuator_lag: float = 0.0, sensor_delay: float = 0.0,
                pade_sections: int = 6, actuator: Servo | None = None) -> ClosedLoop:
-    """Close the WBC loop around a plant.
+    """Close the loop of a controller (WBC or any linear one) around a plant.
 
     Parameters
     ----------
     plant : MechanicalPlant
         From :func:`chain_plant` or :func:`rocket_plant`.
-    controller : WBCController
+    controller : LinearController
+        A :class:`WBCController` (:func:`wbc`), or any :class:`LinearController`
+        from ``[x1, f0, r]`` to ``f_r`` (:func:`pd_controller`, :func:`lqg_controller`).
     actuator_lag : float, default 0
         Time constant tau >= 0 of a first-order actuator ``tau f0' = f_r - f0``;
         0 is the ideal actuator ``f0 = f_r`` of the paper.
@@ -855,7 +878,8 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
     ('f0', 'f0_dot')
     """
     check_type("plant", plant, MechanicalPlant, " (see chain_plant, rocket_plant)")
-    check_type("controller", controller, WBCController, " (see wbc)")
+    check_type("controller", controller, LinearController,
+               " (see wbc, pd_controller, lqg_controller)")
     actuator_lag = positive_number("actuator_lag", actuator_lag, error=TuningError,
                                    allow_zero=True, unit="s")
     sensor_delay = check_sensor_delay(sensor_delay)
@@ -873,9 +897,9 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
                                       pade_sections, servo=second)
     N = F.shape[0]
     applied = fr[:N + 1]
-    if actuator_lag > 0 or second is not None:   # f0 follows the four controller states
+    if actuator_lag > 0 or second is not None:   # f0 follows the controller states
         applied = np.zeros(N + 1)
-        applied[2 * plant.n + 4] = 1.0
+        applied[2 * plant.n + controller.order] = 1.0
     Uz = np.vstack([fr[:N + 1], applied])
     dc_loop = None
     fast = float("inf")

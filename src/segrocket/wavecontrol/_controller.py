@@ -17,26 +17,318 @@ States ``[b0, b0', a1, a1']``, inputs ``[x1, f0, r]`` (Eq. 40), output ``f_r``:
 [w^2, w^2/k0, 0]]`` (the printed B_w has its first two columns swapped
 relative to Eq. 40); ``C_w = [k0, 0, 0, 0]``; ``D_w = [-k0, 0, k0/2]``.
 The standard tuning is ``omega = sqrt(k1 / m1)`` and ``k0 = k1``.
+
+:class:`LinearController` is the interface every controller of a loop has (the
+WBC and the baselines of :mod:`segrocket.wavecontrol._baselines`): a linear
+system from ``[x1, f0, r]`` to ``f_r``, which :func:`close_loop`, the margins
+and the step responses read only through ``A, B, C, D``.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import FrozenInstanceError, dataclass
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from .._errors import TuningError
-from .._validation import FloatArray, check_scales, check_type, positive_number
+from .._errors import DataError, TuningError
+from .._validation import (
+    FloatArray,
+    FrozenDict,
+    as_finite_matrix,
+    check_scales,
+    check_type,
+    positive_number,
+    readonly,
+)
 from ..core._chain import EquivalentChain
 
-__all__ = ["WBCController", "wbc"]
+__all__ = ["LinearController", "WBCController", "wbc", "controller_from_dict"]
+
+#: The controller's inputs, in order: the reading of mass 1, the applied force, the reference.
+INPUTS = ("x1", "f0", "r")
+
+
+class LinearController:
+    """A linear controller ``x_c' = A x_c + B [x1, f0, r]``, ``f_r = C x_c + D [x1, f0, r]``.
+
+    The interface of every controller :func:`close_loop` accepts: it reads the
+    chain's first-mass position ``x1``, the applied chain force ``f0`` and the
+    reference ``r`` and requests the chain force ``f_r``. Immutable; the
+    matrices are read-only arrays. :class:`WBCController` is one;
+    :func:`pd_controller` and :func:`lqg_controller` make others.
+
+    Parameters
+    ----------
+    A : array_like, shape (n_c, n_c)
+        State matrix (``n_c >= 0`` states).
+    B : array_like, shape (n_c, 3)
+        Input matrix for ``[x1, f0, r]``.
+    C : array_like, shape (1, n_c)
+        Output matrix.
+    D : array_like, shape (1, 3)
+        Feedthrough from ``[x1, f0, r]``.
+    name : str, default "controller"
+        System name (also of :meth:`to_control`).
+    states : sequence of str, optional
+        State names (default ``x_c1, x_c2, ...``).
+    parameters : mapping of str to float, optional
+        The design values (gains, weights) the controller was made from.
+
+    Raises
+    ------
+    ShapeError
+        Matrices of inconsistent shapes.
+    DataError
+        Non-finite entries, or ``states`` of the wrong length.
+    ArgumentTypeError
+        Non-numeric matrices.
+
+    See Also
+    --------
+    WBCController, pd_controller, lqg_controller, close_loop
+
+    Examples
+    --------
+    A static proportional controller ``f_r = 2 (r - x1)`` (no states):
+
+    >>> import numpy as np
+    >>> from segrocket import LinearController
+    >>> ctrl = LinearController(np.zeros((0, 0)), np.zeros((0, 3)), np.zeros((1, 0)),
+    ...                         [[-2.0, 0.0, 2.0]], name="p")
+    >>> ctrl.order, ctrl.D.tolist()
+    (0, [[-2.0, 0.0, 2.0]])
+    """
+
+    kind = "LinearController"
+    _A: FloatArray
+    _B: FloatArray
+    _C: FloatArray
+    _D: FloatArray
+    _name: str
+    _states: tuple[str, ...]
+    _parameters: Mapping[str, float]
+
+    def __init__(self, A: Any, B: Any, C: Any, D: Any, *, name: str = "controller",
+                 states: Any = None, parameters: Mapping[str, float] | None = None) -> None:
+        Am = as_finite_matrix("A", np.zeros((0, 0)) if np.size(A) == 0 else A, (None, None))
+        n = Am.shape[0]
+        Am = as_finite_matrix("A", Am, (n, n))
+        Bm = as_finite_matrix("B", np.zeros((n, 3)) if n == 0 else B, (n, 3))
+        Cm = as_finite_matrix("C", np.zeros((1, 0)) if n == 0 else C, (1, n))
+        Dm = as_finite_matrix("D", D, (1, 3))
+        names = tuple(f"x_c{i + 1}" for i in range(n)) if states is None else tuple(
+            str(x) for x in states)
+        if len(names) != n:
+            raise DataError(f"states must name the {n} controller states, got {len(names)}")
+        for key, value in (("_A", Am), ("_B", Bm), ("_C", Cm), ("_D", Dm)):
+            object.__setattr__(self, key, readonly(value))
+        object.__setattr__(self, "_name", str(name))
+        object.__setattr__(self, "_states", names)
+        object.__setattr__(self, "_parameters", FrozenDict(
+            {str(k): float(v) for k, v in (parameters or {}).items()}))
+
+    def __setattr__(self, key: str, value: Any) -> None:
+        raise FrozenInstanceError(f"cannot assign to field {key!r}")
+
+    def __delattr__(self, key: str) -> None:
+        raise FrozenInstanceError(f"cannot delete field {key!r}")
+
+    @property
+    def A(self) -> FloatArray:
+        """State matrix (n_c, n_c)."""
+        return self._A
+
+    @property
+    def B(self) -> FloatArray:
+        """Input matrix (n_c, 3) for ``[x1, f0, r]``."""
+        return self._B
+
+    @property
+    def C(self) -> FloatArray:
+        """Output matrix (1, n_c)."""
+        return self._C
+
+    @property
+    def D(self) -> FloatArray:
+        """Feedthrough (1, 3) from ``[x1, f0, r]``."""
+        return self._D
+
+    @property
+    def name(self) -> str:
+        """System name of :meth:`to_control`."""
+        return self._name
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """Names of the controller states."""
+        return self._states
+
+    @property
+    def parameters(self) -> Mapping[str, float]:
+        """The design values the controller was made from."""
+        return self._parameters
+
+    @property
+    def order(self) -> int:
+        """Number of controller states ``n_c``."""
+        return int(self.A.shape[0])
+
+    def describe(self) -> str:
+        """One line: the kind of controller and its design values."""
+        values = ", ".join(f"{k} = {v:.6g}" for k, v in self.parameters.items())
+        return f"{self.name} ({self.order} states{', ' + values if values else ''})"
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"kind": "LinearController", "name", "A", "B", "C", "D", "states",
+        "parameters"}`` (strict JSON).
+
+        Returns
+        -------
+        dict
+
+        See Also
+        --------
+        from_dict
+
+        Examples
+        --------
+        >>> from segrocket import LinearController
+        >>> ctrl = LinearController([[-1.0]], [[1.0, 0.0, 0.0]], [[2.0]], [[0.0, 0.0, 1.0]])
+        >>> LinearController.from_dict(ctrl.to_dict()).A.tolist()
+        [[-1.0]]
+        """
+        from .._io import encode
+        return {"kind": self.kind, "name": self.name,
+                **{k: encode(getattr(self, k)) for k in ("A", "B", "C", "D")},
+                "states": list(self.state_names),
+                "parameters": {k: float(v) for k, v in self.parameters.items()}}
+
+    @classmethod
+    def from_dict(cls, data: Any) -> LinearController:
+        """The controller written by :meth:`to_dict` (checked again).
+
+        Parameters
+        ----------
+        data : mapping
+            A parsed :meth:`to_dict`.
+
+        Returns
+        -------
+        LinearController
+
+        Raises
+        ------
+        ArgumentTypeError
+            ``data`` not a mapping.
+        DataError
+            A missing key, another ``kind`` or bad matrices.
+
+        See Also
+        --------
+        to_dict
+
+        Examples
+        --------
+        >>> from segrocket import LinearController
+        >>> ctrl = LinearController([[-1.0]], [[1.0, 0.0, 0.0]], [[2.0]], [[0.0, 0.0, 1.0]],
+        ...                         name="lag")
+        >>> LinearController.from_dict(ctrl.to_dict()).name
+        'lag'
+        """
+        from .._io import check_kind, decode_array, field, names
+        kind = "LinearController"
+        data = check_kind(data, kind)
+        mats = [np.zeros((0, 0)) if field(data, k, kind) == [] else   # no states
+                decode_array(k, field(data, k, kind), 2) for k in ("A", "B", "C", "D")]
+        params = field(data, "parameters", kind)
+        if not isinstance(params, Mapping):
+            raise DataError(f"{kind}: parameters must be a mapping, got {params!r}")
+        return LinearController(*mats, name=str(field(data, "name", kind)),
+                                states=names(data, "states", kind), parameters=params)
+
+    def to_statespace(self) -> Any:
+        """``scipy.signal.StateSpace`` of the controller (3 inputs, 1 output)."""
+        from scipy.signal import StateSpace
+        return StateSpace(self.A, self.B, self.C, self.D)
+
+    def to_control(self) -> Any:
+        """The controller as a named ``control.StateSpace`` (python-control).
+
+        Inputs ``x1, f0, r``, output ``f_r``, the states :attr:`state_names`,
+        system name :attr:`name`.
+
+        Returns
+        -------
+        control.StateSpace
+
+        Raises
+        ------
+        ImportError
+            If python-control is not installed (``pip install 'segrocket[control]'``).
+
+        See Also
+        --------
+        segrocket.ClosedLoop.to_control
+
+        Examples
+        --------
+        >>> from segrocket import LinearController
+        >>> ctrl = LinearController([[-1.0]], [[1.0, 0.0, 0.0]], [[2.0]], [[0.0, 0.0, 1.0]])
+        >>> ctrl.to_control().input_labels
+        ['x1', 'f0', 'r']
+        """
+        from .._control import statespace
+        return statespace(self.A, self.B, self.C, self.D, inputs=INPUTS, outputs=("f_r",),
+                          states=self.state_names, name=self.name)
+
+    def transfer_functions(self) -> dict[str, tuple[FloatArray, FloatArray]]:
+        """``{"x1": (num, den), "f0": ..., "r": ...}``: f_r per input, as polynomials in s."""
+        from scipy.signal import ss2tf
+        out: dict[str, tuple[FloatArray, FloatArray]] = {}
+        for j, name in enumerate(INPUTS):
+            if self.order == 0:
+                out[name] = (np.array([float(self.D[0, j])]), np.array([1.0]))
+                continue
+            num, den = ss2tf(self.A, self.B, self.C, self.D, input=j)
+            out[name] = (np.atleast_1d(np.squeeze(num)), den)
+        return out
+
+    def frequency_response(self, s: npt.ArrayLike) -> npt.NDArray[np.complex128]:
+        """``(n_s, 3)`` complex array: f_r per unit of x1, f0, r at frequencies s."""
+        s_arr = np.atleast_1d(np.asarray(s, dtype=complex))
+        eye = np.eye(self.order)
+        return np.array([(self.C @ np.linalg.solve(si * eye - self.A, self.B) + self.D)[0]
+                         if self.order else self.D[0].astype(complex) for si in s_arr])
+
+    def __repr__(self) -> str:
+        return f"LinearController({self.describe()}; inputs x1, f0, r; output f_r)"
+
+    def _repr_html_(self) -> str:
+        from .._display import html_matrix, html_table
+        rows: list[list[object]] = [["quantity", "value"]]
+        rows += [[k, f"{v:.6g}"] for k, v in self.parameters.items()]
+        states = self.state_names
+        return (html_table(rows, f"{self.name}: x_c' = A x_c + B [x1, f0, r], "
+                                 f"f_r = C x_c + D [x1, f0, r] ({self.order} states)")
+                + "<p>A, B</p>" + html_matrix(np.hstack([self.A, self.B]), states,
+                                              (*states, *INPUTS))
+                + "<p>C, D</p>" + html_matrix(np.hstack([self.C, self.D]), ("f_r",),
+                                              (*states, *INPUTS)))
+
+
+def controller_from_dict(data: Any) -> LinearController:
+    """The controller of a parsed ``to_dict()``, by its ``kind`` (WBC or linear)."""
+    if isinstance(data, Mapping) and data.get("kind") == "WBCController":
+        return WBCController.from_dict(data)
+    return LinearController.from_dict(data)
 
 
 @dataclass(frozen=True)
-class WBCController:
+class WBCController(LinearController):
     """4th-order WBC controller ``x_w' = A x_w + B u_w``, ``f_r = C x_w + D u_w``.
 
     Made by :func:`wbc`; the tuning values are checked on construction.
@@ -52,7 +344,7 @@ class WBCController:
 
     See Also
     --------
-    wbc, close_loop
+    wbc, close_loop, LinearController
 
     Examples
     --------
@@ -64,6 +356,7 @@ class WBCController:
 
     omega: float
     k0: float
+    kind = "WBCController"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "omega", positive_number("omega", self.omega, error=TuningError))
@@ -152,11 +445,6 @@ class WBCController:
         return cls(omega=field(data, "omega", "WBCController"),
                    k0=field(data, "k0", "WBCController"))
 
-    def to_statespace(self) -> Any:
-        """``scipy.signal.StateSpace`` of the controller (3 inputs, 1 output)."""
-        from scipy.signal import StateSpace
-        return StateSpace(self.A, self.B, self.C, self.D)
-
     def to_control(self) -> Any:
         """The controller as a named ``control.StateSpace`` (python-control).
 
@@ -192,9 +480,7 @@ class WBCController:
         >>> bool(np.allclose(loop.A, close_loop(chain_plant(chain), wbc(chain)).A, atol=1e-12))
         True
         """
-        from .._control import statespace
-        return statespace(self.A, self.B, self.C, self.D, inputs=("x1", "f0", "r"),
-                          outputs=("f_r",), states=("b0", "b0_dot", "a1", "a1_dot"), name="wbc")
+        return super().to_control()
 
     def _repr_html_(self) -> str:
         from .._display import html_matrix, html_table
@@ -211,20 +497,28 @@ class WBCController:
                 + "<p>C, D</p>" + html_matrix(np.hstack([self.C, self.D]), ("f_r",),
                                               (*states, *inputs)))
 
-    def transfer_functions(self) -> dict[str, tuple[FloatArray, FloatArray]]:
-        """``{"x1": (num, den), "f0": ..., "r": ...}``: f_r per input, as polynomials in s."""
-        from scipy.signal import ss2tf
-        out: dict[str, tuple[FloatArray, FloatArray]] = {}
-        for j, name in enumerate(("x1", "f0", "r")):
-            num, den = ss2tf(self.A, self.B, self.C, self.D, input=j)
-            out[name] = (np.atleast_1d(np.squeeze(num)), den)
-        return out
+    @property
+    def name(self) -> str:
+        """System name ``"wbc"``."""
+        return "wbc"
 
-    def frequency_response(self, s: npt.ArrayLike) -> npt.NDArray[np.complex128]:
-        """``(n_s, 3)`` complex array: f_r per unit of x1, f0, r at frequencies s."""
-        s_arr = np.atleast_1d(np.asarray(s, dtype=complex))
-        return np.array([(self.C @ np.linalg.solve(si * np.eye(4) - self.A, self.B) + self.D)[0]
-                         for si in s_arr])
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """``("b0", "b0_dot", "a1", "a1_dot")``."""
+        return ("b0", "b0_dot", "a1", "a1_dot")
+
+    @property
+    def parameters(self) -> Mapping[str, float]:
+        """``{"omega": ..., "k0": ...}``."""
+        return FrozenDict({"omega": float(self.omega), "k0": float(self.k0)})
+
+    @property
+    def order(self) -> int:
+        """4."""
+        return 4
+
+    def __repr__(self) -> str:
+        return f"WBCController(omega={self.omega!r}, k0={self.k0!r})"
 
 
 def wbc(chain: EquivalentChain, *, omega: float | None = None,

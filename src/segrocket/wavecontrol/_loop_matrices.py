@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._validation import FloatArray
-from ._controller import WBCController
+from ._controller import LinearController
 
 if TYPE_CHECKING:
     from ._plant import MechanicalPlant
@@ -54,7 +54,7 @@ def _pade_delay(delay: float, sections: int
     return A, B, C, D
 
 
-def _assemble(plant: MechanicalPlant, controller: WBCController, actuator_lag: float,
+def _assemble(plant: MechanicalPlant, controller: LinearController, actuator_lag: float,
               sensor_delay: float, pade_sections: int, *, open_at_actuator: bool = False,
               open_at_sensor: bool = False, servo: Any = None
               ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, int]:
@@ -78,8 +78,9 @@ def _assemble(plant: MechanicalPlant, controller: WBCController, actuator_lag: f
     else:
         Ad, Bd, Cd, Dd = (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.ones((1, 1)))
     nd = Ad.shape[0]
-    iq, iv, iw = slice(0, n), slice(n, 2 * n), slice(2 * n, 2 * n + 4)
-    i_f = 2 * n + 4
+    nc = controller.order
+    iq, iv, iw = slice(0, n), slice(n, 2 * n), slice(2 * n, 2 * n + nc)
+    i_f = 2 * n + nc
     idl = slice(i_f + states, i_f + states + nd)
     N = i_f + states + nd
     R, U = N, N + 1  # columns of the reference and of the actuator input in the row vectors
@@ -106,9 +107,11 @@ def _assemble(plant: MechanicalPlant, controller: WBCController, actuator_lag: f
     if states:
         f0 = row()
         f0[i_f] = 1.0
-    else:  # D_w has no f0 term, so there is no algebraic loop
+    else:  # f0 = f_r: no algebraic loop when D has no f0 term
         f0 = u if open_at_actuator else fr
-    fr += ctrl.D[0, 1] * f0
+        if not open_at_actuator and ctrl.D[0, 1] != 0:
+            f0 = fr / (1.0 - ctrl.D[0, 1])
+    fr = fr + ctrl.D[0, 1] * f0
 
     F = np.zeros((N, N + 2))
     F[iq, iv] = np.eye(n)

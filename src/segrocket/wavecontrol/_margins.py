@@ -255,7 +255,7 @@ class _LoopResponse:
         self._kx, self._kf, controller_poles = _controller_parts(ctrl)
         self._tau = loop.actuator_lag
         self._servo = loop.servo if loop.servo is not None and loop.servo.order == 2 else None
-        n_delay = loop.n_states - 2 * n - 4 - loop.n_actuator_states
+        n_delay = loop.n_states - 2 * n - ctrl.order - loop.n_actuator_states
         self._sections = n_delay // 2
         self._h = loop.sensor_delay / self._sections if self._sections else 0.0
         self._at = at

@@ -200,5 +200,5 @@ def loop_realisation(loop: ClosedLoop, at: str, minimal: bool
     names = loop.state_names
     if not minimal:
         return A, B, C, D, names
-    red = remove_structural_zeros(A, B, C, D, support=2 * loop.plant.n + 4)
+    red = remove_structural_zeros(A, B, C, D, support=2 * loop.plant.n + loop.controller.order)
     return red.A, red.B, red.C, red.D, tuple(names[i] for i in red.kept)

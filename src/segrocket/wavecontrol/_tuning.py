@@ -34,7 +34,7 @@ computed as for any loop.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,12 +48,12 @@ from ..core._rocket_chain import rocket_chain
 from ..core._weights import BlendSpec
 from ..model._numeric import NumericRocket
 from ._closed_loop import ClosedLoop, close_loop
-from ._controller import WBCController, wbc
+from ._controller import LinearController, WBCController, wbc
 from ._plant import MechanicalPlant, rocket_plant
 from ._servo import Servo
 from ._step import StepResponse, analyse, step_response
 
-__all__ = ["WBCDesign", "tune_wbc"]
+__all__ = ["WBCDesign", "tune_wbc", "grid_compass", "best_margins"]
 
 _GRID = np.arange(-4.0, 2.01, 1.0)         # log2 of rho and of kappa
 _FINEST = 1.0 / 32
@@ -201,7 +201,8 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     ------
     TuningError
         If no tuning visited meets the requirements (the message states the best
-        margins reached, each with its tuning), or the requirements are malformed.
+        margins reached, each with its tuning; the error's ``best_margins`` holds
+        them as a mapping), or the requirements are malformed.
     SignConditionError, NameLookupError, ShapeError
         As for :func:`rocket_chain` and :func:`rocket_plant`.
 
@@ -255,10 +256,41 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
                                     (lag, servo), need, attitudes)
         return trials[key]
 
+    found, grid = grid_compass(trial)
+    if found is None:
+        raise _refusal(grid, _infeasible(grid, need, surrogate is not None))
+    best = found
+    evaluations = len(trials)
+    if surrogate is not None:
+        ranked = sorted((t for t in trials.values() if t.feasible), key=lambda t: t.settling)
+        checked = [_evaluate(t.rho, t.kappa, chain, rule, full, (lag, servo), need,
+                             attitudes)
+                   for t in ranked[:_VERIFIED]]
+        evaluations += len(checked)
+        passed = [t for t in checked if t.feasible]
+        if not passed:
+            raise _refusal(checked, _infeasible(checked, need, False, verified=True))
+        best = min(passed, key=lambda t: t.settling)
+    assert best.loop is not None and best.response is not None and best.margins is not None
+    assert isinstance(best.loop.controller, WBCController)
+    return WBCDesign(best.loop.controller, chain, best.loop, best.response, best.margins,
+                     best.settling, {"omega": float(rule.omega), "k0": float(rule.k0)},
+                     need, evaluations)
+
+
+def grid_compass(trial: Callable[[float, float], _Trial]) -> tuple[_Trial | None, list[_Trial]]:
+    """The search of the module notes: ``(best, grid)``, ``best`` the fastest feasible
+    trial visited (None when no trial of the grid is feasible).
+
+    ``trial(a, b)`` evaluates the tuning ``(rho, kappa) = (2^a, 2^b)`` (and caches it):
+    the 7 x 7 grid of ``a, b`` from -4 to 2, then the compass search from the grid's
+    fastest feasible trial, steps 1/2 down to 1/32. Shared by :func:`tune_wbc` and the
+    baselines of :func:`segrocket.tuning_frontier` (their own two design parameters).
+    """
     grid = [trial(a, b) for a in _GRID for b in _GRID]
     feasible = [t for t in grid if t.feasible]
     if not feasible:
-        raise TuningError(_infeasible(grid, need, surrogate is not None))
+        return None, grid
     best = min(feasible, key=lambda t: t.settling)
     a, b, step = math.log2(best.rho), math.log2(best.kappa), 0.5
     while step >= _FINEST:
@@ -270,21 +302,7 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
             a, b = math.log2(best.rho), math.log2(best.kappa)
         else:
             step /= 2
-    evaluations = len(trials)
-    if surrogate is not None:
-        ranked = sorted((t for t in trials.values() if t.feasible), key=lambda t: t.settling)
-        checked = [_evaluate(t.rho, t.kappa, chain, rule, full, (lag, servo), need,
-                             attitudes)
-                   for t in ranked[:_VERIFIED]]
-        evaluations += len(checked)
-        passed = [t for t in checked if t.feasible]
-        if not passed:
-            raise TuningError(_infeasible(checked, need, False, verified=True))
-        best = min(passed, key=lambda t: t.settling)
-    assert best.loop is not None and best.response is not None and best.margins is not None
-    return WBCDesign(best.loop.controller, chain, best.loop, best.response, best.margins,
-                     best.settling, {"omega": float(rule.omega), "k0": float(rule.k0)},
-                     need, evaluations)
+    return best, grid
 
 
 def _surrogate(plant: MechanicalPlant, truth: NumericRocket, cutoff: float
@@ -312,13 +330,21 @@ def _surrogate(plant: MechanicalPlant, truth: NumericRocket, cutoff: float
                            projected[np.ix_(keep, np.arange(1, k + 1))])
 
 
-def _evaluate(rho: float, kappa: float, chain: EquivalentChain, rule: WBCController,
+def _evaluate(rho: float, kappa: float, chain: EquivalentChain, rule: WBCController | None,
               plant: MechanicalPlant, actuator: tuple[float, Servo | None],
-              need: Mapping[str, float], attitudes: list[str]) -> _Trial:
-    """One tuning: stability, then margins, then (when they are met) the step response."""
+              need: Mapping[str, float], attitudes: list[str],
+              make: Callable[[float, float], LinearController] | None = None) -> _Trial:
+    """One tuning: stability, then margins, then (when they are met) the step response.
+
+    ``make(rho, kappa)`` builds another controller than the WBC tuning (the baselines of
+    :func:`segrocket.tuning_frontier`)."""
     t = _Trial(rho, kappa)
     try:
-        controller = wbc(chain, omega=rho * rule.omega, k0=kappa * rule.k0)
+        if make is not None:
+            controller = make(rho, kappa)
+        else:
+            assert rule is not None
+            controller = wbc(chain, omega=rho * rule.omega, k0=kappa * rule.k0)
         loop = close_loop(plant, controller, actuator_lag=actuator[0], actuator=actuator[1])
         if not analyse(loop, 1.0).stable:
             return t
@@ -337,6 +363,21 @@ def _evaluate(rho: float, kappa: float, chain: EquivalentChain, rule: WBCControl
     t.settling = max(response.settling_time[name] for name in attitudes)
     t.feasible = math.isfinite(t.settling)
     return t
+
+
+def best_margins(trials: list[_Trial]) -> dict[str, float]:
+    """The best of each margin (the phase margin in magnitude) over the stable trials;
+    0 for each when none is stable."""
+    stable = [t.margins for t in trials if t.margins is not None]
+    return {key: max((abs(m[key]) for m in stable), default=0.0)
+            for key in ("gain_margin", "phase_margin", "delay_margin")}
+
+
+def _refusal(trials: list[_Trial], message: str) -> TuningError:
+    """The TuningError of an infeasible search, with its ``best_margins``."""
+    error = TuningError(message)
+    error.best_margins = best_margins(trials)  # type: ignore[attr-defined]
+    return error
 
 
 def _infeasible(trials: list[_Trial], need: Mapping[str, float], surrogate: bool,
