@@ -1,8 +1,9 @@
 """tuning_frontier: WBC, PD and LQG designs against required delay margin.
 
 Every recorded design is checked by closing its loop again here, around the truth model,
-and by python-control's margins of that loop (an independent margin computation); the
-WBC points against tune_wbc for the same requirement.
+and by the margins of that loop's python-control export found here by direct evaluation of
+its frequency response (an independent margin computation); the WBC points against tune_wbc
+for the same requirement.
 """
 
 import json
@@ -10,6 +11,7 @@ import json
 import matplotlib
 import numpy as np
 import pytest
+import scipy.optimize
 
 from segrocket import (
     OptionError,
@@ -40,6 +42,36 @@ def pd_front(vega):
                            phase_margin=20.0, families=("pd",))
 
 
+def _crossover_margins(sys):
+    """Phase margin [deg] (smallest in magnitude) and delay margin [s] of ``L`` by direct
+    evaluation of ``C (j w - A)^-1 B + D``: every ``|L| = 1`` on a dense grid (refined
+    around the open-loop poles) located by brentq; the delay margin is the smallest
+    ``((arg L + pi) mod 2 pi) / w`` over the crossings (the delay that puts the loop on
+    ``-1``)."""
+    A, B, C, D = (np.asarray(x) for x in (sys.A, sys.B, sys.C, sys.D))
+    eye = np.eye(A.shape[0])
+
+    def L(w):
+        return complex((C @ np.linalg.solve(1j * w * eye - A, B) + D)[0, 0])
+
+    poles = np.abs(np.linalg.eigvals(A).imag)
+    poles = poles[poles > 1e-6]
+    w = np.concatenate([np.geomspace(1e-3, 1e4, 6000),
+                        *(p * (1 + np.array([-1.0, 1.0])[:, None]
+                               * np.geomspace(1e-9, 0.2, 80)).ravel() for p in poles)])
+    w = np.unique(w[w > 0])
+    with np.errstate(all="ignore"):
+        f = np.log(np.abs(np.array([L(x) for x in w])))
+    pms, dms = [], []
+    for i in np.flatnonzero(np.isfinite(f[:-1]) & np.isfinite(f[1:]) & (f[:-1] * f[1:] < 0)):
+        wc = scipy.optimize.brentq(lambda x: np.log(abs(L(x))), w[i], w[i + 1], xtol=1e-14,
+                                   rtol=1e-13)
+        phase = np.angle(L(wc))
+        pms.append(180.0 - abs(np.degrees(phase)))
+        dms.append(((phase + np.pi) % (2 * np.pi)) / wc)
+    return min(pms), min(dms)
+
+
 def _check_point(front, family, j, vega, chain):
     """The recorded design meets the requirements on a loop closed again here, with the
     recorded settling time, overshoot and actuator peak."""
@@ -50,9 +82,10 @@ def _check_point(front, family, j, vega, chain):
     assert m["gain_margin"] >= need["gain_margin"]
     assert abs(m["phase_margin"]) >= need["phase_margin"]
     assert m["delay_margin"] >= front.delay_margins[j]
-    # python-control's margins of the same open loop (an independent search)
-    _, pm, _, _, _, _ = control.stability_margins(loop.open_loop())
-    assert pm == pytest.approx(abs(m["phase_margin"]), rel=1e-5)
+    # the margins of the same open loop by direct evaluation (an independent search)
+    pm, dm = _crossover_margins(loop.open_loop())
+    assert pm == pytest.approx(abs(m["phase_margin"]), rel=1e-6)
+    assert dm == pytest.approx(m["delay_margin"], rel=1e-6)
     assert front.delay_margin[family][j] == pytest.approx(m["delay_margin"], rel=1e-9)
     resp = step_response(loop)
     attitudes = [n for n in vega.outputs if n in resp.final]
