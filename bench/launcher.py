@@ -11,9 +11,12 @@ modal damping ``zeta = 0.005``, the pair (delta, alpha1) and a first-order actua
   around the model itself: omega, k0, settling and margins, and the time the search took;
 
 then the design on N = 10 flown on the N = 80 model (stable? settling against the design
-model's). Prints Markdown tables and the command that produced them.
+model's); then, with a second-order gimbal servo (``--servo``, default 50 rad/s and damping
+0.7), the tuned WBC against the PD and LQG baselines designed on the same reduced model
+(``tuning_frontier``: settling, overshoot, margins, peak gimbal and rate per N; ``--servo
+0`` skips it). Prints Markdown tables and the command that produced them.
 
-    python bench/launcher.py [--segments 10,20,40,80] [--lag 0.0]
+    python bench/launcher.py [--segments 10,20,40,80] [--lag 0.0] [--servo 50,0.7]
 """
 
 import argparse
@@ -67,6 +70,9 @@ def main(argv=None):
     parser.add_argument("--gain-margin", type=float, default=2.0)
     parser.add_argument("--phase-margin", type=float, default=30.0)
     parser.add_argument("--delay-margin", type=float, default=0.0)
+    parser.add_argument("--servo", default="50,0.7",
+                        help="bandwidth [rad/s],damping of the gimbal servo of the WBC / PD / "
+                             "LQG comparison (0: skip it)")
     args = parser.parse_args(argv)
     sizes = [int(n) for n in args.segments.split(",")]
     print("command: python bench/launcher.py " + " ".join(sys.argv[1:] if argv is None
@@ -125,6 +131,40 @@ def main(argv=None):
         print(f"\nThe N = {small} design flown on the N = {big} model: stable "
               f"{flown.stable}, slowest attitude settles in {settle:.4f} s "
               f"({change:+.2f} % against the design model's {own:.4f} s).")
+
+    if args.servo.strip() != "0":
+        bandwidth, damping = (float(x) for x in args.servo.split(","))
+        baselines(models, segrocket.Servo(bandwidth, damping), args)
+
+
+def baselines(models, servo, args):
+    """Tuned WBC, PD and LQG (modes=2) with the servo, per N: one tuning_frontier point."""
+    print(f"\nTuned WBC vs PD vs LQG (tuning_frontier, modes=2, {servo.describe()}; gain "
+          f"margin >= {args.gain_margin:g}, phase margin >= {args.phase_margin:g} deg, delay "
+          f"margin >= {1e3 * args.delay_margin:g} ms; peak gimbal and rate per rad of "
+          f"step; infeasible: the best margins reached):\n")
+    print(row(["N", "controller", "settling [s]", "overshoot [%]", "gain margin",
+               "phase margin [deg]", "delay margin [ms]", "peak gimbal [rad/rad]",
+               "peak rate [1/s]", "search, all three [s]"]))
+    print(row(["---"] * 10))
+    for n, rocket in models.items():
+        start = time.perf_counter()
+        front = segrocket.tuning_frontier(rocket, "delta", "alpha1", modes=2, actuator=servo,
+                                          delay_margins=[args.delay_margin],
+                                          gain_margin=args.gain_margin,
+                                          phase_margin=args.phase_margin)
+        took = time.perf_counter() - start
+        for family in front.families:
+            m = {key: getattr(front, key)[family][0]
+                 for key in ("gain_margin", "phase_margin", "delay_margin")}
+            if front.feasible[family][0]:
+                cells = [f"{front.settling_time[family][0]:.4f}",
+                         f"{front.overshoot[family][0]:.3g}", *margin_cells(m),
+                         f"{front.peak_actuator[family][0]:.3g}",
+                         f"{front.peak_rate[family][0]:.3g}"]
+            else:
+                cells = ["infeasible", "", *(f"best {c}" for c in margin_cells(m)), "", ""]
+            print(row([str(n), family.upper(), *cells, f"{took:.1f}" if family == "wbc" else ""]))
 
 
 if __name__ == "__main__":
