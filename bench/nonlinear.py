@@ -1,6 +1,11 @@
 """Benchmark of the nonlinear rocket.
 
-* derivation of ``derive_nonlinear(N)`` in a fresh process, cache off (N = 3, 5, 10);
+* the numeric model ``derive_nonlinear(N).numeric()`` in a fresh process, the import of
+  segrocket included (the time a script waits for it), run twice in a row (N = 3, 10, 20,
+  40): nothing is derived and nothing is cached, so both runs cost the same; and whether
+  SymPy was imported;
+* the SymPy expressions (Kane's method, on first access to ``mass_matrix``) in a fresh
+  process (N = 3, 5, 10);
 * a 30 s closed-loop manoeuvre (WBC designed on the linear model, 0.01 rad step of the
   pair (delta, alpha1), the nonlinear plant, DOP853 rtol 1e-9), N = 3 (Table 1) and 10 (the
   30 m vehicle of Table 1 split into 10 segments, ``beam_parameters``), against the
@@ -13,18 +18,36 @@
 
 import argparse
 import json
+import os
 import subprocess
 import sys
+import tempfile
 import time
 
-CHILD = r"""
+LOAD = r"""
+import time
+t = time.perf_counter()
+import sys, segrocket
+segrocket.derive_nonlinear(int(sys.argv[1])).numeric()
+seconds = time.perf_counter() - t
+import json
+print(json.dumps({"seconds": seconds, "sympy": "sympy" in sys.modules}))
+"""
+
+DERIVE = r"""
 import json, sys, time
 from segrocket import derive_nonlinear
-n = int(sys.argv[1])
+rocket = derive_nonlinear(int(sys.argv[1]))
 t = time.perf_counter()
-derive_nonlinear(n, cache=False)
+rocket.mass_matrix
 print(json.dumps({"seconds": time.perf_counter() - t}))
 """
+
+
+def child(code, n, env):
+    out = subprocess.run([sys.executable, "-c", code, str(n)], capture_output=True, text=True,
+                         check=True, env=env)
+    return json.loads(out.stdout)
 
 
 def best(fn, repeat):
@@ -40,12 +63,20 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
-    print("| N | derive_nonlinear, fresh process [s] |")
+    env = {**os.environ, "SEGROCKET_CACHE_DIR": tempfile.mkdtemp(prefix="segrocket-bench-")}
+    print("| N | import + derive_nonlinear(N).numeric(), 1st process [s] | 2nd process [s] "
+          "| SymPy imported | cache files |")
+    print("|---:|---:|---:|:---:|---:|")
+    for n in (3, 10, 20, 40):
+        first, second = child(LOAD, n, env), child(LOAD, n, env)
+        files = len(os.listdir(env["SEGROCKET_CACHE_DIR"]))
+        sympy = "yes" if first["sympy"] or second["sympy"] else "no"
+        print(f"| {n} | {first['seconds']:.2f} | {second['seconds']:.2f} | {sympy} | {files} |",
+              flush=True)
+    print("\n| N | SymPy expressions (Kane), first access, fresh process [s] |")
     print("|---:|---:|")
     for n in (3, 5, 10):
-        out = subprocess.run([sys.executable, "-c", CHILD, str(n)], capture_output=True,
-                             text=True, check=True)
-        print(f"| {n} | {json.loads(out.stdout)['seconds']:.2f} |", flush=True)
+        print(f"| {n} | {child(DERIVE, n, env)['seconds']:.2f} |", flush=True)
 
     from segrocket import beam_parameters, derive, derive_nonlinear, rocket_chain, simulate, wbc
     from segrocket.wavecontrol._nonlinear_loop import nonlinear_step_response

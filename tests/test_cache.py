@@ -57,18 +57,19 @@ def test_memory_cache_returns_the_same_object(cache_folder):
 
 
 def test_key_has_segments_kind_model_and_versions(cache_folder):
-    """The linear and the nonlinear model of one rocket have their own files."""
+    """Each model has its own file: named by N, the kind, the method, the versions and the
+    sources' fingerprint; uniform or not and with or without positions are other files."""
     import sympy
 
     import segrocket
-    from segrocket.symbolic._nonlinear_rocket import CACHE_METHOD as NONLINEAR
     linear = rocket_module.CACHE_METHOD
-    name = cache.cache_path(4, False, NONLINEAR).name
-    for part in ("N4", "nonuniform", NONLINEAR, segrocket.__version__, sympy.__version__,
+    name = cache.cache_path(4, False, linear).name
+    for part in ("N4", "nonuniform", linear, segrocket.__version__, sympy.__version__,
                  cache.source_fingerprint()):
         assert part in name
     assert cache.cache_path(4, True, linear) != cache.cache_path(4, False, linear)
-    assert cache.cache_path(4, False, linear) != cache.cache_path(4, False, NONLINEAR)
+    assert cache.cache_path(4, False, linear) != cache.cache_path(4, False, linear,
+                                                                  positions=True)
 
 
 def test_fingerprint_follows_the_derivation_sources(monkeypatch, tmp_path):

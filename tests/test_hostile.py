@@ -63,33 +63,43 @@ def test_huge_n_fails_at_once_naming_the_numeric_route(n, monkeypatch):
     assert "segrocket.rocket_matrices" in str(info.value)
 
 
-@pytest.mark.parametrize("n, uniform, cap", [(10**6, True, 20), (21, True, 20),
-                                             (7, False, 6), (2**62, False, 6)])
-def test_nonlinear_derivation_refuses_a_large_n_at_once(n, uniform, cap, monkeypatch):
-    """derive_nonlinear beyond its cap is refused before any work starts (neither cache nor
-    derivation is reached), naming N, the cap, the reason and the SymPy-free route; the cap
-    itself is accepted by the check."""
-    from segrocket.symbolic import _limits, _nonlinear_rocket
+@pytest.mark.parametrize("n, uniform", [(10**6, True), (2**62, False)])
+def test_nonlinear_model_refuses_a_huge_n_at_once(n, uniform):
+    """derive_nonlinear(N) of a model beyond the memory a call may plan for is refused at
+    once (integer arithmetic only), naming N and the memory."""
+    with pytest.raises(SegmentCountError, match=r"would need about .* of memory") as info:
+        sr.derive_nonlinear(n, uniform=uniform)
+    shown = str(n) if n < 10**12 else f"{n:.3e}"
+    assert str(info.value).startswith(f"derive_nonlinear({shown})")
+
+
+@pytest.mark.parametrize("n, uniform, cap", [(21, True, 20), (7, False, 6)])
+def test_nonlinear_sympy_expressions_are_refused_beyond_the_cap(n, uniform, cap, monkeypatch):
+    """Beyond the symbolic cap the numeric model is built (no derivation is needed), and its
+    SymPy expressions are refused before the derivation starts, naming N, the cap, the
+    reason and the numeric model; the cap itself is accepted by the check."""
+    from segrocket.symbolic import _limits, _nonlinear
 
     def never(*args, **kwargs):
         raise AssertionError("the derivation was started")
-    monkeypatch.setattr(_nonlinear_rocket, "_derive_uncached", never)
-    monkeypatch.setattr(_nonlinear_rocket, "_derive_cached", never)
-    with pytest.raises(SegmentCountError, match=rf"limited to N <= {cap} segments") as info:
-        sr.derive_nonlinear(n, uniform=uniform)
+    monkeypatch.setattr(_nonlinear, "derive_polynomials", never)
+    rocket = sr.derive_nonlinear(n, uniform=uniform, cache=False)
+    assert rocket.numeric().mass_matrix(np.zeros(n)).shape == (n, n)
+    for name in ("mass_matrix", "forcing", "polynomials", "linear_trees"):
+        with pytest.raises(SegmentCountError, match=rf"limited to N <= {cap} segments") as info:
+            getattr(rocket, name)
     text = str(info.value)
-    shown = str(n) if n < 10**12 else f"{n:.3e}"
-    assert text.startswith(f"derive_nonlinear({shown}")
-    assert "time grows" in text and "segmented_rocket(n_segments, params).nonlinear()" in text
+    assert text.startswith(f"derive_nonlinear({n}")
+    assert "time grows" in text and "derive_nonlinear(n_segments).numeric(params)" in text
     assert _limits.MAX_NONLINEAR_SEGMENTS[uniform] == cap
     _limits.check_model_size(cap, uniform, nonlinear=True)
 
 
 def test_the_route_the_nonlinear_refusal_names_builds_the_model():
-    """segmented_rocket(21).nonlinear(), one segment beyond the symbolic cap: its mass matrix
+    """derive_nonlinear(21).numeric(), one segment beyond the symbolic cap: its mass matrix
     at rest is the linear model's (rocket_matrices, the same engine's linear side)."""
-    plant = sr.segmented_rocket(21).nonlinear()
-    assert plant.size == 21
+    plant = sr.derive_nonlinear(21).numeric()
+    assert plant.n_segments == 21
     M = plant.mass_matrix(np.zeros(21))
     assert np.allclose(M, sr.rocket_matrices(21).M, rtol=1e-12, atol=0)
 

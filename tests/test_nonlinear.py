@@ -196,60 +196,136 @@ def test_symbolic_display_of_the_nonlinear_equations():
     assert "NonlinearRocket(N=2, uniform" in repr(rocket)
 
 
-# --- the disk cache (like the linear model's) ---------------------------------------------
+# --- the engine against Kane's SymPy expressions ------------------------------------------
 
-@pytest.fixture
-def fresh_cache(tmp_path, monkeypatch):
-    from segrocket.symbolic import _nonlinear_rocket
+def _kane_functions(rocket):
+    """Kane's M(q), F(q, u, r), E and H of ``rocket`` (SymPy, derived by Kane's method),
+    lambdified over (q, u, r, parameters)."""
+    import sympy as sp
+
+    from segrocket.symbolic._symbols import model_symbols
+    sym = model_symbols(rocket.n_segments, rocket.uniform)
+    args = [*sym.q, *sym.u, *sym.inputs, *sym.parameters]
+    blocks = rocket._sympy()
+    return {name: sp.lambdify(args, blocks[name], "numpy") for name in "MFEH"}
+
+
+def _values(plant, uniform):
+    """The parameter values in the order of the symbolic parameters."""
+    p, n = plant.params, plant.n_segments
+    names = [x for x in ("m", "I", "h", "k", "T") if n > 1 or x != "k"]
+    if uniform:
+        return [p[x] for x in names]
+    return [v for x in names for v in (p[x] if x != "T" else (p[x],))]
+
+
+def _engine_equals_kane(n, uniform, seed):
+    rocket = derive_nonlinear(n, uniform=uniform)
+    kane = _kane_functions(rocket)
+    rng = np.random.default_rng(seed)
+    plant = rocket.numeric(_params(n, uniform, rng))
+    values = _values(plant, uniform)
+    for _ in range(5):
+        q, u = rng.uniform(-np.pi, np.pi, n), rng.normal(0, 2.0, n)
+        r = np.r_[rng.normal(0, 0.3), rng.normal(0, 1e5, n)]
+        x = np.r_[q, u]
+        args = [*q, *u, *r, *values]
+        M, F = np.asarray(kane["M"](*args), float), np.asarray(kane["F"](*args), float)[:, 0]
+        E, H = (float(np.asarray(kane[b](*args[:2 * n] + [0.0] * (n + 1) + values)).item())
+                for b in "EH")
+        ours = plant.mass_matrix(q)
+        assert np.abs(ours - M).max() <= 1e-12 * np.abs(M).max()
+        assert np.abs(plant.forcing(q, u, r) - F).max() <= 1e-12 * np.abs(F).max()
+        assert plant.energy(x) == pytest.approx(E, rel=1e-12)
+        assert plant.angular_momentum(x) == pytest.approx(H, rel=1e-12, abs=1e-12 * abs(E))
+        accel = np.linalg.solve(M, F)
+        assert np.abs(plant.rhs(0.0, x, r)[n:] - accel).max() \
+            <= 1e-12 * np.linalg.cond(M) * np.abs(accel).max()
+
+
+@pytest.mark.parametrize("n, uniform", [(2, True), (3, True), (2, False)])
+def test_engine_equals_kanes_sympy_equations(n, uniform):
+    """The numeric model (the multibody engine's structured form) against Kane's equations
+    derived with SymPy (Kane and Levinson 1985; lambdified): M(q), F(q, u, r), the energy
+    and the angular momentum about the mass centre agree to 1e-12 relative at random
+    attitudes in [-pi, pi], rates, inputs and parameters; the accelerations to cond(M)
+    1e-12."""
+    _engine_equals_kane(n, uniform, seed=20 + n)
+
+
+@pytest.mark.slow
+def test_engine_equals_kanes_sympy_equations_at_five_segments():
+    """As above at N = 5 (Kane's derivation takes seconds there)."""
+    _engine_equals_kane(5, True, seed=25)
+
+
+def test_joint_dashpots_act_in_the_nonlinear_equations():
+    """The dashpots ``c`` add the generalised force -c phi' on each joint angle (virtual
+    work of a torsional dashpot, e.g. Greenwood, Advanced Dynamics, ch. 2) at any attitude,
+    and the linearisation carries them as D = diag(0, c) (derive(N).numeric({"c": c}).D)."""
+    rocket = derive_nonlinear(3)
+    c = [1e5, 3e5]
+    damped, plain = rocket.numeric({"c": c}), rocket.numeric()
+    rng = np.random.default_rng(4)
+    q, u = rng.uniform(-1, 1, 3), rng.normal(0, 2, 3)
+    change = damped.forcing(q, u) - plain.forcing(q, u)
+    np.testing.assert_allclose(change, -np.r_[0.0, c] * u, rtol=1e-9,
+                               atol=1e-9 * np.abs(plain.forcing(q, u)).max())
+    np.testing.assert_array_equal(damped.linearized().D, derive(3).numeric({"c": c}).D)
+    with pytest.raises(segrocket.ParameterError, match=r"'zeta' .* no modal damping"):
+        rocket.numeric({"zeta": 0.02})
+
+
+# --- no disk cache: nothing is derived to build the numeric model -------------------------
+
+def test_one_model_object_per_size_keeps_what_it_derives(monkeypatch):
+    """derive_nonlinear returns one object per (N, uniform) unless cache=False; its SymPy
+    expressions are derived once, on first access, and never for .numeric()."""
+    from segrocket.symbolic import _nonlinear
+    calls = []
+    derive_polynomials = _nonlinear.derive_polynomials
+    monkeypatch.setattr(_nonlinear, "derive_polynomials",
+                        lambda *a: calls.append(a) or derive_polynomials(*a))
+    assert derive_nonlinear(1) is derive_nonlinear(1)
+    fresh = derive_nonlinear(1, cache=False)
+    assert fresh is not derive_nonlinear(1)
+    fresh.numeric().rhs(0.0, [0.1, 0.2])
+    assert calls == []
+    assert fresh.mass_matrix.shape == (1, 1) and fresh.forcing.shape == (1, 1)
+    assert calls == [(1, True)]
+
+
+def test_the_nonlinear_model_reads_and_writes_no_cache_file(tmp_path, monkeypatch):
+    """A file the expression cache once wrote (method "nonlinear") is never read, and nothing
+    is written: the model is the engine's whatever the folder holds."""
+    from segrocket.model import _cache
     monkeypatch.setenv("SEGROCKET_CACHE_DIR", str(tmp_path))
-    _nonlinear_rocket._derive_cached.cache_clear()
-    yield tmp_path
-    _nonlinear_rocket._derive_cached.cache_clear()
+    stale = tmp_path / "rocket-N3-uniform-nonlinear-segrocket0.1.0-sympy1.14.0-f2-0.json"
+    stale.write_text('{"sha256": "0", "payload": {"monomials": [[99]]}}')
 
-
-def test_nonlinear_model_round_trips_through_the_disk_cache(fresh_cache):
-    from segrocket.symbolic import _nonlinear_rocket
-    first = derive_nonlinear(3)
-    assert first.loaded_from is None and len(list(fresh_cache.glob("*nonlinear*.json"))) == 1
-    _nonlinear_rocket._derive_cached.cache_clear()
-    again = derive_nonlinear(3)
-    assert again.loaded_from is not None and again.loaded_from.parent == fresh_cache
-    assert again.polynomials.blocks == first.polynomials.blocks
-    assert again.linear_trees == first.linear_trees
-    x = np.array([0.3, -0.2, 0.1, 1.0, -2.0, 0.5])
-    np.testing.assert_array_equal(again.numeric().rhs(0.0, x), first.numeric().rhs(0.0, x))
-
-
-def test_a_corrupt_nonlinear_cache_file_warns_once_and_heals(fresh_cache):
-    import json
-
-    from segrocket.symbolic import _nonlinear_rocket
-    derive_nonlinear(2)
-    path = next(fresh_cache.glob("*nonlinear*.json"))
-    data = json.loads(path.read_text())
-    data["payload"]["monomials"][0][0] = 99  # an exponent out of range, checksum recomputed
-    from segrocket.model._cache import _digest
-    data["sha256"] = _digest(data["payload"])
-    path.write_text(json.dumps(data))
-    _nonlinear_rocket._derive_cached.cache_clear()
-    with pytest.warns(segrocket.CacheWarning, match="monomials must be rows"):
-        rocket = derive_nonlinear(2)
-    assert rocket.loaded_from is None  # derived again, and the file rewritten
-    _nonlinear_rocket._derive_cached.cache_clear()
-    assert derive_nonlinear(2).loaded_from == path
+    def never(*args, **kwargs):
+        raise AssertionError("a cache file was opened")
+    monkeypatch.setattr(_cache, "_read", never)
+    monkeypatch.setattr(_cache, "store_payload", never)
+    plant = derive_nonlinear(3, cache=False).numeric()
+    x, r = np.r_[0.3, -0.2, 0.1, 1.0, -2.0, 0.5], np.r_[0.1, 1e5, 0.0, -1e5]
+    ref = lagrange_rhs(3, dict(plant.params), x, r)
+    assert np.abs(plant.rhs(0.0, x, r) - ref).max() <= 1e-12 * np.abs(ref).max()
+    assert sorted(tmp_path.iterdir()) == [stale]
 
 
 @pytest.mark.slow
 @pytest.mark.subprocess
-def test_a_nonlinear_cache_hit_needs_no_sympy(fresh_cache):
+def test_a_fresh_process_builds_the_forty_segment_model_without_sympy(tmp_path):
+    """derive_nonlinear(40).numeric() in a new process: no SymPy import, no cache file."""
     import os
     import subprocess
     import sys
-    env = {**os.environ, "SEGROCKET_CACHE_DIR": str(fresh_cache)}
-    code = ("import sys, numpy as np, segrocket; r = segrocket.derive_nonlinear(2); "
-            "x = r.numeric().rhs(0.0, np.array([0.1, 0.2, 0.0, 0.0])); "
-            "print(r.loaded_from is not None, 'sympy' in sys.modules)")
-    subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True)
+    env = {**os.environ, "SEGROCKET_CACHE_DIR": str(tmp_path)}
+    code = ("import sys, numpy as np, segrocket; p = segrocket.derive_nonlinear(40).numeric(); "
+            "x = p.rhs(0.0, np.full(80, 0.01)); "
+            "print(x.shape == (80,), bool(np.isfinite(x).all()), 'sympy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True,
                          text=True).stdout.split()
-    assert out == ["True", "False"]
+    assert out == ["True", "True", "False"]
+    assert list(tmp_path.iterdir()) == []

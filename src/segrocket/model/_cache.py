@@ -104,7 +104,7 @@ def cache_dir() -> Path:
 #: The modules whose code determines a derived model (relative to the package folder).
 _SOURCES = ("symbolic/_symbols.py", "symbolic/_geometry.py", "symbolic/_kane.py",
             "symbolic/_canonical.py", "symbolic/_trees.py", "model/_compiled.py",
-            "model/_cache.py", "symbolic/_nonlinear.py", "model/_polynomial.py")
+            "model/_cache.py")
 
 
 def _package_root() -> Path:

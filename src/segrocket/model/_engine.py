@@ -1039,6 +1039,31 @@ class NonlinearMultibody:
         q, qd, u = self._check(q, qd, u)
         return self._rates(np.concatenate((q, qd)), u)
 
+    def forcing(self, q: Any, qd: Any, u: Any) -> FloatArray:
+        """``F(q, q', u)``, the right-hand side of ``M(q) q'' = F``.
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (n,)
+            Coordinates and their rates (from the rest configuration).
+        u : array_like, shape (len(inputs),)
+            The inputs.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            The generalised forces with the velocity terms [N m, N].
+
+        Raises
+        ------
+        ShapeError
+            Arrays of the wrong shape.
+        """
+        q, qd, u = self._check(q, qd, u)
+        E, lam = self._frames(q)
+        _, H = self._inertia(E, lam)
+        return self._generalised(E, lam, H, q, qd, u)
+
     def rhs(self, t: float, x: Any, u: Any) -> FloatArray:
         """``x' = [q', q'']`` for the state ``x = [q, q']`` (for ``solve_ivp``).
 

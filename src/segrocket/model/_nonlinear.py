@@ -1,8 +1,17 @@
-"""The nonlinear rocket at one parameter set: Kane's equations compiled to numpy (no SymPy)."""
+"""The nonlinear rocket at one parameter set, evaluated by the numeric engine (no SymPy).
+
+:class:`NonlinearNumericRocket` is what :meth:`segrocket.NonlinearRocket.numeric` returns:
+the nonlinear model of :func:`segrocket.segmented_rocket`'s description at those
+parameters, in the structured form of the multibody engine
+(:class:`~segrocket.NonlinearMultibody`: ``M_alpha = diag(I) + G o cos(alpha_j - alpha_k)``
+turned to the relative coordinates, a few dense products a call), with the rocket's
+vectorised interface. Building it needs the parameters only: nothing is derived, so
+nothing is cached on disk.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -10,29 +19,19 @@ import numpy as np
 import numpy.typing as npt
 
 from .._display import html_table, name_list, quantity
-from .._errors import ShapeError
+from .._errors import SegmentCountError, ShapeError
 from .._validation import FloatArray, FrozenDict
-from ._cache import InvalidCacheError
-from ._compiled import CompiledMatrices, InvalidTreeError, validate_tree
-from ._evaluator import RocketEvaluator
+from ._engine import NonlinearMultibody, check_model_work, nonlinear_model_bytes
+from ._matrices import rocket_matrices
 from ._numeric import NumericRocket, rocket_names
-from ._parameters import POSITION, UNITS, check_no_positions, parameter_names
-from ._polynomial import BoundPolynomials, PolynomialMatrices
+from ._parameters import POSITION, UNITS, check_no_positions, resolve_parameters
+from ._presets import _refuse_modal
 
-__all__ = ["NonlinearNumericRocket", "nonlinear_variables", "nonlinear_payload",
-           "nonlinear_from_payload"]
-
-#: The blocks of the nonlinear model's polynomial form and their shapes (N segments).
-def _shapes(n: int) -> tuple[dict[str, tuple[int, int]], dict[str, tuple[int, int]]]:
-    """Shapes of the polynomial blocks and of the linear matrices of an N-segment model."""
-    return ({"M": (n, n), "F": (n, 1), "E": (1, 1), "H": (1, 1)},
-            {"M": (n, n), "K": (n, n), "B": (n, n + 1), "C": (n, n)})
-#: No monomial of Kane's equations has a degree above this in one variable.
-_MAX_EXPONENT = 8
+__all__ = ["NonlinearNumericRocket", "nonlinear_variables", "check_nonlinear_size"]
 
 
 def nonlinear_variables(n_segments: int) -> tuple[str, ...]:
-    """The polynomial variables of the nonlinear N-segment model, in storage order.
+    """The polynomial variables of the nonlinear N-segment model's SymPy derivation.
 
     ``cos_alpha1..N, sin_alpha1..N``, the speeds ``theta_dot, phi1_dot, ...``,
     ``cos_delta, sin_delta``, the forces ``f1..fN`` and the coordinates ``theta, phi1, ...``.
@@ -45,13 +44,28 @@ def nonlinear_variables(n_segments: int) -> tuple[str, ...]:
             *(f"f{i}" for i in range(1, n + 1)), *coordinates)
 
 
+def check_nonlinear_size(n_segments: int) -> None:
+    """A :class:`SegmentCountError` (before any work) if the numeric nonlinear model of N
+    segments would take more memory to build than a call may plan for
+    (:func:`~segrocket.model._engine.nonlinear_model_bytes`)."""
+    n = n_segments
+    shown = n if n < 10**12 else f"{n:.3e}"
+    check_model_work(f"derive_nonlinear({shown})", nonlinear_model_bytes(n), SegmentCountError)
+
+
 @dataclass(frozen=True, eq=False)
 class NonlinearNumericRocket:
     """``M(q) u' = F(q, u, r)`` at one parameter set, evaluated with numpy.
 
-    Made by :meth:`segrocket.NonlinearRocket.numeric`. Every method is vectorised over
-    states: arrays of shape ``S + (N,)`` (coordinates, speeds), ``S + (N + 1,)`` (inputs)
-    or ``S + (2 N,)`` (states ``x = [q, u]``) give results with the batch shape ``S``.
+    Made by :meth:`segrocket.NonlinearRocket.numeric`. The equations are those of the
+    numeric engine on the rocket's description (``segmented_rocket(N, params).nonlinear()``:
+    the absolute-angle model ``M_alpha = diag(I) + G o cos(alpha_j - alpha_k)`` in the
+    relative coordinates, exact at any angle and rate), the same as Kane's equations of
+    :attr:`segrocket.NonlinearRocket.mass_matrix` and
+    :attr:`~segrocket.NonlinearRocket.forcing` (tested to 1e-12). Every method takes
+    batches of states: arrays of shape ``S + (N,)`` (coordinates, speeds), ``S + (N + 1,)``
+    (inputs) or ``S + (2 N,)`` (states ``x = [q, u]``) give results with the batch shape
+    ``S`` (evaluated state by state; one state is the fast path, as an ODE solver calls it).
 
     Attributes
     ----------
@@ -59,11 +73,17 @@ class NonlinearNumericRocket:
     coordinates, speeds, inputs, outputs : tuple of str
         As for :class:`segrocket.NonlinearRocket`.
     params : mapping
-        The parameter values.
+        The parameter values (``m, I, h, k, T`` and the joint dashpots ``c`` if given).
 
     See Also
     --------
-    segrocket.derive_nonlinear, segrocket.simulate
+    segrocket.derive_nonlinear, segrocket.NonlinearMultibody, segrocket.simulate
+
+    References
+    ----------
+    ``derivation/MODEL.md``, "Nonlinear model" (the absolute-angle Lagrange model); T. R.
+    Kane and D. A. Levinson, *Dynamics: Theory and Applications*, McGraw-Hill (1985) (the
+    symbolic derivation it is tested against).
 
     Examples
     --------
@@ -81,31 +101,44 @@ class NonlinearNumericRocket:
     inputs: tuple[str, ...]
     outputs: tuple[str, ...]
     params: FrozenDict[Any]
-    _bound: BoundPolynomials = field(repr=False)
+    _uniform: bool = field(repr=False)
+    _engine: NonlinearMultibody = field(repr=False)
     _linear: NumericRocket = field(repr=False)
-    _polynomials: PolynomialMatrices = field(repr=False)
+    #: ``q''(x, u)`` of one state without checks (the WBC loop calls it directly)
+    _rates: Callable[[FloatArray, FloatArray], FloatArray] = field(repr=False)
 
     @classmethod
-    def build(cls, n: int, uniform: bool, polynomials: PolynomialMatrices,
-              linear_trees: dict[str, Any], params: Any) -> NonlinearNumericRocket:
-        """Bind the polynomial coefficients and the exact linearisation to ``params``.
+    def build(cls, n: int, uniform: bool, params: Any) -> NonlinearNumericRocket:
+        """The model of N segments at ``params`` (validated as for ``derive(N, uniform)``).
 
-        The nonlinear model has its thrusters at the segment tops: ``s`` other than 1 is a
-        :class:`ParameterError`."""
+        Raises
+        ------
+        ParameterError
+            As for :meth:`segrocket.SymbolicRocket.numeric`; thruster positions ``s``
+            other than 1 (the thrusters are at the segment tops) and the modal damping
+            ratios ``zeta`` (a property of the linear model) are refused.
+        SegmentCountError
+            If the model would take more memory than a call may plan for.
+        """
+        check_nonlinear_size(n)
         if isinstance(params, Mapping) and POSITION in params:
             check_no_positions(params, n, "the nonlinear model (derive_nonlinear) has no "
                                "thruster positions; for the linear model use "
                                "segrocket.derive(N, thruster_positions=True) or "
                                "segrocket.rocket_matrices(N, params)")
-        shapes = _shapes(n)[1]
-        compiled = CompiledMatrices(parameter_names(n, uniform),
-                                    [(shapes[k], linear_trees[k][1]) for k in "MKBC"])
-        evaluator = RocketEvaluator(n, uniform, compiled)
-        linear = evaluator.numeric(params)
-        bound = polynomials.bind(evaluator.values(params))
+        _refuse_modal(params, "derive_nonlinear(N).numeric")
+        resolved = resolve_parameters(params, n, uniform=uniform)
+        linear = rocket_matrices(n, resolved)
+        assert linear.description is not None
+        engine = NonlinearMultibody(linear.description)
         coordinates, inputs, outputs = rocket_names(n)
         return cls(n, coordinates, tuple(f"{c}_dot" for c in coordinates), inputs, outputs,
-                   FrozenDict(linear.params), bound, linear, polynomials)
+                   FrozenDict(linear.params), uniform, engine, linear, engine._rates)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # rebuilt from its parameters (the engine holds compiled closures)
+        return (NonlinearNumericRocket.build,
+                (self.n_segments, self._uniform, dict(self.params)))
 
     def __repr__(self) -> str:
         return (f"NonlinearNumericRocket(N={self.n_segments}; M(q) u' = F(q, u, r), "
@@ -128,28 +161,31 @@ class NonlinearNumericRocket:
                              f"{arr.shape}")
         return arr
 
-    def _z(self, q: FloatArray, u: FloatArray | None, r: FloatArray | None) -> FloatArray:
+    def _inputs(self, r: npt.ArrayLike | None) -> FloatArray:
         n = self.n_segments
-        batch = np.broadcast_shapes(q.shape[:-1], *(() if a is None else a.shape[:-1]
-                                                    for a in (u, r)))
-        alpha = np.cumsum(np.broadcast_to(q, batch + (n,)), axis=-1)
-        speeds = np.zeros(batch + (n,)) if u is None else np.broadcast_to(u, batch + (n,))
-        inputs = np.zeros(batch + (n + 1,)) if r is None else np.broadcast_to(r, batch + (n + 1,))
-        delta = inputs[..., :1]
-        return np.concatenate([np.cos(alpha), np.sin(alpha), speeds, np.cos(delta),
-                               np.sin(delta), inputs[..., 1:], np.broadcast_to(q, batch + (n,))],
-                              axis=-1)
+        return np.zeros(n + 1) if r is None else self._array("r", r, n + 1)
 
-    def _split(self, x: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
-        n = self.n_segments
-        xs = self._array("x", x, 2 * n)
-        return xs[..., :n], xs[..., n:]
+    @staticmethod
+    def _each(arrays: list[FloatArray], tail: list[tuple[int, ...]],
+              one: Callable[..., Any]) -> FloatArray:
+        """``one(*states)`` over the broadcast batch of ``arrays`` (trailing shapes ``tail``
+        are the state axes), stacked into ``batch + shape of one result``."""
+        batch = np.broadcast_shapes(*(a.shape[:a.ndim - len(t)] for a, t in
+                                      zip(arrays, tail, strict=True)))
+        if not batch:           # one state
+            return np.asarray(one(*arrays))[()]
+        full = [np.broadcast_to(a, batch + t) for a, t in zip(arrays, tail, strict=True)]
+        first = np.asarray(one(*(a[(0,) * len(batch)] for a in full)))
+        out = np.empty(batch + first.shape)
+        for index in np.ndindex(*batch):
+            out[index] = one(*(a[index] for a in full))
+        return out
 
     # --- the equations -------------------------------------------------------------------
     def mass_matrix(self, q: npt.ArrayLike) -> FloatArray:
         """``M(q)``: shape ``S + (N, N)`` for coordinates of shape ``S + (N,)``."""
-        qs = self._array("q", q, self.n_segments)
-        return self._bound.evaluate("M", self._z(qs, None, None))
+        n = self.n_segments
+        return self._each([self._array("q", q, n)], [(n,)], self._engine.mass_matrix)
 
     def forcing(self, q: npt.ArrayLike, u: npt.ArrayLike,
                 r: npt.ArrayLike | None = None) -> FloatArray:
@@ -167,9 +203,8 @@ class NonlinearNumericRocket:
         ndarray, shape S + (N,)
         """
         n = self.n_segments
-        z = self._z(self._array("q", q, n), self._array("u", u, n),
-                    None if r is None else self._array("r", r, n + 1))
-        return self._bound.evaluate("F", z)[..., 0]
+        return self._each([self._array("q", q, n), self._array("u", u, n), self._inputs(r)],
+                          [(n,), (n,), (n + 1,)], self._engine.forcing)
 
     def rhs(self, t: float, x: npt.ArrayLike, u: npt.ArrayLike | None = None) -> FloatArray:
         """``x' = [u, M(q)^-1 F(q, u, r)]`` for ``x = [q, u]`` (the inputs ``u`` here are ``r``).
@@ -186,15 +221,27 @@ class NonlinearNumericRocket:
         Returns
         -------
         ndarray, shape S + (2 N,)
+
+        Raises
+        ------
+        ShapeError
+            ``x`` or ``u`` with a last axis of the wrong length.
+        DescriptionError
+            If ``M(q)`` is not positive definite (it is at every ``q`` of a rocket with
+            positive masses and inertias; only a value beyond the double range makes it
+            fail).
         """
         n = self.n_segments
-        q, speeds = self._split(x)
-        r = None if u is None else self._array("u", u, n + 1)
-        z = self._z(q, speeds, r)
-        M = self._bound.evaluate("M", z)
-        F = self._bound.evaluate("F", z)
-        accel = np.linalg.solve(M, F)[..., 0]
-        return np.concatenate([np.broadcast_to(speeds, accel.shape), accel], axis=-1)
+        xs = np.asarray(x, dtype=float)
+        r = np.zeros(n + 1) if u is None else np.asarray(u, dtype=float)
+        if xs.shape == (2 * n,) and r.shape == (n + 1,):    # one state: the ODE solver's call
+            return np.concatenate((xs[n:], self._rates(xs, r)))
+        xs, r = self._array("x", xs, 2 * n), self._array("u", r, n + 1)
+        rates = self._rates
+
+        def one(x1: FloatArray, r1: FloatArray) -> FloatArray:
+            return np.concatenate((x1[n:], rates(x1, r1)))
+        return self._each([xs, r], [(2 * n,), (n + 1,)], one)
 
     def attitudes(self, q: npt.ArrayLike) -> FloatArray:
         """The outputs ``alpha = C q`` (exact): shape ``S + (N,)``."""
@@ -202,91 +249,24 @@ class NonlinearNumericRocket:
 
     def energy(self, x: npt.ArrayLike) -> FloatArray:
         """Kinetic energy about the mass centre plus spring energy [J], shape ``S``."""
-        q, speeds = self._split(x)
-        return self._bound.evaluate("E", self._z(q, speeds, None))[..., 0, 0]
+        n = self.n_segments
+        return self._each([self._array("x", x, 2 * n)], [(2 * n,)],
+                          lambda x1: self._engine.energy(x1[:n], x1[n:]))
 
     def angular_momentum(self, x: npt.ArrayLike) -> FloatArray:
         """Angular momentum about the system mass centre [kg m^2/s], shape ``S``."""
-        q, speeds = self._split(x)
-        return self._bound.evaluate("H", self._z(q, speeds, None))[..., 0, 0]
+        n = self.n_segments
+        return self._each([self._array("x", x, 2 * n)], [(2 * n,)],
+                          lambda x1: self._engine.angular_momentum(x1[:n], x1[n:]))
 
     def linearized(self) -> NumericRocket:
-        """The exact linearisation at rest: equals ``derive(N).numeric(params)``.
+        """The linearisation at rest: equals ``derive(N).numeric(params)`` (to 1e-12).
 
         Returns
         -------
         NumericRocket
-            ``M q'' + K q = B u``, ``alpha = C q`` (from the symbolic Jacobian of Kane's
-            nonlinear equations at the rest point).
+            ``M q'' + D q' + K q = B u``, ``alpha = C q``: the linear model of the same
+            description by the same engine (:func:`segrocket.rocket_matrices`), whose
+            nonlinear equations linearise to it.
         """
         return self._linear
-
-
-def nonlinear_payload(polynomials: PolynomialMatrices, linear_trees: dict[str, Any]
-                      ) -> dict[str, Any]:
-    """The JSON-ready cache body of a nonlinear model (its polynomial form and linearisation)."""
-    return {"variables": list(polynomials.variables),
-            "monomials": polynomials.monomials.tolist(),
-            "blocks": {name: {"shape": list(shape), "terms": [list(t) for t in terms]}
-                       for name, (shape, terms) in polynomials.blocks.items()},
-            "linear": {name: {"shape": list(shape), "entries": list(trees)}
-                       for name, (shape, trees) in linear_trees.items()}}
-
-
-def nonlinear_from_payload(payload: dict[str, Any], n: int, parameters: tuple[str, ...]
-                           ) -> tuple[PolynomialMatrices, dict[str, Any]]:
-    """Rebuild a nonlinear model from a cache body, checking every field.
-
-    Raises
-    ------
-    InvalidCacheError
-        Anything but the exact structure :func:`nonlinear_payload` writes for an
-        N-segment model over these parameter names: the variables, small non-negative
-        integer exponents, in-range indices, and expression trees over the parameters only.
-    """
-    variables = nonlinear_variables(n)
-    if payload.get("variables") != list(variables):
-        raise InvalidCacheError("the variables are not those of the N-segment nonlinear model")
-    monomials = payload.get("monomials")
-    if not isinstance(monomials, list) or not all(
-            isinstance(row, list) and len(row) == len(variables)
-            and all(type(e) is int and 0 <= e <= _MAX_EXPONENT for e in row)
-            for row in monomials):
-        raise InvalidCacheError(f"monomials must be rows of {len(variables)} integers in "
-                                f"0..{_MAX_EXPONENT}")
-    names = set(parameters)
-
-    def trees_ok(trees: list[Any], what: str) -> None:
-        try:
-            for tree in trees:
-                validate_tree(tree, names)
-        except InvalidTreeError as exc:
-            raise InvalidCacheError(f"{what}: {exc}") from None
-
-    block_shapes, linear_shapes = _shapes(n)
-    blocks_in = payload.get("blocks")
-    blocks: dict[str, Any] = {}
-    for name, shape in block_shapes.items():
-        block = blocks_in.get(name) if isinstance(blocks_in, dict) else None
-        if not isinstance(block, dict) or block.get("shape") != list(shape):
-            raise InvalidCacheError(f"block {name} missing or not of shape {shape}")
-        terms = block.get("terms")
-        size = shape[0] * shape[1]
-        if not isinstance(terms, list) or not all(
-                isinstance(t, list) and len(t) == 3 and type(t[0]) is int and type(t[1]) is int
-                and 0 <= t[0] < size and 0 <= t[1] < len(monomials) for t in terms):
-            raise InvalidCacheError(f"block {name}: terms must be [entry, monomial, tree] "
-                                    f"with indices in range")
-        trees_ok([t[2] for t in terms], f"block {name}")
-        blocks[name] = (shape, [tuple(t) for t in terms])
-    linear_in = payload.get("linear")
-    linear: dict[str, Any] = {}
-    for name, shape in linear_shapes.items():
-        block = linear_in.get(name) if isinstance(linear_in, dict) else None
-        entries = block.get("entries") if isinstance(block, dict) else None
-        if not isinstance(block, dict) or block.get("shape") != list(shape) \
-                or not isinstance(entries, list) or len(entries) != shape[0] * shape[1]:
-            raise InvalidCacheError(f"linear matrix {name} missing or not of shape {shape}")
-        trees_ok(entries, f"linear matrix {name}")
-        linear[name] = (shape, entries)
-    return PolynomialMatrices(parameters, variables, monomials, blocks), linear

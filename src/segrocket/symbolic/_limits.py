@@ -11,11 +11,12 @@ __all__ = ["MAX_SEGMENTS", "MAX_NONLINEAR_SEGMENTS", "MAX_DERIVATION_BYTES",
 #: would run for hours: its time grows as about N^2.5-3).
 MAX_SEGMENTS = 200
 
-#: The largest N :func:`segrocket.derive_nonlinear` derives, ``{uniform: N}``: the largest
-#: N whose derivation takes at most about 10 minutes. Measured (SymPy 1.14, one core):
-#: uniform 2.8 s at N = 5, 25 s at N = 10, about 9 min at N = 20 (time about N^4.4);
-#: per-segment 2.3 s at N = 3, 9.2 s at N = 4, 36-53 s at N = 5, so x4-6 per segment:
-#: 2.5-5 min at N = 6, 10-25 min at N = 7.
+#: The largest N whose SymPy expressions :func:`segrocket.derive_nonlinear` derives (on
+#: first access to ``mass_matrix``, ``forcing``, ...), ``{uniform: N}``: the largest N whose
+#: derivation takes at most about 10 minutes (its numeric model needs no derivation).
+#: Measured (SymPy 1.14, one core): uniform 2.8 s at N = 5, 25 s at N = 10, about 9 min at
+#: N = 20 (time about N^4.4); per-segment 2.3 s at N = 3, 9.2 s at N = 4, 36-53 s at N = 5,
+#: so x4-6 per segment: 2.5-5 min at N = 6, 10-25 min at N = 7.
 MAX_NONLINEAR_SEGMENTS = {True: 20, False: 6}
 
 #: The largest estimated peak memory of one linear derivation (see estimated_derivation_bytes).
@@ -48,7 +49,8 @@ def check_model_size(n_segments: int, uniform: bool, *, nonlinear: bool = False)
     nonlinear : bool, default False
         ``False``: the limits of :func:`segrocket.derive` (N <= :data:`MAX_SEGMENTS` and
         an estimated peak memory of at most :data:`MAX_DERIVATION_BYTES`); ``True``: those
-        of :func:`segrocket.derive_nonlinear` (N <= :data:`MAX_NONLINEAR_SEGMENTS`).
+        of the SymPy expressions of :func:`segrocket.derive_nonlinear` (N <=
+        :data:`MAX_NONLINEAR_SEGMENTS`).
 
     Raises
     ------
@@ -76,9 +78,10 @@ def check_model_size(n_segments: int, uniform: bool, *, nonlinear: bool = False)
         raise SegmentCountError(
             f"derive_nonlinear({shown}{kind}): the symbolic nonlinear derivation is limited "
             f"to N <= {cap} segments{kind and ' with per-segment parameters'} (its time "
-            f"grows steeply with N, to minutes at N = {cap}); for a large N use the "
-            f"numeric route segrocket.segmented_rocket(n_segments, params).nonlinear(), "
-            f"which needs no SymPy")
+            f"grows steeply with N, to minutes at N = {cap}), so its SymPy expressions "
+            f"(mass_matrix, forcing, polynomials, linear_trees) are not derived; the "
+            f"numeric model derive_nonlinear(n_segments).numeric(params) needs no "
+            f"derivation at any N")
     need = estimated_derivation_bytes(n, uniform)
     if n <= MAX_SEGMENTS and need <= MAX_DERIVATION_BYTES:
         return

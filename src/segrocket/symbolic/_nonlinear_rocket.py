@@ -1,38 +1,41 @@
 """The nonlinear rocket: :func:`derive_nonlinear` and :class:`NonlinearRocket`.
 
-The derivation itself (:mod:`segrocket.symbolic._nonlinear`) imports SymPy; a model found in
-the memory or disk cache does not, and is evaluated from its stored polynomial form.
+The numeric model (:meth:`NonlinearRocket.numeric`) is the multibody engine's on the
+rocket's description: it is built from the parameters alone (milliseconds for tens of
+segments), without SymPy and without a disk cache (nothing is derived). Kane's equations
+as SymPy expressions (:attr:`NonlinearRocket.mass_matrix`, ``forcing``, ``polynomials``,
+``linear_trees``) are derived on first access (:mod:`segrocket.symbolic._nonlinear`) and
+kept with the object.
 """
 
 from __future__ import annotations
 
 import functools
-from pathlib import Path
 from typing import Any
 
 from .._display import html_table, name_list
 from .._validation import check_bool
-from ..model import _cache as cache
 from ..model._nonlinear import (
     NonlinearNumericRocket,
-    nonlinear_from_payload,
-    nonlinear_payload,
+    check_nonlinear_size,
+    nonlinear_variables,
 )
 from ..model._numeric import rocket_names
 from ..model._parameters import check_segments, parameter_names
 from ..model._polynomial import PolynomialMatrices
 from ._limits import check_model_size
 
-__all__ = ["NonlinearRocket", "derive_nonlinear", "CACHE_METHOD"]
-
-#: The method name of the nonlinear model in the disk cache's key.
-CACHE_METHOD = "nonlinear"
+__all__ = ["NonlinearRocket", "derive_nonlinear"]
 
 
 class NonlinearRocket:
     """Kane's equations ``M(q) u' = F(q, u, r)`` of the planar N-segment rocket (exact).
 
-    Made by :func:`derive_nonlinear`; immutable.
+    Made by :func:`derive_nonlinear`; immutable. :meth:`numeric` evaluates the equations
+    by the numeric engine (no SymPy, no size limit but memory); the symbolic attributes
+    are derived with Kane's method on first access (seconds at N = 5, minutes at N = 20;
+    refused beyond :data:`~segrocket.symbolic._limits.MAX_NONLINEAR_SEGMENTS`) and kept
+    with the object.
 
     Attributes
     ----------
@@ -45,20 +48,21 @@ class NonlinearRocket:
     inputs, outputs : tuple of str
         ``delta, f1, ...`` and ``alpha1, ...``.
     parameter_names : tuple of str
-        In the order of the numeric call signature (as for ``derive``).
-    polynomials : PolynomialMatrices
-        ``M`` (N, N), ``F`` (N, 1), the energy ``E`` and the angular momentum about the
-        mass centre ``H`` (1, 1) as polynomials in :attr:`variables`.
+        In the order of the symbolic parameters (as for ``derive``).
     variables : tuple of str
         ``cos_alpha1..N, sin_alpha1..N``, the speeds, ``cos_delta, sin_delta``, the
-        thruster forces and the coordinates (the last only in the spring energy).
+        thruster forces and the coordinates (the last only in the spring energy): the
+        variables of :attr:`polynomials`.
+    polynomials : PolynomialMatrices
+        ``M`` (N, N), ``F`` (N, 1), the energy ``E`` and the angular momentum about the
+        mass centre ``H`` (1, 1) as polynomials in :attr:`variables` (derived on first
+        access).
     linear_trees : mapping
-        ``{"M", "K", "B", "C"}``: the exact linearisation at rest as expression trees.
+        ``{"M", "K", "B", "C"}``: the exact linearisation at rest as expression trees
+        (derived on first access).
     mass_matrix, forcing : sympy.Matrix
-        ``M(q)`` and ``F(q, u, r)`` with ``cos``/``sin`` of the absolute angles (built on
+        ``M(q)`` and ``F(q, u, r)`` with ``cos``/``sin`` of the absolute angles (derived on
         first access).
-    loaded_from : pathlib.Path or None
-        The disk-cache file the model was read from; ``None`` if derived in this process.
 
     See Also
     --------
@@ -72,40 +76,43 @@ class NonlinearRocket:
     (('theta', 'phi1'), ('theta_dot', 'phi1_dot'))
     """
 
-    __slots__ = ("__weakref__", "_cached", "_linear", "_loaded_from", "_n", "_polynomials",
-                 "_uniform")
+    __slots__ = ("__weakref__", "_cached", "_n", "_uniform")
     _n: int
     _uniform: bool
-    _polynomials: PolynomialMatrices
-    _linear: dict[str, Any]
     _cached: dict[str, Any]
-    _loaded_from: Path | None
 
-    def __init__(self, n: int, uniform: bool, polynomials: PolynomialMatrices,
-                 linear_trees: dict[str, Any], loaded_from: Path | None = None) -> None:
+    def __init__(self, n: int, uniform: bool) -> None:
         init = object.__setattr__
         init(self, "_n", n)
         init(self, "_uniform", uniform)
-        init(self, "_polynomials", polynomials)
-        init(self, "_linear", dict(linear_trees))
         init(self, "_cached", {})
-        init(self, "_loaded_from", loaded_from)
 
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError("NonlinearRocket is immutable")
 
     def __reduce__(self) -> tuple[Any, ...]:
-        return (NonlinearRocket, (self._n, self._uniform, self._polynomials, self._linear,
-                                  self._loaded_from))
+        return (NonlinearRocket, (self._n, self._uniform))
 
     n_segments = property(lambda self: self._n, doc="Number of segments N.")
     uniform = property(lambda self: self._uniform, doc="Whether the parameters are shared.")
-    polynomials = property(lambda self: self._polynomials,
-                           doc="M, F, E, H as polynomials (PolynomialMatrices).")
-    linear_trees = property(lambda self: dict(self._linear),
-                            doc="The exact linearisation M, K, B, C as expression trees.")
-    loaded_from = property(lambda self: self._loaded_from,
-                           doc="The disk-cache file the model was read from, or None.")
+
+    @property
+    def polynomials(self) -> PolynomialMatrices:
+        """M, F, E, H as polynomials (derived with SymPy on first access)."""
+        return self._derivation()[0]
+
+    @property
+    def linear_trees(self) -> dict[str, Any]:
+        """The exact linearisation M, K, B, C as expression trees (derived on first access)."""
+        return dict(self._derivation()[1])
+
+    def _derivation(self) -> tuple[PolynomialMatrices, dict[str, Any]]:
+        """Kane's equations in polynomial form and their linearisation (SymPy, once)."""
+        if "derivation" not in self._cached:
+            check_model_size(self._n, self._uniform, nonlinear=True)
+            from ._nonlinear import derive_polynomials  # SymPy: only when asked for
+            self._cached["derivation"] = derive_polynomials(self._n, self._uniform)
+        return self._cached["derivation"]  # type: ignore[no-any-return]
 
     @property
     def coordinates(self) -> tuple[str, ...]:
@@ -135,7 +142,7 @@ class NonlinearRocket:
     @property
     def variables(self) -> tuple[str, ...]:
         """Names of the polynomial variables (see the class docstring)."""
-        return self._polynomials.variables
+        return nonlinear_variables(self._n)
 
     def _sympy(self) -> dict[str, Any]:
         if "sympy" not in self._cached:
@@ -157,13 +164,14 @@ class NonlinearRocket:
         values.update(zip(self.coordinates, sym.q, strict=True))
         values["cos_delta"], values["sin_delta"] = sp.cos(sym.inputs[0]), sp.sin(sym.inputs[0])
         values.update(zip(self.inputs[1:], sym.inputs[1:], strict=True))
-        names = self._polynomials.variables
+        polynomials = self.polynomials
+        names = polynomials.variables
         out = {}
-        for block, ((rows, cols), terms) in self._polynomials.blocks.items():
+        for block, ((rows, cols), terms) in polynomials.blocks.items():
             entries = [sp.S.Zero] * (rows * cols)
             for entry, mono, tree in terms:
                 power = sp.Mul(*(values[names[v]] ** int(e) for v, e in
-                                 enumerate(self._polynomials.monomials[mono]) if e))
+                                 enumerate(polynomials.monomials[mono]) if e))
                 entries[entry] += to_sympy(tree, values) * power
             out[block] = sp.Matrix(rows, cols, entries)
         return out
@@ -179,12 +187,15 @@ class NonlinearRocket:
         return self._sympy()["F"]
 
     def numeric(self, params: Any = None) -> NonlinearNumericRocket:
-        """The equations at one parameter set, compiled to numpy.
+        """The equations at one parameter set, evaluated by the numeric engine (no SymPy).
 
         Parameters
         ----------
         params : mapping, optional
-            As for :meth:`segrocket.SymbolicRocket.numeric` (default Table 1).
+            As for :meth:`segrocket.SymbolicRocket.numeric` (default Table 1), with the
+            joint dashpots ``c`` (they act in the nonlinear equations too); without the
+            thruster positions ``s`` (the thrusters are at the segment tops) and the
+            modal damping ratios ``zeta`` (a property of the linear model only).
 
         Returns
         -------
@@ -193,7 +204,8 @@ class NonlinearRocket:
         Raises
         ------
         ParameterError
-            As for :meth:`segrocket.SymbolicRocket.numeric`.
+            As for :meth:`segrocket.SymbolicRocket.numeric`; ``s`` other than 1, or
+            ``zeta``.
 
         Examples
         --------
@@ -202,19 +214,14 @@ class NonlinearRocket:
         >>> plant.mass_matrix([0.0, 0.0, 0.0]).shape
         (3, 3)
         """
-        return NonlinearNumericRocket.build(self._n, self._uniform, self._polynomials,
-                                            self._linear, params)
+        return NonlinearNumericRocket.build(self._n, self._uniform, params)
 
     def __repr__(self) -> str:
         kind = "uniform" if self._uniform else "non-uniform"
-        sizes = ", ".join(f"{name}: {len(terms)} terms" for name, (_, terms) in
-                          self._polynomials.blocks.items())
         return (f"NonlinearRocket(N={self._n}, {kind}; M(q) u' = F(q, u, r))\n"
                 f"  q = {name_list(self.coordinates)}\n  u = {name_list(self.speeds)}\n"
                 f"  inputs = {name_list(self.inputs)}\n"
-                f"  parameters = {name_list(self.parameter_names, 8)}\n"
-                f"  {len(self._polynomials.monomials)} monomials in "
-                f"{len(self._polynomials.variables)} variables ({sizes})")
+                f"  parameters = {name_list(self.parameter_names, 8)}")
 
     def _repr_html_(self) -> str:
         rows: list[list[object]] = [["", "names"]]
@@ -224,71 +231,55 @@ class NonlinearRocket:
             rows.append([what, name_list(names, 8, quoted=False)])
         kind = "uniform" if self._uniform else "non-uniform"
         return html_table(rows, f"NonlinearRocket: {self._n} segments ({kind}), "
-                                f"M(q) u' = F(q, u, r), {len(self._polynomials.monomials)} "
-                                f"monomials")
-
-
-
-def _derive_uncached(n: int, uniform: bool) -> NonlinearRocket:
-    from ._nonlinear import derive_polynomials  # SymPy: only when the model is derived
-    polynomials, linear_trees = derive_polynomials(n, uniform)
-    return NonlinearRocket(n, uniform, polynomials, linear_trees)
+                                f"M(q) u' = F(q, u, r)")
 
 
 @functools.lru_cache(maxsize=16)
-def _derive_cached(n: int, uniform: bool) -> NonlinearRocket:
-    """Memory cache in front of the disk cache in front of the derivation."""
-    names = parameter_names(n, uniform)
-    found = cache.load_payload(n, uniform, CACHE_METHOD,
-                               lambda payload: nonlinear_from_payload(payload, n, names))
-    if found is not None:
-        polynomials, linear_trees = found
-        return NonlinearRocket(n, uniform, polynomials, linear_trees,
-                               loaded_from=cache.cache_path(n, uniform, CACHE_METHOD))
-    rocket = _derive_uncached(n, uniform)
-    cache.store_payload(n, uniform, CACHE_METHOD,
-                        nonlinear_payload(rocket.polynomials, rocket.linear_trees))
-    return rocket
+def _shared(n: int, uniform: bool) -> NonlinearRocket:
+    """One model object per (N, uniform) in this process (it keeps what it derives)."""
+    return NonlinearRocket(n, uniform)
 
 
 def derive_nonlinear(n_segments: int, *, uniform: bool = True,
                      cache: bool = True) -> NonlinearRocket:
-    """Derive the nonlinear planar N-segment rocket with Kane's method.
+    """The nonlinear planar N-segment rocket: Kane's equations, evaluated by the engine.
+
+    Nothing is derived here: ``.numeric(params)`` builds the numeric model from the
+    parameters (milliseconds for tens of segments, no SymPy), and the SymPy expressions
+    (``mass_matrix``, ``forcing``, ``polynomials``, ``linear_trees``) are derived with
+    Kane's method when first asked for, and kept with the object. There is no disk
+    cache: the numeric model needs nothing stored, and the expressions are not stored.
 
     Parameters
     ----------
     n_segments : int
         Number of rigid segments N >= 1 (N = 1: a single rigid body).
     uniform : bool, default True
-        As for :func:`segrocket.derive`.
+        As for :func:`segrocket.derive`: one value per parameter, or per-segment
+        values (``m, I, h, k`` as sequences in ``.numeric(params)``).
     cache : bool, default True
-        Reuse a model derived earlier: from memory in this process, else from the
-        per-user disk cache (as :func:`segrocket.derive`: keyed by N, uniform, the
-        versions and the derivation sources; a corrupt file gives a one-line
-        :class:`CacheWarning` and is derived again). ``False`` derives afresh and
-        touches neither.
+        Return the one object of this N and ``uniform`` in this process (so the SymPy
+        expressions are derived at most once); ``False`` gives a new object.
 
     Returns
     -------
     NonlinearRocket
-        ``M(q) u' = F(q, u, r)`` with ``u = q'``; ``.numeric(params)`` compiles it.
+        ``M(q) u' = F(q, u, r)`` with ``u = q'``; ``.numeric(params)`` evaluates it.
 
     Raises
     ------
     SegmentCountError
-        If ``n_segments`` is not an integer >= 1, or is larger than the symbolic
-        nonlinear derivation supports (checked before any work, in microseconds):
-        N <= 20, and N <= 6 for ``uniform=False`` (one derivation takes minutes
-        there; the time grows as about N^4.4 uniform and x4-6 per segment
-        non-uniform). For larger models use
-        ``segrocket.segmented_rocket(N, params).nonlinear()`` (numeric, no SymPy).
+        If ``n_segments`` is not an integer >= 1, or its numeric model would take more
+        memory than a call may plan for (about N > 4000; checked before any work). The
+        SymPy expressions are refused (when asked for, before any work) beyond N = 20,
+        and N = 6 for ``uniform=False``, where one derivation takes minutes.
     ArgumentTypeError
         If ``uniform`` or ``cache`` is not a bool.
 
     See Also
     --------
-    segrocket.derive : the linearised model (identical to ``.linearized()``).
-    segrocket.Multibody.nonlinear : the SymPy-free nonlinear model of any description.
+    segrocket.derive : the linearised model (equal to ``.numeric(params).linearized()``).
+    segrocket.Multibody.nonlinear : the nonlinear model of any description (the engine).
     NonlinearNumericRocket
 
     References
@@ -296,7 +287,7 @@ def derive_nonlinear(n_segments: int, *, uniform: bool = True,
     T. R. Kane and D. A. Levinson, *Dynamics: Theory and Applications*, McGraw-Hill (1985);
     W. J. O'Connor and A. Fumagalli, "Refined wave-based control applied to nonlinear,
     bending, and slewing flexible systems", J. Appl. Mech. 76 (2009) 041005 (the paper's
-    ref. [8]).
+    ref. [8]); ``derivation/MODEL.md``, "Nonlinear model" (the engine's form).
 
     Examples
     --------
@@ -309,7 +300,5 @@ def derive_nonlinear(n_segments: int, *, uniform: bool = True,
     n = check_segments(n_segments)
     uniform = check_bool("uniform", uniform)
     use_cache = check_bool("cache", cache)
-    check_model_size(n, uniform, nonlinear=True)
-    if not use_cache:
-        return _derive_uncached(n, uniform)
-    return _derive_cached(n, uniform)
+    check_nonlinear_size(n)
+    return _shared(n, uniform) if use_cache else NonlinearRocket(n, uniform)

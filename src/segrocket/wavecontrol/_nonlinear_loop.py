@@ -215,8 +215,8 @@ def _integrate(model: NumericRocket, chain: EquivalentChain, controller: WBCCont
     offset[0] = request_offset
     offset[1 + nx:1 + nx + 4] = B_w[:, 2] * r + wave_force * request_offset
     drive = sign * w
-    # the multibody plant's accelerations without its argument checks
-    accelerations = plant._rates if isinstance(plant, NonlinearMultibody) else None
+    # the nonlinear plant's accelerations without its argument checks
+    accelerations = None if plant is None else plant._rates
     hooks = signals
     forced = hooks is not None and bool(hooks.forces)
 
