@@ -38,11 +38,11 @@ def import_control() -> Any:
 
 def statespace(A: npt.ArrayLike, B: npt.ArrayLike, C: npt.ArrayLike, D: npt.ArrayLike, *,
                inputs: Sequence[str], outputs: Sequence[str], states: Sequence[str],
-               name: str) -> Any:
-    """A named ``control.StateSpace`` (continuous time)."""
+               name: str, dt: float = 0.0) -> Any:
+    """A named ``control.StateSpace`` (continuous time, or discrete of step ``dt`` > 0)."""
     control = import_control()
     return control.ss(np.asarray(A, dtype=float), np.asarray(B, dtype=float),
-                      np.asarray(C, dtype=float), np.asarray(D, dtype=float),
+                      np.asarray(C, dtype=float), np.asarray(D, dtype=float), dt,
                       inputs=list(inputs), outputs=list(outputs), states=list(states),
                       name=name)
 

@@ -84,6 +84,12 @@ class ClosedLoop:
     servo : Servo or None
         The actuator model given to :func:`close_loop` (a first-order one is
         also ``actuator_lag``); ``None`` for the ideal actuator or a plain lag.
+    sample_rate : float or None
+        [Hz]: the controller runs at this rate (zero-order hold, one sample of
+        computation delay: :func:`close_loop`); ``None`` for the continuous
+        controller. For a sampled loop :attr:`A` and :attr:`B` are those of the
+        continuous loop of the same parts (its limit as the rate grows); the
+        sampled loop is the one-period map of :mod:`segrocket.wavecontrol._sampled`.
 
     See Also
     --------
@@ -113,6 +119,7 @@ class ClosedLoop:
     block_poles: tuple[complex, ...] = ()
     Uz: FloatArray | None = None
     servo: Servo | None = None
+    sample_rate: float | None = None
 
     def __post_init__(self) -> None:
         freeze(self, arrays=("A", "B", "Yz", "Vz"))
@@ -154,7 +161,11 @@ class ClosedLoop:
                        ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """``(A, B, C, D)`` of the loop broken at the actuator input (see :meth:`open_loop`)
         or at the sensor (``at="sensor"``: input the reading fed to the controller, output
-        minus the plant's sensor ``x1``)."""
+        minus the plant's sensor ``x1``); for a sampled loop the discrete open loop of
+        :func:`segrocket.wavecontrol._sampled.open_matrices`."""
+        if self.sample_rate is not None:
+            from ._sampled import open_matrices
+            return open_matrices(self, at)
         n_delay = self.n_states - 2 * self.plant.n - 4 - self.n_actuator_states
         F, out, _Y, _V, _s = _assemble(self.plant, self.controller, self.actuator_lag,
                                        self.sensor_delay, max(n_delay // 2, 1),
@@ -163,6 +174,20 @@ class ClosedLoop:
                                        servo=self._second_order)
         N = self.n_states
         return F[:, :N], F[:, N + 1:N + 2], -out[None, :N], -out[None, N + 1:N + 2]
+
+    def _sampled_names(self) -> tuple[str, ...]:
+        """States of a sampled loop at the samples: the continuous part, the controller,
+        the held command ``f_held`` (:mod:`segrocket.wavecontrol._sampled`)."""
+        names = self.state_names
+        n = 2 * self.plant.n
+        return (*names[:n], *names[n + 4:], *names[n:n + 4], "f_held")
+
+    def _check_continuous(self, what: str) -> None:
+        if self.sample_rate is not None:
+            raise TuningError(f"{what} is computed for a continuous controller; this loop "
+                              f"samples at {self.sample_rate:g} Hz (its step_response, "
+                              f"margins, to_control and open_loop are the sampled loop's): "
+                              f"close the loop without sample_rate for it")
 
     def to_dict(self) -> dict[str, Any]:
         """Strict-JSON dictionary of what the loop is made of (``kind`` ``"ClosedLoop"``).
@@ -193,7 +218,7 @@ class ClosedLoop:
         return {"kind": "ClosedLoop", "plant": self.plant.to_dict(),
                 "controller": self.controller.to_dict(), "actuator_lag": float(self.actuator_lag),
                 "sensor_delay": float(self.sensor_delay),
-                "pade_sections": max(n_delay // 2, 1)}
+                "pade_sections": max(n_delay // 2, 1), "sample_rate": self.sample_rate}
 
     @classmethod
     def from_dict(cls, data: Any) -> ClosedLoop:
@@ -235,7 +260,8 @@ class ClosedLoop:
                           WBCController.from_dict(field(data, "controller", kind)),
                           actuator_lag=field(data, "actuator_lag", kind),
                           sensor_delay=field(data, "sensor_delay", kind),
-                          pade_sections=field(data, "pade_sections", kind))
+                          pade_sections=field(data, "pade_sections", kind),
+                          sample_rate=data.get("sample_rate"))
 
     def save_npz(self, path: str | Path) -> Path:
         """Write the loop's matrices to an ``.npz`` file (:func:`numpy.savez`).
@@ -333,6 +359,14 @@ class ClosedLoop:
         """
         from .._control import statespace
         from ._minimal import loop_realisation
+        if self.sample_rate is not None:
+            from ._sampled import hybrid
+            h = hybrid(self)
+            C = np.zeros((len(self.names), h.Phi.shape[0]))
+            C[:, h.flow] = h.Yw
+            return statespace(h.Phi, h.Gamma[:, None], C, np.zeros((len(self.names), 1)),
+                              inputs=("r",), outputs=self.names, states=self._sampled_names(),
+                              name="closed_loop", dt=h.T)
         A, B, C, D, states = loop_realisation(self, "closed", bool(minimal))
         return statespace(A, B, C, D, inputs=("r",), outputs=self.names, states=states,
                           name="closed_loop")
@@ -419,6 +453,11 @@ class ClosedLoop:
         from .._control import statespace
         from ._axis import open_loop_realisation
         from ._minimal import loop_realisation
+        if self.sample_rate is not None:
+            A, B, C, D = self._open_matrices("actuator")
+            return statespace(A, B, C, D, inputs=("u",), outputs=("y",),
+                              states=self._sampled_names(), name="open_loop",
+                              dt=1.0 / self.sample_rate)
         A, B, C, D, states = (open_loop_realisation(self) if minimal
                               else loop_realisation(self, "actuator", False))
         return statespace(A, B, C, D, inputs=("u",), outputs=("y",), states=states,
@@ -474,6 +513,7 @@ class ClosedLoop:
         1.0
         """
         from ._frequency import frequency_response
+        self._check_continuous("frequency_response")
         return frequency_response(self, omega, at)
 
     @property
@@ -571,6 +611,7 @@ class ClosedLoop:
         (0.404, 0.404)
         """
         from ._forced import forced_response
+        self._check_continuous("forced_response")
         return forced_response(self, t, reference, disturbances, x0)
 
     def initial_response(self, t: Any, x0: Any) -> ForcedResponse:
@@ -610,6 +651,7 @@ class ClosedLoop:
         (0.001, True)
         """
         from ._forced import initial_response
+        self._check_continuous("initial_response")
         return initial_response(self, t, x0)
 
     def margins(self) -> dict[str, float]:
@@ -733,6 +775,9 @@ class ClosedLoop:
             ["sensor", self.n_states - 2 * plant.n - 4 - self.n_actuator_states,
              f"delay {self.sensor_delay:.4g} s (Padé sections)" if self.sensor_delay
              else "ideal"]]
+        if self.sample_rate is not None:
+            rows.append(["sampling", 1, (f"{self.sample_rate:g} Hz, zero-order hold, one "
+                                         f"sample of computation delay (the held command)")])
         return html_table(rows, f"ClosedLoop: {self.n_states} states, input r, sensor "
                                 f"{self.names[self.sensor_index]}, reported "
                                 f"{name_list(self.names, 8, quoted=False)}")
@@ -747,6 +792,8 @@ class ClosedLoop:
                    else f"actuator lag {self.actuator_lag:g} s" if self.actuator_lag else ""),
                   f"sensor delay {self.sensor_delay:g} s" if self.sensor_delay else ""]
         extra = "; ".join(e for e in extras if e) or "ideal actuator and sensor"
+        if self.sample_rate is not None:
+            extra += f"; sampled at {self.sample_rate:g} Hz"
         return (f"ClosedLoop({self.n_states} states, sensor {self.names[self.sensor_index]!r}, "
                 f"{extra}; omega = {self.controller.omega:.6g}, k0 = {self.controller.k0:.6g})\n"
                 f"  reported: {name_list(self.names, 8, quoted=False)}"
@@ -797,7 +844,8 @@ def _check_loop_scales(plant: MechanicalPlant, controller: WBCController, lag: f
 
 def close_loop(plant: MechanicalPlant, controller: WBCController, *,
                actuator_lag: float = 0.0, sensor_delay: float = 0.0,
-               pade_sections: int = 6, actuator: Servo | None = None) -> ClosedLoop:
+               pade_sections: int = 6, actuator: Servo | None = None,
+               sample_rate: float | None = None) -> ClosedLoop:
     """Close the WBC loop around a plant.
 
     Parameters
@@ -819,6 +867,17 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
         f0_dot``), or a first-order lag ``Servo(1 / tau, None)`` (the same loop
         as ``actuator_lag=tau``). Linear here: its limits act only in
         :func:`simulate`.
+    sample_rate : float, optional
+        [Hz] A digital controller: the controller is discretised exactly at ``T
+        = 1 / sample_rate`` (the zero-order-hold equivalent of its equations
+        driven by the readings sampled at ``t_k = k T``, one augmented matrix
+        exponential), the command computed at ``t_k`` is applied from ``t_(k +
+        1)`` (one sample of computation delay) and held; the plant, actuator and
+        sensor delay stay continuous (:mod:`segrocket.wavecontrol._sampled`).
+        The Nyquist frequency ``pi sample_rate`` must exceed the controller's
+        fastest pole (the wave filter's bandwidth ``omega``): below it the
+        discrete equivalent aliases the filter it stands for. Default: the
+        continuous controller.
 
     Returns
     -------
@@ -830,7 +889,9 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
         If the plant, controller or actuator are of the wrong type.
     TuningError
         Negative or non-finite lag or delay, a bad Padé order, both ``actuator``
-        and ``actuator_lag``, or magnitudes
+        and ``actuator_lag``, a ``sample_rate`` that is not a positive finite
+        number or whose Nyquist frequency is not above the controller's poles, or
+        magnitudes
         (tuning, lag, delay, plant) whose products would overflow the double
         range in the closed-loop matrix (the message names the largest).
     DataError
@@ -853,6 +914,19 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
     >>> from segrocket import Servo
     >>> close_loop(chain_plant(chain), wbc(chain), actuator=Servo(30.0, 0.7)).state_names[-2:]
     ('f0', 'f0_dot')
+
+    The same controller run at 100 Hz:
+
+    >>> digital = close_loop(chain_plant(chain), wbc(chain), sample_rate=100.0)
+    >>> digital.sample_rate, digital.to_control().dt
+    (100.0, 0.01)
+
+    References
+    ----------
+    G. F. Franklin, J. D. Powell and M. L. Workman, *Digital Control of Dynamic
+    Systems*, 3rd ed. (1998), Sec. 4.3 and 6.3 (zero-order-hold equivalents,
+    computation delay); C. F. Van Loan, IEEE Trans. Automat. Control 23 (1978)
+    395-404 (the augmented exponential).
     """
     check_type("plant", plant, MechanicalPlant, " (see chain_plant, rocket_plant)")
     check_type("controller", controller, WBCController, " (see wbc)")
@@ -860,6 +934,8 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
                                    allow_zero=True, unit="s")
     sensor_delay = check_sensor_delay(sensor_delay)
     pade_sections = integer("pade_sections", pade_sections, low=1, high=50, error=TuningError)
+    from ._sampled import check_sample_rate
+    rate = check_sample_rate(sample_rate, controller)
     servo = check_servo(actuator, actuator_lag)
     if servo is not None and servo.order == 1:
         actuator_lag = servo.lag
@@ -895,4 +971,4 @@ def close_loop(plant: MechanicalPlant, controller: WBCController, *,
                       for _ in range(pade_sections) for sign in (1.0, -1.0)]
     return ClosedLoop(F[:, :N], F[:, N], Yz, Vz, plant.names, sensor, plant, controller,
                       float(actuator_lag), float(sensor_delay), dc_loop, fast, tuple(poles),
-                      Uz, servo)
+                      Uz, servo, rate)

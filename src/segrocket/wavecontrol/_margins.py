@@ -591,6 +591,8 @@ def _loop_margins(loop: ClosedLoop, at: str, gains: bool) -> dict[str, float]:
     from ._step import analyse
     if not analyse(loop, 1.0).stable:
         raise TuningError("margins: the closed loop is unstable, so it has no stability margins")
+    if loop.sample_rate is not None:
+        return _sampled_margins(loop, at, gains)
     ideal = loop.dc_loop if loop.dc_loop is not None else loop
     floor = 1e-6 * float(np.linalg.norm(balance(ideal.A)[0], 2))
 
@@ -599,6 +601,18 @@ def _loop_margins(loop: ClosedLoop, at: str, gains: bool) -> dict[str, float]:
         return (ideal if fast else loop)._open_matrices(at)
 
     return _margins(_LoopResponse(loop, at), floor, model, gains=gains)
+
+
+def _sampled_margins(loop: ClosedLoop, at: str, gains: bool) -> dict[str, float]:
+    """Margins of a sampled loop: the discrete open loop on the unit circle, through its
+    bilinear transform (:mod:`segrocket.wavecontrol._sampled`), the frequencies mapped back
+    by ``w = (2 / T) atan(nu T / 2)``."""
+    from ._sampled import tustin
+    T = 1.0 / float(loop.sample_rate)  # type: ignore[arg-type]
+    A, B, C, D = tustin(*loop._open_matrices(at), T)
+    floor = 1e-6 * float(np.linalg.norm(balance(A)[0], 2))
+    return _margins(_StateSpace(A, B, C, D), floor, lambda _found: (A, B, C, D), gains=gains,
+                    warp=0.5 * T)
 
 
 def margins_of(A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray, floor: float, *,
@@ -613,7 +627,14 @@ def margins_of(A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray, floor
 
 def _margins(response: _Response, floor: float,
              model: Callable[[list[float]], tuple[FloatArray, ...]] | None, *,
-             gains: bool) -> dict[str, float]:
+             gains: bool, warp: float | None = None) -> dict[str, float]:
+    """The margins from the crossovers of ``response``; with ``warp`` (``T / 2``) the
+    response is a discrete loop's bilinear transform, whose frequency ``nu`` is ``w =
+    atan(nu warp) / warp`` (``pi / T`` at ``nu = inf``): the reported frequencies and the
+    delay margin are in ``w``."""
+    def frequency(nu: float) -> float:
+        return nu if warp is None or math.isnan(nu) else math.atan(nu * warp) / warp
+
     gain_w, phase_w = _search(response, floor, model, with_phases=gains)
     upper, lower, w_upper, w_lower = math.inf, 0.0, math.nan, math.nan
     if not gains:
@@ -634,11 +655,11 @@ def _margins(response: _Response, floor: float,
         phase = math.degrees(np.angle(complex(value)))
         margin = (phase + 360.0) % 360.0 - 180.0  # 180 + phase, in [-180, 180)
         if abs(margin) < abs(pm):
-            pm, w_pm = margin, w
-        lag = math.radians(margin % 360.0) / w  # the added phase lag w tau that reaches -180
+            pm, w_pm = margin, frequency(w)
+        lag = math.radians(margin % 360.0) / frequency(w)  # the added phase lag that reaches -180
         if 0 < lag < delay:
-            delay, w_delay = lag, w
+            delay, w_delay = lag, frequency(w)
     return {"gain_margin": upper, "gain_margin_db": 20.0 * math.log10(upper),
-            "lower_gain_margin": lower, "phase_crossover": w_upper,
-            "lower_phase_crossover": w_lower, "phase_margin": pm, "gain_crossover": w_pm,
+            "lower_gain_margin": lower, "phase_crossover": frequency(w_upper),
+            "lower_phase_crossover": frequency(w_lower), "phase_margin": pm, "gain_crossover": w_pm,
             "delay_margin": delay, "delay_crossover": w_delay}

@@ -83,7 +83,7 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              saturation: Mapping[str, float] | None = ...,
              rate_limit: Mapping[str, float] | None = ..., modes: int | None = ...,
              max_frequency: float | None = ..., actuator: Servo | None = ...,
-             shaping: SmoothStep | None = ...,
+             shaping: SmoothStep | None = ..., sample_rate: float | None = ...,
              reference: None = None, disturbances: None = None) -> StepResponse: ...
 @overload
 def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
@@ -93,7 +93,7 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              saturation: Mapping[str, float] | None = ...,
              rate_limit: Mapping[str, float] | None = ..., modes: int | None = ...,
              max_frequency: float | None = ..., actuator: Servo | None = ...,
-             shaping: SmoothStep | None = ...,
+             shaping: SmoothStep | None = ..., sample_rate: float | None = ...,
              reference: Any = ...,
              disturbances: Mapping[str, Any] | None = ...) -> StepResponse | ForcedResponse: ...
 def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
@@ -103,7 +103,8 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              saturation: Mapping[str, float] | None = None,
              rate_limit: Mapping[str, float] | None = None, modes: int | None = None,
              max_frequency: float | None = None, actuator: Servo | None = None,
-             shaping: SmoothStep | None = None, reference: Any = None,
+             shaping: SmoothStep | None = None, sample_rate: float | None = None,
+             reference: Any = None,
              disturbances: Mapping[str, Any] | None = None) -> StepResponse | ForcedResponse:
     """WBC step response of the full rocket for one actuator/sensor pair (Fig. 4).
 
@@ -188,6 +189,12 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         A smooth step of the reference instead of the paper's step (exact linear
         response only; see :func:`step_response`). For a nonlinear or limited loop give
         the shaped step as a signal, ``reference=lambda t: r * shape.value(t)``.
+    sample_rate : float, optional
+        [Hz] A digital controller (:func:`close_loop`): discretised exactly at this
+        rate, its command held (zero-order hold) from one sample after it is
+        computed; the exact linear step response is then that of the sampled loop
+        (:func:`step_response`). Not with a nonlinear plant, limits or signals
+        (a TuningError).
     reference : float or callable, optional
         A reference signal instead of the step ``r`` (then leave ``r`` at 1): a
         number (a step) or a function of t [s] returning a number.
@@ -290,7 +297,14 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
                           "another size takes the exact linear response only")
     loop = close_loop(rocket_plant(plant if isinstance(plant, NumericRocket) else rocket,
                                    chain), controller, actuator_lag=actuator_lag,
-                      sensor_delay=sensor_delay, actuator=actuator)
+                      sensor_delay=sensor_delay, actuator=actuator, sample_rate=sample_rate)
+    if loop.sample_rate is not None and (
+            reference is not None or disturbances is not None or limited
+            or not (plant is None or linear_truth)):
+        raise TuningError("sample_rate: the sampled loop is simulated as its exact linear "
+                          "step response (around the design model or a linear truth model); "
+                          "signals, limits and a nonlinear plant take the continuous "
+                          "controller: leave sample_rate at None for them")
     saturation, rate_limit = _servo_limits(rocket, chain, loop.servo, saturation,
                                            rate_limit)
     if reference is not None or disturbances is not None:

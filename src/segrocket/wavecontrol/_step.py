@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -50,6 +51,8 @@ PEAK_TOL_FAST = 1e-4
 #: The most samples chosen by default (a model whose fastest mode needs more is sampled
 #: for the modes up to 1/_DEFAULT_PIECES of its frequency).
 _DEFAULT_SAMPLES = 400_001
+#: The fewest samples chosen by default.
+_MIN_DEFAULT = 2001
 
 
 @dataclass(frozen=True, eq=False)
@@ -344,6 +347,8 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
         n_samples = integer("n_samples", n_samples, low=2, high=MAX_SAMPLES, error=TuningError)
     shape = check_shaping(shaping)
     an = analyse(loop, 1.0)
+    if loop.sample_rate is not None:
+        return _sampled_step(loop, r, an, t_end, n_samples, shape)
     slow = an.others[np.abs(an.others) < 0.5 * loop.fast_pole]
     if t_end is None:
         t_end = _default_t_end(an) + (0.0 if shape is None else 2.0 * shape.duration)
@@ -416,6 +421,15 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
             for j, i in enumerate(rows):
                 settle[loop.names[i]] = float(times[j])
                 over[loop.names[i]] = float(peaks[j])
+    return _finish(loop, r, an, prop.t, unit, drive, V, settle, over)
+
+
+def _finish(loop: ClosedLoop, r: float, an: _Analysis, t: FloatArray, unit: FloatArray,
+            drive: FloatArray, V: FloatArray, settle: dict[str, float],
+            over: dict[str, float]) -> StepResponse:
+    """The :class:`StepResponse` of the unit-step histories: the at-rest verdict, the check
+    of the final values against the last sample, the scaling by ``r``."""
+    finals = an.finals
     for name in loop.names:
         if name not in settle:
             settle[name], over[name] = np.inf, np.nan
@@ -441,9 +455,58 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     y = {name: Y[i] for i, name in enumerate(loop.names)}
     final = {name: float(r * finals[i]) for i, name in enumerate(loop.names)}
     actuators = {"f0": r * drive[1], "f_r": r * drive[0]} if drive.shape[0] else {}
-    return StepResponse(prop.t, y, final, settle, over, at_rest, an.stable, an.n_zero,
+    return StepResponse(t, y, final, settle, over, at_rest, an.stable, an.n_zero,
                         an.excited, an.eigenvalues, loop.names[loop.sensor_index], float(r),
                         actuators=actuators, loop=loop)
+
+
+def _sampled_step(loop: ClosedLoop, r: float, an: _Analysis, t_end: float | None,
+                  n_samples: int | None, shape: SmoothStep | None) -> StepResponse:
+    """:func:`step_response` of a sampled loop (its Notes)."""
+    from ._sampled import SampledPropagation, hybrid
+    T = 1.0 / float(loop.sample_rate)  # type: ignore[arg-type]
+    if t_end is None:
+        t_end = _default_t_end(an) + (0.0 if shape is None else 2.0 * shape.duration)
+    periods = max(1, math.ceil(t_end / T * (1.0 - 1e-12)))
+    h = hybrid(loop, shape)
+    lam = scipy.linalg.eigvals(balance(h.Af)[0])
+    slow = lam[np.abs(lam) < 0.5 * loop.fast_pole]
+    # the flow's modes between the samples, and the staircase's up to the Nyquist frequency
+    fastest = max(float(np.abs(slow).max(initial=0.0)), math.pi / T)
+    need = math.ceil(4.0 * T * fastest / (2.0 * math.pi))
+    if n_samples is None:
+        p = max(4, need, math.ceil((_MIN_DEFAULT - 1) / periods))
+    else:
+        p = max(1, math.ceil((n_samples - 1) / periods))
+        if fastest * T / p > 2.0 * math.pi / 3.0:
+            raise TuningError(
+                f"n_samples = {n_samples} gives {p} samples per sample period {T:.3g} s, "
+                f"fewer than 3 per period of the fastest mode between the samples "
+                f"({2 * math.pi / fastest:.3g} s): give n_samples of at least "
+                f"{periods * math.ceil(3.0 * T * fastest / (2.0 * math.pi)) + 1}")
+    n = periods * p + 1
+    if n > MAX_SAMPLES:
+        raise TuningError(f"a step response of {periods} sample periods with {p} samples each "
+                          f"({n} samples) exceeds {MAX_SAMPLES} samples: lower t_end")
+    rows_out = h.Yw.shape[0]
+    check_work(f"a step response of {n} samples of {rows_out} outputs",
+               n * 16.0 * (rows_out + 2) + 8.0 * (periods + 1) * h.Phi.shape[0],
+               error=TuningError, hint="lower t_end")
+    with blas_threads(h.Phi.shape[0]):
+        prop = SampledPropagation(h, np.vstack([h.Yw, h.Uw]), periods, p)
+        unit, drive = prop.y[:rows_out], prop.y[rows_out:]
+        V = prop.velocities(h.Vw)
+        settle: dict[str, float] = {}
+        over: dict[str, float] = {}
+        ok = an.stable & np.isfinite(an.finals) & (an.finals != 0)
+        if np.any(ok):
+            rows = np.flatnonzero(ok)
+            times, peaks = locate(prop.t, unit[rows], an.finals[rows],
+                                  lambda ks, sel: prop.node_values(ks, rows[sel]), sampled=True)
+            for j, i in enumerate(rows):
+                settle[loop.names[i]] = float(times[j])
+                over[loop.names[i]] = float(peaks[j])
+    return _finish(loop, r, an, prop.t, unit, drive, V, settle, over)
 
 
 def _unresolved(run: ClosedLoop, an: _Analysis, resolved: float, t_end: float) -> str:
@@ -471,6 +534,8 @@ class _Analysis:
 
 def analyse(loop: ClosedLoop, r: float) -> _Analysis:
     """Eigenvalues, structural zeros, stability and final values of a loop (see Notes above)."""
+    if loop.sample_rate is not None:
+        return _analyse_sampled(loop, r)
     eps = float(np.finfo(float).eps)
     ideal = loop.dc_loop if loop.dc_loop is not None else loop
     N0 = ideal.n_states
@@ -495,6 +560,38 @@ def analyse(loop: ClosedLoop, r: float) -> _Analysis:
                            > 1e3 * N0 * eps * np.abs(L).max() * np.abs(cols).max())
         finals = (_full_finals(loop, r) if coupled else ideal.Yz @ z0)
     return _Analysis(lam, others, n_zero, excited, stable, finals)
+
+
+def _analyse_sampled(loop: ClosedLoop, r: float) -> _Analysis:
+    """:func:`analyse` of a sampled loop, on its one-period map ``d_(k + 1) = Phi d_k +
+    Gamma r`` (:mod:`segrocket.wavecontrol._sampled`): the structural multipliers at 1 are
+    the rank deficiency of ``Phi - I`` (balanced; the drift mode of the continuous loop),
+    excited when ``|l^T Gamma| > 1e3 n eps ||Gamma||``; the loop is stable when every other
+    multiplier lies inside the unit circle. ``eigenvalues`` are the multipliers, ``others``
+    their exponents ``log(mu) / T``; the final values solve ``(Phi - I) d = -Gamma r``,
+    ``l^T d = 0``."""
+    from ._sampled import hybrid
+    eps = float(np.finfo(float).eps)
+    h = hybrid(loop)
+    N = h.Phi.shape[0]
+    Pb, s = balance(h.Phi)
+    Gb = h.Gamma * r / s
+    shifted = Pb - np.eye(N)
+    n_one, Lb = _left_null_space(shifted)
+    excited = bool(n_one and np.abs(Lb.T @ Gb).max() > 1e3 * N * eps * np.abs(Gb).max())
+    mu = np.asarray(scipy.linalg.eigvals(Pb))
+    near = np.argsort(np.abs(mu - 1.0), kind="stable")
+    rest = mu[np.sort(near[n_one:])]
+    with np.errstate(divide="ignore"):
+        others = np.log(rest.astype(complex)) / h.T
+    stable = bool(np.all(np.abs(rest) < 1.0)) and not excited
+    finals = np.full(len(loop.names), np.nan)
+    if stable:
+        lhs = np.vstack([shifted, Lb.T]) if n_one else shifted
+        rhs = np.concatenate([-Gb, np.zeros(n_one)]) if n_one else -Gb
+        d = s * np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+        finals = h.Yw @ d[h.flow]
+    return _Analysis(mu, others, n_one, excited, stable, finals)
 
 
 def _eigenvalues(loop: ClosedLoop, A0b: FloatArray) -> np.ndarray:

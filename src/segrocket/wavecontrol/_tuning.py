@@ -164,8 +164,9 @@ class _Trial:
 
 def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
              plant: NumericRocket | None = None, modes: int | None = None,
-             actuator: Servo | float | None = None, gain_margin: float = 2.0,
-             phase_margin: float = 30.0, delay_margin: float = 0.0) -> WBCDesign:
+             actuator: Servo | float | None = None, sample_rate: float | None = None,
+             gain_margin: float = 2.0, phase_margin: float = 30.0,
+             delay_margin: float = 0.0) -> WBCDesign:
     """The fastest-settling WBC tuning that keeps the given margins on a truth model.
 
     Parameters
@@ -186,6 +187,12 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         The actuator model of the loop: a :class:`Servo` (its limits are not part of
         the linear loop the margins are of), or the time constant [s] of a first-order
         lag (default: ideal).
+    sample_rate : float, optional
+        [Hz] A digital controller (:func:`close_loop`'s ``sample_rate``: zero-order
+        hold, one sample of computation delay) in every loop the search closes
+        (around the truth model and its modal surrogate); the margins and step
+        responses are then the sampled loop's. A tuning whose wave filter is faster
+        than the Nyquist frequency is not a candidate. Default: continuous.
     gain_margin : float, default 2
         Required (upper) gain margin, a factor >= 1.
     phase_margin : float, default 30
@@ -241,6 +248,8 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     servo = actuator if isinstance(actuator, Servo) else None
     lag = 0.0 if actuator is None or servo is not None else positive_number(
         "actuator", actuator, error=TuningError, allow_zero=True, unit="s")
+    rate = None if sample_rate is None else positive_number(
+        "sample_rate", sample_rate, error=TuningError, unit="Hz")
     chain = rocket_chain(rocket, input, output, modes=modes)
     rule = wbc(chain)
     full = rocket_plant(truth, chain)
@@ -252,7 +261,7 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         key = (round(a, 9), round(b, 9))
         if key not in trials:
             trials[key] = _evaluate(2.0 ** a, 2.0 ** b, chain, rule, surrogate or full,
-                                    (lag, servo), need, attitudes)
+                                    (lag, servo, rate), need, attitudes)
         return trials[key]
 
     grid = [trial(a, b) for a in _GRID for b in _GRID]
@@ -273,7 +282,7 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     evaluations = len(trials)
     if surrogate is not None:
         ranked = sorted((t for t in trials.values() if t.feasible), key=lambda t: t.settling)
-        checked = [_evaluate(t.rho, t.kappa, chain, rule, full, (lag, servo), need,
+        checked = [_evaluate(t.rho, t.kappa, chain, rule, full, (lag, servo, rate), need,
                              attitudes)
                    for t in ranked[:_VERIFIED]]
         evaluations += len(checked)
@@ -313,13 +322,14 @@ def _surrogate(plant: MechanicalPlant, truth: NumericRocket, cutoff: float
 
 
 def _evaluate(rho: float, kappa: float, chain: EquivalentChain, rule: WBCController,
-              plant: MechanicalPlant, actuator: tuple[float, Servo | None],
+              plant: MechanicalPlant, actuator: tuple[float, Servo | None, float | None],
               need: Mapping[str, float], attitudes: list[str]) -> _Trial:
     """One tuning: stability, then margins, then (when they are met) the step response."""
     t = _Trial(rho, kappa)
     try:
         controller = wbc(chain, omega=rho * rule.omega, k0=kappa * rule.k0)
-        loop = close_loop(plant, controller, actuator_lag=actuator[0], actuator=actuator[1])
+        loop = close_loop(plant, controller, actuator_lag=actuator[0], actuator=actuator[1],
+                          sample_rate=actuator[2])
         if not analyse(loop, 1.0).stable:
             return t
         t.margins = loop.margins()
