@@ -320,6 +320,11 @@ class ClosedLoop:
         ``nyquist_plot`` see a stable system whose DC gains are the final
         values of :func:`step_response`.
 
+        A sampled loop (:attr:`sample_rate`) gives its discrete closed loop at
+        the samples, ``dt = 1 / sample_rate``: states the continuous part, the
+        controller and the held command ``f_held``, every one kept (``minimal``
+        has no effect); between the samples see :func:`step_response`.
+
         Parameters
         ----------
         minimal : bool, default True
@@ -403,6 +408,12 @@ class ClosedLoop:
         counts the encirclements the Nyquist criterion expects, without a
         warning (:mod:`segrocket.wavecontrol._axis`; the entries set are
         backward errors of at most ``1e3 n eps |P|``).
+
+        A sampled loop gives the discrete open loop at the samples, ``dt = 1 /
+        sample_rate``: input the held command, output minus the command computed
+        from the readings one sample later (the plant's zero-order-hold
+        equivalent, the discrete controller and ``z^-1``); every state kept,
+        ``control.feedback(L, 1)`` is :meth:`to_control`'s loop.
 
         Parameters
         ----------
@@ -671,6 +682,14 @@ class ClosedLoop:
         it. A margin is ``inf`` only when neither the sweep nor the
         eigenvalue test finds a crossover.
 
+        A sampled loop's margins are those of its discrete open loop
+        ``L(e^(j w T))`` on ``0 < w <= pi / T`` (:meth:`open_loop`), searched
+        by the same sweep and Hamiltonian test on its bilinear transform (an
+        exact change of variable of the unit circle onto the imaginary axis);
+        the frequencies are reported in ``w``, and the delay margin is the
+        extra continuous delay ``phase margin / crossover frequency`` (the
+        standard sampled definition).
+
         Returns
         -------
         dict of str to float
@@ -700,7 +719,9 @@ class ClosedLoop:
         S. Boyd, V. Balakrishnan and P. Kabamba, Math. Control Signals
         Systems 2 (1989) 207-219 (the Hamiltonian test of ``|L(j w)| = 1``);
         M. Dowell and P. Jarratt, BIT 11 (1971) 168-174 (the Illinois
-        regula falsi of the root refinement).
+        regula falsi of the root refinement); G. F. Franklin, J. D. Powell
+        and M. L. Workman, *Digital Control of Dynamic Systems*, 3rd ed.
+        (1998), Sec. 6.1 (the bilinear transform of a sampled loop).
 
         Examples
         --------
@@ -723,7 +744,9 @@ class ClosedLoop:
         in :meth:`margins`. The margin is the smallest ``phase margin /
         crossover frequency`` over the gain crossovers ``|L(j w)| = 1``
         (the closed-loop poles can reach the imaginary axis under a delay
-        only there), found by the search of :meth:`margins`.
+        only there), found by the search of :meth:`margins`. For a sampled
+        loop the reading is the sampled one and the margin the extra
+        continuous delay the sampled loop tolerates (:meth:`margins`).
 
         Parameters
         ----------

@@ -82,12 +82,14 @@ class StepResponse(Tables):
         All closed-loop eigenvalues except the structural zeros have
         negative real parts.
     structural_zeros : int
-        Number of zero eigenvalues (rigid drift modes) of the closed loop.
+        Number of zero eigenvalues (rigid drift modes) of the closed loop (of
+        multipliers at 1 for a sampled loop).
     drift_excited : bool
         Whether the reference excites a zero-eigenvalue mode (the loop then
         drifts without bound).
     eigenvalues : ndarray
-        Closed-loop eigenvalues.
+        Closed-loop eigenvalues; for a sampled loop the multipliers of its
+        one-period map (stable inside the unit circle).
     sensor : str
         The name of the measured output.
     reference : float
@@ -306,6 +308,17 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     less than the rounding they cause in the full matrix (entries ~1e16 and
     beyond), and the ideal loop's response is propagated; the eigenvalues,
     stability verdict and :attr:`StepResponse.loop` remain the full loop's.
+    A sampled loop (``close_loop(..., sample_rate=)``) is propagated by its
+    one-period map at the sample instants and by the continuous flow under the
+    held command between them (:mod:`segrocket.wavecontrol._sampled`), on a
+    grid of ``p`` equal steps per sample period: ``t_end`` is rounded up to a
+    whole number of periods, ``p`` is at least 4 and resolves the flow's modes
+    (4 samples per period of the fastest, the lag and delay poles aside) with
+    at least 2001 samples in all by default; a given ``n_samples`` is rounded
+    up to ``periods * p + 1`` and must give 3 samples per period of the
+    fastest mode. Its stability is the spectral radius of the one-period map
+    (the structural multipliers at 1 aside), its final values its fixed
+    point; the metrics are located by the same locator.
     The response is computed for a unit step and scaled by ``r`` (so any
     ``r`` whose responses are representable works, e.g. 1e300). The samples
     are computed blockwise without a time loop
