@@ -341,6 +341,67 @@ def test_simulate_and_round_trip_carry_the_rate(parts):
     assert "1000 Hz" in repr(resp.loop) and "1000 Hz" in resp.loop._repr_html_()
 
 
+def test_saturated_sampled_loop_is_the_clipped_zoh_recursion(parts):
+    """Ideal actuator with a position limit under a digital controller: the applied force
+    is the held command clipped (constant over every sample interval), and the integrated
+    loop of simulate is, at the samples, the recursion z_(k+1) = Phi z_k + Gamma sat(h_k)
+    of the plant's ZOH equivalent with the controller's (Franklin, Powell and Workman Sec.
+    4.3), written here from expm of the plant and controller matrices."""
+    vega, plant, ctrl = parts
+    fs, r = 200.0, 0.05
+    T = 1.0 / fs
+    resp = simulate(vega, "delta", "alpha1", sample_rate=fs, r=r, t_end=2.0,
+                    saturation={"delta": 0.1})
+    assert resp.plant == "linear, saturated"
+    f0 = resp.actuators["f0"]
+    gain = float(np.abs(resp.actuators["delta"]).max() / np.abs(f0).max())
+    limit = 0.1 / gain
+    assert np.abs(resp.actuators["delta"]).max() == pytest.approx(0.1, rel=1e-12)
+    n = plant.n
+    Minv = np.linalg.inv(plant.M)
+    aug = np.zeros((2 * n + 1, 2 * n + 1))
+    aug[:n, n:2 * n] = np.eye(n)
+    aug[n:2 * n, :n] = -Minv @ plant.K
+    aug[n:2 * n, n:2 * n] = -Minv @ plant.damping
+    aug[n:2 * n, 2 * n] = Minv @ plant.b
+    E = scipy.linalg.expm(aug * T)
+    caug = np.zeros((7, 7))
+    caug[:4, :4], caug[:4, 4:] = ctrl.A, ctrl.B
+    Ec = scipy.linalg.expm(caug * T)
+    z, xw, held = np.zeros(2 * n), np.zeros(4), 0.0
+    periods = round(2.0 * fs)
+    Y = np.empty((plant.Y.shape[0], periods + 1))
+    applied = np.empty(periods)
+    for k in range(periods + 1):
+        Y[:, k] = plant.Y @ z[:n]
+        if k == periods:
+            break
+        force = min(max(held, -limit), limit)
+        u = np.array([plant.c @ z[:n], force, r])
+        command = float(ctrl.C[0] @ xw + ctrl.D[0] @ u)
+        xw = Ec[:4, :4] @ xw + Ec[:4, 4:] @ u
+        z = E[:2 * n, :2 * n] @ z + E[:2 * n, 2 * n] * force
+        applied[k] = force
+        held = command
+    step = (resp.t.size - 1) // periods
+    for i, name in enumerate(resp.y):
+        assert np.abs(resp.y[name][::step] - Y[i]).max() < 1e-8 * r
+    assert np.abs(f0[:-1] - np.repeat(applied, step)).max() < 1e-12
+
+
+def test_integrated_sampled_loop_is_the_exact_one_when_no_limit_acts(parts):
+    """The interval-by-interval integration (limits that never act, a servo) against the
+    exact sampled propagation: the same loop by two methods."""
+    vega, _plant, _ctrl = parts
+    kw = {"sample_rate": 200.0, "r": 1e-3, "t_end": 1.0, "actuator": Servo(300.0, 0.7)}
+    exact = simulate(vega, "delta", "alpha1", **kw)
+    integ = simulate(vega, "delta", "alpha1", saturation={"delta": 10.0}, **kw)
+    assert integ.plant == "linear, saturated"
+    for name in exact.y:
+        y = np.interp(integ.t, exact.t, exact.y[name])
+        assert np.abs(integ.y[name] - y).max() < 1e-8 * 1e-3
+
+
 @pytest.mark.parametrize("rate, words", [
     (0.0, "sample_rate"), (-5.0, "sample_rate"), (math.inf, "sample_rate"),
     (math.nan, "sample_rate"), ("100", "sample_rate"), (1.0, "Nyquist")])
@@ -359,7 +420,7 @@ def test_what_a_sampled_loop_does_not_do_is_refused(parts):
         with pytest.raises(segrocket.TuningError, match="sample"):
             call()
     with pytest.raises(segrocket.TuningError, match="sample_rate"):
-        simulate(vega, "delta", "alpha1", sample_rate=1000.0, saturation={"delta": 0.1})
+        simulate(vega, "delta", "alpha1", sample_rate=1000.0, reference=lambda t: 1e-3)
     with pytest.raises(segrocket.TuningError, match="3 per period"):
         step_response(loop, t_end=1.0, n_samples=1001)
 
@@ -379,3 +440,21 @@ def test_tune_wbc_tunes_the_sampled_loop(parts):
     sampled = close_loop(cont.loop.plant, cont.controller, sample_rate=200.0)
     if segrocket.wavecontrol._step.analyse(sampled, 1.0).stable:
         assert sampled.margins()["phase_margin"] < cont.margins["phase_margin"]
+
+
+def test_nonlinear_plant_under_the_digital_controller(parts):
+    """The Kane rocket (derive_nonlinear) flown by the sampled loop: for a 1 mrad step it
+    follows the sampled linear loop to O(step^2) relative (the nonlinear terms are
+    quadratic in the attitudes), and its commanded force is the held staircase."""
+    vega, _plant, _ctrl = parts
+    kw = {"sample_rate": 200.0, "r": 1e-3, "t_end": 1.0}
+    lin = simulate(vega, "delta", "alpha1", **kw)
+    nl = simulate(vega, "delta", "alpha1", plant=segrocket.derive_nonlinear(3).numeric(),
+                  **kw)
+    assert nl.plant == "nonlinear"
+    for name in lin.y:
+        y = np.interp(nl.t, lin.t, lin.y[name])
+        assert np.abs(nl.y[name] - y).max() < 1e-5 * 1e-3   # (1.4e-6 of the step)
+    fr = nl.actuators["f_r"]
+    step = (nl.t.size - 1) // 200
+    assert all(np.ptp(fr[k * step:(k + 1) * step]) == 0 for k in range(200))

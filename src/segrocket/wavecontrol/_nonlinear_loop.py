@@ -20,6 +20,12 @@ chain; the plant is integrated with :func:`scipy.integrate.solve_ivp`:
 * anti-windup: the controller is fed the *actual* (saturated, rate-limited) force ``f0``,
   as WBC prescribes (it measures the force the actuator applies, and its wave model is
   driven by it), so no controller state integrates a demand the actuator cannot meet.
+* digital controller (``sample_rate``): the controller's zero-order-hold equivalent
+  (:func:`._sampled.zoh`) reads ``[x1, f0, r]`` at every sample ``t_k = k T``; the command
+  it computes is held from ``t_(k + 1)`` to ``t_(k + 2)`` (one sample of computation delay,
+  limited as ``f_r`` is); the plant and actuator are integrated one sample interval at a
+  time under the held command (one ``solve_ivp`` per interval, their dense outputs joined
+  for the metrics). The step of ``r`` only.
 
 The reported outputs are the design model's sensors ``y = C q`` and the chain positions
 ``x = P q``. Integration: DOP853 (explicit Runge-Kutta of order 8), ``rtol = 1e-9`` and
@@ -125,17 +131,20 @@ def nonlinear_step_response(model: NumericRocket, chain: EquivalentChain,
                             controller: WBCController, plant: NonlinearPlant | None, *,
                             r: float, saturation: Limits | None, rate_limit: Limits | None,
                             actuator_lag: float, t_end: float, n_samples: int = 2001,
-                            rtol: float = 1e-9, servo: Any = None) -> StepResponse:
+                            rtol: float = 1e-9, servo: Any = None,
+                            sample_rate: float | None = None) -> StepResponse:
     """Step response of the WBC loop around ``plant`` (the linear ``model`` if ``None``).
 
     See :func:`segrocket.simulate` (``plant=``, ``saturation=``, ``rate_limit=``,
-    ``actuator=``) for the public interface and the module docstring for the model of the
-    loop. ``servo``: a second-order :class:`~segrocket.Servo` (states ``f0, f0'``; the
-    command clipped at the force limit, the velocity ``f0'`` held within the rate limit).
+    ``actuator=``, ``sample_rate=``) for the public interface and the module docstring for
+    the model of the loop. ``servo``: a second-order :class:`~segrocket.Servo` (states
+    ``f0, f0'``; the command clipped at the force limit, the velocity ``f0'`` held within
+    the rate limit). ``sample_rate``: the digital controller (module notes).
     """
     resp = _integrate(model, chain, controller, plant, r=r, saturation=saturation,
                       rate_limit=rate_limit, actuator_lag=actuator_lag, t_end=t_end,
-                      n_samples=n_samples, rtol=rtol, signals=None, servo=servo)
+                      n_samples=n_samples, rtol=rtol, signals=None, servo=servo,
+                      sample_rate=sample_rate)
     assert isinstance(resp, StepResponse)
     return resp
 
@@ -164,7 +173,8 @@ def _integrate(model: NumericRocket, chain: EquivalentChain, controller: WBCCont
                plant: NonlinearPlant | None, *, r: float, saturation: Limits | None,
                rate_limit: Limits | None, actuator_lag: float, t_end: float,
                n_samples: int, rtol: float, signals: SimulatedSignals | None,
-               servo: Any = None) -> StepResponse | ForcedResponse:
+               servo: Any = None, sample_rate: float | None = None
+               ) -> StepResponse | ForcedResponse:
     """The integrated loop: a step of ``r``, or (``r = 1``) the ``signals``."""
     n = model.n_segments
     if plant is not None:
@@ -271,6 +281,12 @@ def _integrate(model: NumericRocket, chain: EquivalentChain, controller: WBCCont
 
     from scipy.integrate import solve_ivp  # (loaded only here: 0.15 s at start-up otherwise)
 
+    if sample_rate is not None:
+        assert hooks is None
+        return _sampled(model, chain, controller, plant, dynamics, accelerations, r=r,
+                        limit=limit, rate=rate, actuator_lag=actuator_lag, servo=servo,
+                        t_end=t_end, n_samples=n_samples, rtol=rtol, sample_rate=sample_rate)
+
     z0 = np.zeros(nz)
     # the states' scale: |r|, or below it the step whose first command just reaches the
     # force limit (a demand far beyond the limit moves the plant at the limit's pace)
@@ -320,6 +336,119 @@ def _integrate(model: NumericRocket, chain: EquivalentChain, controller: WBCCont
     final = {name: float(values[-1]) for name, values in y.items()}
     settle = {name: float(settling[k]) if at_rest else np.inf for k, name in enumerate(names)}
     over = {name: float(overshoot[k]) for k, name in enumerate(names)}
+    return StepResponse(t, y, final, settle, over, at_rest, finite and at_rest, 0, False,
+                        np.zeros(0, dtype=complex), sensor, float(r),
+                        actuators={**_histories(model, chain, w, sign * applied, own),
+                                   "f0": applied, "f_r": requested},
+                        plant="nonlinear" if plant is not None else "linear, saturated")
+
+
+def _sampled(model: NumericRocket, chain: EquivalentChain, controller: WBCController,
+             plant: NonlinearPlant | None, dynamics: Any, accelerations: Any, *, r: float,
+             limit: float, rate: float, actuator_lag: float, servo: Any, t_end: float,
+             n_samples: int, rtol: float, sample_rate: float) -> StepResponse:
+    """The loop with the digital controller (module notes): the plant and actuator
+    integrated over one sample interval at a time under the held command, the
+    controller's zero-order-hold equivalent updated at the samples."""
+    from scipy.integrate import solve_ivp
+
+    from ._sampled import zoh
+    n = model.n_segments
+    nx = 2 * n
+    w, v, own = chain_vectors(model, chain)
+    sign = float(chain.sign)
+    drive = sign * w
+    c_row = v @ model.C
+    act = 2 if servo is not None else int(actuator_lag > 0)
+    T = 1.0 / sample_rate
+    Ad, Bd = zoh(np.asarray(controller.A, dtype=float), np.asarray(controller.B, dtype=float),
+                 T)
+    C_w, D_w = np.asarray(controller.C, dtype=float)[0], np.asarray(controller.D, dtype=float)[0]
+    w2 = two_zeta_w = 0.0
+    if servo is not None:
+        w2, two_zeta_w = servo.bandwidth ** 2, 2.0 * servo.damping * servo.bandwidth
+
+    def rhs(t: float, z: FloatArray, held: float) -> FloatArray:
+        out = np.empty_like(z)
+        command = min(max(held, -limit), limit)
+        f0 = min(max(float(z[nx]), -limit), limit) if act else command
+        if accelerations is None:
+            out[:nx] = dynamics.rhs(t, z[:nx], drive * f0)
+        else:
+            out[:n] = z[n:nx]
+            out[n:nx] = accelerations(z[:nx], drive * f0)
+        if servo is not None:   # as the continuous loop's servo (module notes)
+            x, speed = float(z[nx]), float(z[nx + 1])
+            push = w2 * (command - x) - two_zeta_w * speed
+            if (speed >= rate and push > 0) or (speed <= -rate and push < 0):
+                push = 0.0
+            speed = min(max(speed, -rate), rate)
+            if (x >= limit and speed > 0) or (x <= -limit and speed < 0):
+                speed = 0.0
+            out[nx], out[nx + 1] = speed, push
+        elif act:
+            out[nx] = min(max((command - f0) / actuator_lag, -rate), rate)
+        return out
+
+    periods = max(1, int(np.ceil(t_end / T * (1.0 - 1e-12))))
+    edges = np.minimum(np.arange(periods + 1) * T, t_end)
+    edges[-1] = t_end
+    z = np.zeros(nx + act)
+    x_w = np.zeros(4)
+    held = 0.0
+    scale = abs(r)
+    if np.isfinite(limit) and D_w[2] != 0:
+        scale = min(scale, limit / abs(float(D_w[2])))
+    knots: list[FloatArray] = []
+    pieces: list[Any] = []
+    holds = np.empty(periods)
+    sols = []
+    with blas_threads(THREADED_SIZE):
+        for k in range(periods):
+            # the readings at t_k: the sensor, the applied force, the reference
+            f0 = (min(max(float(z[nx]), -limit), limit) if act
+                  else min(max(held, -limit), limit))
+            u = np.array([float(c_row @ z[:n]), f0, r])
+            command = float(C_w @ x_w + D_w @ u)
+            x_w = Ad @ x_w + Bd @ u
+            holds[k] = held
+            sol = solve_ivp(rhs, (edges[k], edges[k + 1]), z, method=_METHOD, rtol=rtol,
+                            atol=0.1 * rtol * scale, dense_output=True, args=(held,))
+            if not sol.success:
+                raise TuningError(f"the closed-loop simulation failed at t = "
+                                  f"{sol.t[-1]:.4g} s: {sol.message}")
+            knots.append(sol.t if k == 0 else sol.t[1:])
+            pieces.extend(sol.sol.interpolants)
+            sols.append(sol.sol)
+            z = sol.y[:, -1]
+            held = command           # applied from the next sample on
+        t = np.linspace(0.0, t_end, n_samples)
+        which = np.minimum(np.searchsorted(edges, t, side="right") - 1, periods - 1)
+        Z = np.empty((t.size, nx + act))
+        for k in np.unique(which):
+            sel = which == k
+            Z[sel] = sols[k](t[sel]).T
+    out_rows, names, sensor = reported_positions(model, chain, v, own)
+    outputs = Z[:, :n] @ out_rows.T
+    y = {name: outputs[:, j] for j, name in enumerate(names)}
+    requested = holds[which]
+    applied = np.clip(Z[:, nx] if act else requested, -limit, limit)
+    speeds = Z[:, n:nx]
+    peak = np.abs(speeds).max()
+    at_rest = bool(peak == 0 or np.abs(speeds[-1]).max() <= 1e-3 * peak)
+    finite = bool(np.all(np.isfinite(Z)))
+
+    class _Joined:          # the intervals' dense outputs as one (for :func:`_metrics`)
+        def __init__(self) -> None:
+            self.t = np.concatenate(knots)
+            self.sol = self
+            self.interpolants = pieces
+
+    with blas_threads(THREADED_SIZE):
+        settling, overshoot = _metrics(_Joined(), out_rows, n, r)
+    final = {name: float(values[-1]) for name, values in y.items()}
+    settle = {name: float(settling[j]) if at_rest else np.inf for j, name in enumerate(names)}
+    over = {name: float(overshoot[j]) for j, name in enumerate(names)}
     return StepResponse(t, y, final, settle, over, at_rest, finite and at_rest, 0, False,
                         np.zeros(0, dtype=complex), sensor, float(r),
                         actuators={**_histories(model, chain, w, sign * applied, own),

@@ -193,8 +193,10 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         [Hz] A digital controller (:func:`close_loop`): discretised exactly at this
         rate, its command held (zero-order hold) from one sample after it is
         computed; the exact linear step response is then that of the sampled loop
-        (:func:`step_response`). Not with a nonlinear plant, limits or signals
-        (a TuningError).
+        (:func:`step_response`). With limits or a nonlinear plant the plant and
+        actuator are integrated one sample interval at a time under the held
+        command, the controller updated at the samples. Not with reference or
+        disturbance signals (a TuningError).
     reference : float or callable, optional
         A reference signal instead of the step ``r`` (then leave ``r`` at 1): a
         number (a step) or a function of t [s] returning a number.
@@ -298,12 +300,10 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     loop = close_loop(rocket_plant(plant if isinstance(plant, NumericRocket) else rocket,
                                    chain), controller, actuator_lag=actuator_lag,
                       sensor_delay=sensor_delay, actuator=actuator, sample_rate=sample_rate)
-    if loop.sample_rate is not None and (
-            reference is not None or disturbances is not None or limited
-            or not (plant is None or linear_truth)):
-        raise TuningError("sample_rate: the sampled loop is simulated as its exact linear "
-                          "step response (around the design model or a linear truth model); "
-                          "signals, limits and a nonlinear plant take the continuous "
+    if loop.sample_rate is not None and (reference is not None or disturbances is not None):
+        raise TuningError("sample_rate: the sampled loop is simulated for a step of r (its "
+                          "exact linear response, or integrated with limits or a nonlinear "
+                          "plant); reference and disturbance signals take the continuous "
                           "controller: leave sample_rate at None for them")
     saturation, rate_limit = _servo_limits(rocket, chain, loop.servo, saturation,
                                            rate_limit)
@@ -328,10 +328,12 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         # the names and rows of its own linear model
         rocket = plant.model.numeric()
         _check_work(close_loop(rocket_plant(rocket, chain), controller,
-                               actuator_lag=actuator_lag, actuator=actuator), duration)
+                               actuator_lag=actuator_lag, actuator=actuator,
+                               sample_rate=sample_rate), duration)
     return nonlinear_step_response(rocket, chain, controller, plant, r=r, saturation=saturation,
                                    rate_limit=rate_limit, actuator_lag=loop.actuator_lag,
-                                   t_end=duration, servo=loop._second_order)
+                                   t_end=duration, servo=loop._second_order,
+                                   sample_rate=loop.sample_rate)
 
 
 def _forced(loop: ClosedLoop, rocket: NumericRocket, chain: Any, controller: Any,
@@ -378,7 +380,9 @@ _MAX_SIMULATED_PERIODS = 20_000
 def _check_work(loop: Any, t_end: float) -> None:
     """Refuse an integration longer than ``_MAX_SIMULATED_PERIODS`` periods of the
     fastest closed-loop mode of the linear loop (actuator lag included), before it starts."""
-    lam = analyse(loop, 1.0).eigenvalues
+    # (a sampled loop's continuous counterpart: the plant's modes set the integrator's steps)
+    lam = (np.linalg.eigvals(loop.A) if loop.sample_rate is not None
+           else analyse(loop, 1.0).eigenvalues)
     fastest = float(np.abs(lam).max()) if lam.size else 0.0
     periods = t_end * fastest / (2 * np.pi)
     if periods > _MAX_SIMULATED_PERIODS:
