@@ -44,6 +44,7 @@ exponential of ``B_d``).
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -51,10 +52,10 @@ import numpy as np
 import scipy.linalg
 
 from .._errors import TuningError
-from .._validation import FloatArray, positive_number
+from .._validation import FloatArray, freeze, positive_number
 from ._loop_matrices import _assemble, _pade_delay
 from ._metrics import NODES
-from ._propagate import _augmented, _groups, _powers, balance
+from ._propagate import _augmented, _groups, _powers, _recur, balance
 
 if TYPE_CHECKING:
     from ._closed_loop import ClosedLoop
@@ -117,15 +118,31 @@ class Hybrid:
     reading: FloatArray
     n_c: int
 
+    def __post_init__(self) -> None:
+        freeze(self, arrays=("Phi", "Gamma", "Af", "Bf", "Yw", "Vw", "Uw", "reading"))
+
     @property
     def hold(self) -> int:
         """Index of the held command in ``d``."""
         return self.n_c + 4
 
 
+#: The unshaped :class:`Hybrid` of every live sampled loop (a loop is immutable).
+_HYBRIDS: weakref.WeakKeyDictionary[ClosedLoop, Hybrid] = weakref.WeakKeyDictionary()
+
+
 def hybrid(loop: ClosedLoop, shape: SmoothStep | None = None) -> Hybrid:
     """:class:`Hybrid` of a sampled loop, with the filter of ``shape`` in front of the
     reference (its states continuous, read at the samples) if given."""
+    if shape is None:
+        found = _HYBRIDS.get(loop)
+        if found is None:
+            found = _HYBRIDS[loop] = _hybrid(loop, None)
+        return found
+    return _hybrid(loop, shape)
+
+
+def _hybrid(loop: ClosedLoop, shape: SmoothStep | None) -> Hybrid:
     assert loop.sample_rate is not None
     T = 1.0 / loop.sample_rate
     plant, ctrl = loop.plant, loop.controller
@@ -260,12 +277,14 @@ class SampledPropagation:
         self.dt = h.T / p
         self.t: FloatArray = np.arange(self.n, dtype=float) * self.dt
         self.t[-1] = periods * h.T
-        D = np.empty((h.Phi.shape[0], periods + 1))
-        d = np.zeros(h.Phi.shape[0])
-        for k in range(periods + 1):
-            D[:, k] = d
-            d = h.Phi @ d + h.Gamma
-        W = np.vstack([D[h.flow], np.ones((1, periods + 1))])
+        # the flow states of d_1 .. d_K (d_0 = 0), blockwise over runs of samples
+        Nd = h.Phi.shape[0]
+        W = np.zeros((N1, periods + 1))
+        W[-1] = 1.0
+        select = np.zeros((Nw, Nd))
+        select[np.arange(Nw), h.flow] = 1.0
+        _recur(h.Phi, np.repeat(h.Gamma[:, None], periods, axis=1), np.zeros(Nd), select,
+               W[:Nw, 1:])
         self._W = W
         aug = np.zeros((N1, N1))
         aug[:Nw, :Nw], aug[:Nw, Nw] = h.Af, h.Bf

@@ -312,8 +312,8 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     one-period map at the sample instants and by the continuous flow under the
     held command between them (:mod:`segrocket.wavecontrol._sampled`), on a
     grid of ``p`` equal steps per sample period: ``t_end`` is rounded up to a
-    whole number of periods, ``p`` is at least 4 and resolves the flow's modes
-    (4 samples per period of the fastest, the lag and delay poles aside) with
+    whole number of periods, ``p`` is at least 4 and resolves the plant's modes
+    (4 samples per period of the fastest; the lag, servo and delay poles aside) with
     at least 2001 samples in all by default; a given ``n_samples`` is rounded
     up to ``periods * p + 1`` and must give 3 samples per period of the
     fastest mode. Its stability is the spectral radius of the one-period map
@@ -482,10 +482,11 @@ def _sampled_step(loop: ClosedLoop, r: float, an: _Analysis, t_end: float | None
         t_end = _default_t_end(an) + (0.0 if shape is None else 2.0 * shape.duration)
     periods = max(1, math.ceil(t_end / T * (1.0 - 1e-12)))
     h = hybrid(loop, shape)
-    lam = scipy.linalg.eigvals(balance(h.Af)[0])
-    slow = lam[np.abs(lam) < 0.5 * loop.fast_pole]
-    # the flow's modes between the samples, and the staircase's up to the Nyquist frequency
-    fastest = max(float(np.abs(slow).max(initial=0.0)), math.pi / T)
+    # the plant's modes flow between the samples (the actuator and delay blocks, damped, are
+    # not resolved, as for the continuous loop), the staircase's up to the Nyquist frequency
+    n2 = 2 * loop.plant.n
+    lam = scipy.linalg.eigvals(balance(h.Af[:n2, :n2])[0])
+    fastest = max(float(np.abs(lam).max(initial=0.0)), math.pi / T)
     need = math.ceil(4.0 * T * fastest / (2.0 * math.pi))
     if n_samples is None:
         p = max(4, need, math.ceil((_MIN_DEFAULT - 1) / periods))
