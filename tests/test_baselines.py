@@ -243,3 +243,52 @@ def test_lqg_without_python_control_says_how_to_install(chain, monkeypatch):
     monkeypatch.setitem(sys.modules, "control", None)
     with pytest.raises(ImportError, match="segrocket\\[control\\]"):
         lqg_controller(chain, r=1.0, v=1.0)
+
+
+def _zoh_loop(plant, ctrl, T):
+    """The sampled loop built by python-control (Franklin, Powell & Workman, *Digital
+    Control of Dynamic Systems*, 3rd ed., Secs. 4.3 and 6.3): the plant and the controller
+    discretised by c2d(zoh), the command through a one-sample delay z^-1."""
+    n = plant.n
+    Minv = np.linalg.inv(plant.M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ plant.K, -Minv @ plant.damping]])
+    B = np.concatenate([np.zeros(n), Minv @ plant.b])[:, None]
+    C = np.vstack([np.concatenate([plant.c, np.zeros(n)]), np.zeros(2 * n),
+                   np.hstack([plant.Y, np.zeros_like(plant.Y)])])
+    D = np.zeros((C.shape[0], 1))
+    D[1, 0] = 1.0       # the applied force of the ideal actuator is the held command
+    names = [f"y{i}" for i in range(plant.Y.shape[0])]
+
+    def disc(sys, name):
+        d = control.c2d(sys, T, "zoh")
+        return control.ss(d.A, d.B, d.C, d.D, T, inputs=sys.input_labels,
+                          outputs=sys.output_labels, name=name)
+
+    P = disc(control.ss(A, B, C, D, inputs=["u"], outputs=["x1", "f0", *names]), "P")
+    K = disc(control.ss(ctrl.A, ctrl.B, ctrl.C, ctrl.D, inputs=["x1", "f0", "r"],
+                        outputs=["fr"]), "K")
+    Z = control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]], T, inputs=["fr"], outputs=["u"],
+                   name="Z")
+    return control.interconnect(
+        [P, K, Z], connections=[["P.u", "Z.u"], ["K.x1", "P.x1"], ["K.f0", "P.f0"],
+                                ["Z.fr", "K.fr"]], inplist=["K.r"],
+        outlist=[f"P.{y}" for y in names], dt=T)
+
+
+@pytest.mark.filterwarnings("ignore::UserWarning")
+@pytest.mark.parametrize("kind", ["pd", "lqg"])
+def test_sampled_baseline_step_is_the_zoh_loop_of_python_control(vega, chain, kind):
+    """close_loop(..., sample_rate=) of a baseline at the sample instants: python-control's
+    ZOH loop of the same plant and controller, to 1e-9."""
+    plant = rocket_plant(vega, chain)
+    ctrl = (pd_controller(chain, bandwidth=2.0) if kind == "pd"
+            else lqg_controller(chain, r=1e-4, v=1e-4))
+    fs = 200.0
+    loop = close_loop(plant, ctrl, sample_rate=fs)
+    resp = step_response(loop, t_end=3.0)
+    T = 1.0 / fs
+    ks = np.arange(round(resp.t[-1] / T) + 1)
+    p = (resp.t.size - 1) // (ks.size - 1)
+    out = control.step_response(_zoh_loop(plant, ctrl, T), T=ks * T)
+    for i, name in enumerate(loop.names):
+        assert np.abs(out.outputs[i].ravel() - resp.y[name][::p]).max() < 1e-9

@@ -146,7 +146,7 @@ def test_plot_tuning_frontier(pd_front):
 
 def test_frontier_refusals(vega):
     with pytest.raises(TuningError, match="sample_rate"):
-        tuning_frontier(vega, "delta", "alpha1", sample_rate=100.0)
+        tuning_frontier(vega, "delta", "alpha1", sample_rate=-100.0)
     with pytest.raises(OptionError, match="families"):
         tuning_frontier(vega, "delta", "alpha1", families=("pid",))
     with pytest.raises(OptionError, match="families"):

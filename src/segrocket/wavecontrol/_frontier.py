@@ -290,7 +290,8 @@ def _fastest_pole(chain: EquivalentChain, family: str) -> float:
 
 
 def _search_family(make: Callable[[float, float], LinearController], chain: EquivalentChain,
-                   full: MechanicalPlant, truth: NumericRocket, actuator: tuple[float, Any],
+                   full: MechanicalPlant, truth: NumericRocket,
+                   actuator: tuple[float, Servo | None, float | None],
                    gm: float, pm: float, delays: FloatArray, attitudes: list[str],
                    cutoff: float) -> list[_Trial | tuple[None, dict[str, float]]]:
     """Per required delay margin: the fastest feasible trial on the truth model, or ``(None,
@@ -379,8 +380,10 @@ def tuning_frontier(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, 
     actuator : Servo or float, optional
         The actuator model (a :class:`Servo` or a first-order lag [s]; default ideal).
     sample_rate : float, optional
-        Digital control at this rate [Hz]: not available for the linear loops of this
-        version (a non-None value is refused).
+        [Hz] Every family's controller run digitally at this rate (:func:`close_loop`'s
+        ``sample_rate``: zero-order hold, one sample of computation delay); a design
+        whose controller has a pole above the Nyquist frequency is not sampled (it
+        counts as infeasible).
     delay_margins : sequence of float, default (0, 5, 10, 20, 40) ms
         The required delay margins [s], each >= 0.
     gain_margin : float, default 2
@@ -397,7 +400,7 @@ def tuning_frontier(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, 
     Raises
     ------
     TuningError
-        Malformed requirements, a design chain with no elastic mode, or a ``sample_rate``.
+        Malformed requirements or ``sample_rate``, or a design chain with no elastic mode.
     OptionError
         An unknown family.
     ImportError
@@ -432,9 +435,8 @@ def tuning_frontier(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, 
     check_type("rocket", rocket, NumericRocket, " (see SymbolicRocket.numeric)")
     truth = rocket if plant is None else plant
     check_type("plant", truth, NumericRocket, " (a linear model of the vehicle)")
-    if sample_rate is not None:
-        raise TuningError(f"sample_rate = {sample_rate!r}: sampled loops are not available "
-                          f"to tuning_frontier in this version; give None")
+    rate = None if sample_rate is None else positive_number(
+        "sample_rate", sample_rate, error=TuningError, unit="Hz")
     delays = as_finite_vector("delay_margins", delay_margins)
     for d in delays:
         positive_number("delay_margins", float(d), error=TuningError, allow_zero=True,
@@ -461,8 +463,8 @@ def tuning_frontier(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, 
         for need in delays:
             try:
                 design = tune_wbc(rocket, input, output, plant=plant, modes=modes,
-                                  actuator=actuator, gain_margin=gm, phase_margin=pm,
-                                  delay_margin=float(need))
+                                  actuator=actuator, sample_rate=rate, gain_margin=gm,
+                                  phase_margin=pm, delay_margin=float(need))
             except TuningError as exc:
                 best = getattr(exc, "best_margins", None)
                 if best is None:
@@ -477,8 +479,9 @@ def tuning_frontier(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, 
     for fam in fams:
         if fam != "wbc":
             cutoff = _SURROGATE_CUTOFF * _fastest_pole(chain, fam)
-            results[fam] = _search_family(makers[fam], chain, full, truth, (lag, servo), gm,
-                                          pm, delays, attitudes, cutoff)
+            results[fam] = _search_family(makers[fam], chain, full, truth,
+                                          (lag, servo, rate), gm, pm, delays, attitudes,
+                                          cutoff)
     return _frontier(chain, delays, {"gain_margin": gm, "phase_margin": pm}, fams, results,
                      attitudes)
 
