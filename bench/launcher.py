@@ -12,11 +12,13 @@ modal damping ``zeta = 0.005``, the pair (delta, alpha1) and a first-order actua
 
 then the design on N = 10 flown on the N = 80 model (stable? settling against the design
 model's); then, with a second-order gimbal servo (``--servo``, default 50 rad/s and damping
-0.7), the tuned WBC against the PD and LQG baselines designed on the same reduced model
-(``tuning_frontier``: settling, overshoot, margins, peak gimbal and rate per N; ``--servo
-0`` skips it). Prints Markdown tables and the command that produced them.
+0.7) and, with ``--sample-rate``, digital control, the tuned WBC against the PD and LQG
+baselines designed on the same reduced model (``tuning_frontier``: settling, overshoot,
+margins, peak gimbal and rate per N; ``--servo 0`` skips it). Prints Markdown tables and
+the command that produced them.
 
     python bench/launcher.py [--segments 10,20,40,80] [--lag 0.0] [--servo 50,0.7]
+                             [--sample-rate 100]
 """
 
 import argparse
@@ -73,6 +75,9 @@ def main(argv=None):
     parser.add_argument("--servo", default="50,0.7",
                         help="bandwidth [rad/s],damping of the gimbal servo of the WBC / PD / "
                              "LQG comparison (0: skip it)")
+    parser.add_argument("--sample-rate", type=float, default=0.0,
+                        help="[Hz] digital control in the WBC / PD / LQG comparison "
+                             "(0: continuous)")
     args = parser.parse_args(argv)
     sizes = [int(n) for n in args.segments.split(",")]
     print("command: python bench/launcher.py " + " ".join(sys.argv[1:] if argv is None
@@ -139,7 +144,9 @@ def main(argv=None):
 
 def baselines(models, servo, args):
     """Tuned WBC, PD and LQG (modes=2) with the servo, per N: one tuning_frontier point."""
-    print(f"\nTuned WBC vs PD vs LQG (tuning_frontier, modes=2, {servo.describe()}; gain "
+    rate = args.sample_rate or None
+    sampled = f", sampled at {rate:g} Hz" if rate else ""
+    print(f"\nTuned WBC vs PD vs LQG (tuning_frontier, modes=2, {servo.describe()}{sampled}; gain "
           f"margin >= {args.gain_margin:g}, phase margin >= {args.phase_margin:g} deg, delay "
           f"margin >= {1e3 * args.delay_margin:g} ms; peak gimbal and rate per rad of "
           f"step; infeasible: the best margins reached):\n")
@@ -150,7 +157,7 @@ def baselines(models, servo, args):
     for n, rocket in models.items():
         start = time.perf_counter()
         front = segrocket.tuning_frontier(rocket, "delta", "alpha1", modes=2, actuator=servo,
-                                          delay_margins=[args.delay_margin],
+                                          sample_rate=rate, delay_margins=[args.delay_margin],
                                           gain_margin=args.gain_margin,
                                           phase_margin=args.phase_margin)
         took = time.perf_counter() - start
@@ -162,8 +169,10 @@ def baselines(models, servo, args):
                          f"{front.overshoot[family][0]:.3g}", *margin_cells(m),
                          f"{front.peak_actuator[family][0]:.3g}",
                          f"{front.peak_rate[family][0]:.3g}"]
-            else:
+            elif max(m.values()) > 0:
                 cells = ["infeasible", "", *(f"best {c}" for c in margin_cells(m)), "", ""]
+            else:
+                cells = ["infeasible", "", "no stable loop", "", "", "", ""]
             print(row([str(n), family.upper(), *cells, f"{took:.1f}" if family == "wbc" else ""]))
 
 

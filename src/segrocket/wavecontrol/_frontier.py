@@ -97,7 +97,7 @@ class TuningFrontier(Tables):
         unit step; ``inf`` where infeasible.
     gain_margin, phase_margin, delay_margin : mapping of str to ndarray, shape (n_d,)
         The design's margins (phase [deg], delay [s]); where infeasible, the best each
-        reached over the family's stable designs (0 when none was stable).
+        reached over the family's stable designs (all three 0 when none was stable).
     peak_actuator, peak_rate : mapping of str to ndarray, shape (n_d,)
         Peak applied actuator ``|f0|`` (the gimbal angle [rad] per unit step for the
         engine) and its peak rate [1/s]; ``inf`` where infeasible.
@@ -170,7 +170,10 @@ class TuningFrontier(Tables):
                 margins = [cell("gain_margin"), cell("phase_margin"),
                            cell("delay_margin", 1e3)]
                 if not ok:
-                    margins = [f"best {m}" for m in margins]
+                    stable = any(getattr(self, name)[fam][j] > 0
+                                 for name in ("gain_margin", "phase_margin", "delay_margin"))
+                    margins = ([f"best {m}" for m in margins] if stable
+                               else ["no stable loop", "", ""])
                 rows.append([fam, f"{need * 1e3:g}",
                              cell("settling_time") if ok else "infeasible",
                              cell("overshoot", fmt=".3g"), *margins,
