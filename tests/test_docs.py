@@ -69,7 +69,7 @@ STATED = {
                            "1952", "1963", "2013"},   # years of the paradox's references
     "guide/blends.md": {"30"},                # the 30 m vehicle of numeric.md
     "guide/nonlinear.md": {"0.1"},            # the saturation of the example
-    "guide/control.md": {"16", "4"},          # the range of tune_wbc's grid
+    "guide/control.md": {"16", "4", "1024", "65536"},  # the range of tune_wbc's grid
     "guide/python-control.md": {"0.10"},      # the python-control floor of pyproject.toml
     "index.md": {"3.11"},                     # requires-python
     "paper.md": {"50"},                       # the tolerance of "0.0965e6"
@@ -106,9 +106,10 @@ def test_docs_stated_numbers_are_checked(page):
 
         assert BEAL_FLUTTER == 109.69
     if rel == "guide/control.md":
-        from segrocket.wavecontrol._tuning import _GRID
+        from segrocket.wavecontrol._tuning import _FLOOR, _GRID
 
         assert 2.0 ** -_GRID[0] == 16 and 2.0 ** _GRID[-1] == 4
+        assert 2.0 ** -_FLOOR[0] == 1024 and 2.0 ** -_FLOOR[1] == 65536
     if rel == "paper.md":
         import segrocket.paper
 

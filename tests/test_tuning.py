@@ -93,3 +93,31 @@ def test_surrogate_search_is_verified_on_the_truth_model():
     assert m["phase_margin"] >= 30.0 and m["gain_margin"] >= 2.0
     np.testing.assert_allclose(m["phase_margin"], design.margins["phase_margin"], rtol=1e-9)
     assert design.loop.plant.n == truth.n_segments
+
+
+@pytest.mark.slow
+def test_a_slow_servo_grows_the_grid_to_the_stable_tunings():
+    """With a 50 rad/s gimbal servo no tuning of the 7 x 7 grid (1/16..4 times the paper's
+    omega and k0) of the 5-segment 30 m vehicle meets gain margin 1.5 and phase margin 30 deg
+    (checked here loop by loop: unstable by its eigenvalues, or short of a margin); the search
+    grows toward slow filters and soft springs and returns a design below the grid whose
+    margins, recomputed on its own loop, meet the requirements."""
+    from segrocket import Servo, beam_parameters, rocket_matrices
+    beam = {"length": 30.0, "mass": 1.5e5, "EI": 6e8, "thrust": 2.3e6}
+    rocket = rocket_matrices(5, {**beam_parameters(5, **beam), "zeta": 0.005})
+    servo = Servo(50.0, 0.7)
+    chain = rocket_chain(rocket, "delta", "alpha1", modes=2)
+    rule, plant = wbc(chain), rocket_plant(rocket, chain)
+    for a in range(-4, 3):
+        for b in range(-4, 3):
+            loop = close_loop(plant, wbc(chain, omega=2.0 ** a * rule.omega,
+                                         k0=2.0 ** b * rule.k0), actuator=servo)
+            if np.linalg.eigvals(loop.A).real.max() > 1e-9:
+                continue
+            m = loop.margins()
+            assert m["gain_margin"] < 1.5 or abs(m["phase_margin"]) < 30.0
+    design = tune_wbc(rocket, "delta", "alpha1", modes=2, actuator=servo, gain_margin=1.5)
+    assert design.omega < rule.omega / 16 or design.k0 < rule.k0 / 16
+    m = close_loop(plant, design.controller, actuator=servo).margins()
+    assert m["gain_margin"] >= 1.5 and m["phase_margin"] >= 30.0
+    assert design.response.stable and design.response.at_rest

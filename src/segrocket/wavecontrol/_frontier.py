@@ -52,13 +52,13 @@ from ._servo import Servo
 from ._step import StepResponse
 from ._tuning import (
     _SURROGATE_CUTOFF,
-    _VERIFIED,
     _evaluate,
     _surrogate,
     _Trial,
     best_margins,
     grid_compass,
     tune_wbc,
+    verify,
 )
 
 __all__ = ["TuningFrontier", "tuning_frontier", "FAMILIES"]
@@ -332,16 +332,18 @@ def _search_family(make: Callable[[float, float], LinearController], chain: Equi
         if surrogate is None:
             out.append(ranked[0])
             continue
-        verified = []
-        for t in ranked[:_VERIFIED]:
+        def on_truth(t: _Trial) -> _Trial:
             key = (t.rho, t.kappa)
             if key not in checked:
                 checked[key] = _evaluate(t.rho, t.kappa, chain, None, full, actuator, weakest,
                                          attitudes, make)
-            verified.append(checked[key])
-        passed = [t for t in verified if meets(t, float(need))]
-        out.append(min(passed, key=lambda t: t.settling) if passed
-                   else (None, best_margins(verified)))
+            return checked[key]
+
+        def ok(t: _Trial, need: float = float(need)) -> bool:
+            return meets(t, need)
+
+        passed, verified = verify(ranked, on_truth, ok)
+        out.append(passed if passed is not None else (None, best_margins(verified)))
     return out
 
 

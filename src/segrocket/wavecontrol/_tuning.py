@@ -13,7 +13,12 @@ The search (deterministic, no random start):
 
 1. a grid of ``log2 rho`` and ``log2 kappa`` from -4 to 2 in steps of 1 (7 x 7 tunings, the
    paper's rule among them);
-2. from the fastest feasible tuning, a compass search on ``(log2 rho, log2 kappa)``: the
+2. while no tuning of the grid is feasible, or the fastest feasible one lies on its lower
+   edge in ``rho`` or ``kappa``, the grid grows by two unit steps on that side (toward
+   slower wave filters and softer virtual springs, the robust direction: a slow actuator
+   or a digital controller leaves stable only tunings far below the rule), down to
+   ``log2 rho = -10`` and ``log2 kappa = -16``;
+3. from the fastest feasible tuning, a compass search on ``(log2 rho, log2 kappa)``: the
    four neighbours at the current step, moving to any feasible faster one, halving the
    step when none is, from 1/2 down to 1/32 (a tuning within 2.2 % of its neighbours).
 
@@ -53,9 +58,11 @@ from ._plant import MechanicalPlant, rocket_plant
 from ._servo import Servo
 from ._step import StepResponse, analyse, step_response
 
-__all__ = ["WBCDesign", "tune_wbc", "grid_compass", "best_margins"]
+__all__ = ["WBCDesign", "tune_wbc", "grid_compass", "verify", "best_margins"]
 
 _GRID = np.arange(-4.0, 2.01, 1.0)         # log2 of rho and of kappa
+#: How far the WBC grid may grow toward slow filters and soft springs (log2 rho, log2 kappa).
+_FLOOR = (-10.0, -16.0)
 _FINEST = 1.0 / 32
 #: The surrogate keeps the truth's modes up to this multiple of the fastest wave filter.
 _SURROGATE_CUTOFF = 40.0
@@ -265,21 +272,20 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
                                     (lag, servo, rate), need, attitudes)
         return trials[key]
 
-    found, grid = grid_compass(trial)
+    found, grid = grid_compass(trial, _FLOOR)
     if found is None:
         raise _refusal(grid, _infeasible(grid, need, surrogate is not None))
     best = found
     evaluations = len(trials)
     if surrogate is not None:
         ranked = sorted((t for t in trials.values() if t.feasible), key=lambda t: t.settling)
-        checked = [_evaluate(t.rho, t.kappa, chain, rule, full, (lag, servo, rate), need,
-                             attitudes)
-                   for t in ranked[:_VERIFIED]]
+        passed, checked = verify(
+            ranked, lambda t: _evaluate(t.rho, t.kappa, chain, rule, full, (lag, servo, rate),
+                                        need, attitudes), lambda t: t.feasible)
         evaluations += len(checked)
-        passed = [t for t in checked if t.feasible]
-        if not passed:
+        if passed is None:
             raise _refusal(checked, _infeasible(checked, need, False, verified=True))
-        best = min(passed, key=lambda t: t.settling)
+        best = passed
     assert best.loop is not None and best.response is not None and best.margins is not None
     assert isinstance(best.loop.controller, WBCController)
     return WBCDesign(best.loop.controller, chain, best.loop, best.response, best.margins,
@@ -287,20 +293,37 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
                      need, evaluations)
 
 
-def grid_compass(trial: Callable[[float, float], _Trial]) -> tuple[_Trial | None, list[_Trial]]:
+def grid_compass(trial: Callable[[float, float], _Trial],
+                 floor: tuple[float, float] = (_GRID[0], _GRID[0])
+                 ) -> tuple[_Trial | None, list[_Trial]]:
     """The search of the module notes: ``(best, grid)``, ``best`` the fastest feasible
     trial visited (None when no trial of the grid is feasible).
 
     ``trial(a, b)`` evaluates the tuning ``(rho, kappa) = (2^a, 2^b)`` (and caches it):
-    the 7 x 7 grid of ``a, b`` from -4 to 2, then the compass search from the grid's
-    fastest feasible trial, steps 1/2 down to 1/32. Shared by :func:`tune_wbc` and the
-    baselines of :func:`segrocket.tuning_frontier` (their own two design parameters).
+    the 7 x 7 grid of ``a, b`` from -4 to 2, grown by two unit steps at a time toward
+    ``floor`` (the lowest ``(a, b)``; by default the grid does not grow) while it has no
+    feasible trial or its fastest lies on the grid's lower edge, then the compass search
+    from the grid's fastest feasible trial, steps 1/2 down to 1/32. Shared by
+    :func:`tune_wbc` and the baselines of :func:`segrocket.tuning_frontier` (their own two
+    design parameters).
     """
+    top = float(_GRID[-1])
+    lo = [float(_GRID[0]), float(_GRID[0])]
     grid = [trial(a, b) for a in _GRID for b in _GRID]
-    feasible = [t for t in grid if t.feasible]
-    if not feasible:
+    while True:
+        feasible = [t for t in grid if t.feasible]
+        best = min(feasible, key=lambda t: t.settling) if feasible else None
+        at = (-math.inf, -math.inf) if best is None else (math.log2(best.rho),
+                                                           math.log2(best.kappa))
+        grow = [at[i] <= lo[i] and lo[i] - 2 >= floor[i] for i in (0, 1)]
+        if not any(grow):
+            break
+        new = [lo[i] - 2 if grow[i] else lo[i] for i in (0, 1)]
+        grid += [trial(a, b) for a in np.arange(new[0], top + 0.01)
+                 for b in np.arange(new[1], top + 0.01) if a < lo[0] or b < lo[1]]
+        lo = new
+    if best is None:
         return None, grid
-    best = min(feasible, key=lambda t: t.settling)
     a, b, step = math.log2(best.rho), math.log2(best.kappa), 0.5
     while step >= _FINEST:
         moves = [trial(a + da, b + db) for da, db in
@@ -312,6 +335,16 @@ def grid_compass(trial: Callable[[float, float], _Trial]) -> tuple[_Trial | None
         else:
             step /= 2
     return best, grid
+
+
+def verify(ranked: list[_Trial], on_truth: Callable[[_Trial], _Trial],
+           ok: Callable[[_Trial], bool]) -> tuple[_Trial | None, list[_Trial]]:
+    """The surrogate's best tunings on the truth model: ``(best, checked)``, the fastest of
+    the first ``_VERIFIED`` of ``ranked`` (fastest first) that passes ``ok`` once evaluated
+    by ``on_truth``, None when none does."""
+    checked = [on_truth(t) for t in ranked[:_VERIFIED]]
+    passed = [t for t in checked if ok(t)]
+    return (min(passed, key=lambda t: t.settling) if passed else None), checked
 
 
 def _surrogate(plant: MechanicalPlant, truth: NumericRocket, cutoff: float
@@ -397,8 +430,10 @@ def _infeasible(trials: list[_Trial], need: Mapping[str, float], surrogate: bool
     where = (" on the truth model's modes up to 40 times the fastest wave filter"
              if surrogate else "")
     if not stable:
-        return (f"no tuning of the grid (omega from 1/16 to 4 times the paper's rule, k0 "
-                f"from 1/16 to 4 times k1) gives a stable loop{where}")
+        rho = min(t.rho for t in trials)
+        kappa = min(t.kappa for t in trials)
+        return (f"no tuning of the grid (omega from {rho:.4g} to 4 times the paper's rule, "
+                f"k0 from {kappa:.4g} to 4 times k1) gives a stable loop{where}")
     parts = []
     for key, unit in (("gain_margin", ""), ("phase_margin", " deg"), ("delay_margin", " s")):
         top = max(stable, key=lambda t: abs(t.margins[key]) if t.margins else -1.0)
