@@ -285,14 +285,17 @@ class _Sample:
             return loop.dc_loop
         return close_loop(loop.plant, loop.controller, actuator_lag=loop.actuator_lag)
 
-    def delay_margin(self) -> float:
+    def delay_margin(self, ideal_margin: float | None = None) -> float:
         """The sensor-delay margin of the flown loop: the margin of the loop without its
-        sensor delay less that delay (delays add; the pure delay, not its Padé model)."""
+        sensor delay (``ideal_margin``, if already searched) less that delay (delays add;
+        the pure delay, not its Padé model)."""
         delay = float(self.loop.sensor_delay)
-        margin = float(self.ideal_sensor_loop.delay_margin()) - delay
+        if ideal_margin is None:
+            ideal_margin = float(self.ideal_sensor_loop.delay_margin())
+        margin = ideal_margin - delay
         if not margin > 0:
             raise _UnstableError(f"the sensor delay {delay:.4g} s exceeds the loop's delay "
-                                 f"margin {margin + delay:.4g} s")
+                                 f"margin {ideal_margin:.4g} s")
         return margin
 
     @cached_property
@@ -384,51 +387,90 @@ def _width(name: str, n_segments: int) -> int:
     return {"masses": n_segments, "springs": max(n_segments - 1, 0)}.get(name, 1)
 
 
-def _evaluate(campaign: _Campaign, values: Mapping[str, FloatArray]
-              ) -> tuple[str, str, FloatArray]:
+def _outcome(campaign: _Campaign, sample: _Sample, name: str,
+             metric: str | Callable[..., Any], width: int) -> FloatArray | Exception:
+    """One metric of one vehicle: its values, or the error that stopped it."""
+    try:
+        if isinstance(metric, str):
+            value = _BUILTIN[metric](sample)
+        else:
+            value = metric(sample.rocket, FrozenDict(sample.values))
+        arr = np.asarray(value, dtype=float).ravel()
+        if arr.size != width:
+            raise ParameterError(f"metric {name!r} gave {arr.size} values, the nominal "
+                                 f"vehicle {width}")
+        return arr
+    except (_UnstableError, SegrocketError, np.linalg.LinAlgError) as exc:
+        return exc
+
+
+def _record(campaign: _Campaign, outcomes: Sequence[FloatArray | Exception]
+            ) -> tuple[str, str, FloatArray]:
     """``(status, message, metric values)`` of one vehicle; ``status`` is ``"ok"``, the
     class of the first SegrocketError (or LinAlgError), or ``"unstable"``."""
-    sample = _Sample(campaign, values)
     out = np.full(sum(campaign.widths), np.nan)
     status, message = "ok", ""
     start = 0
-    for (name, metric), width in zip(campaign.metrics, campaign.widths, strict=True):
-        try:
-            if isinstance(metric, str):
-                value = _BUILTIN[metric](sample)
-            else:
-                value = metric(sample.rocket, FrozenDict(sample.values))
-            arr = np.asarray(value, dtype=float).ravel()
-            if arr.size != width:
-                raise ParameterError(f"metric {name!r} gave {arr.size} values, the nominal "
-                                     f"vehicle {width}")
-            out[start:start + width] = arr
-        except _UnstableError as exc:
-            if status == "ok":
-                status, message = "unstable", str(exc)
-        except (SegrocketError, np.linalg.LinAlgError) as exc:
-            if status == "ok":
-                status, message = type(exc).__name__, f"{name}: {exc}"[:_MESSAGE_LENGTH]
+    for (name, _), width, outcome in zip(campaign.metrics, campaign.widths, outcomes,
+                                         strict=True):
+        if not isinstance(outcome, Exception):
+            out[start:start + width] = outcome
+        elif status != "ok":
+            pass
+        elif isinstance(outcome, _UnstableError):
+            status, message = "unstable", str(outcome)
+        else:
+            status, message = type(outcome).__name__, f"{name}: {outcome}"[:_MESSAGE_LENGTH]
         start += width
     return status, message, out
 
 
 def _run_chunk(campaign: _Campaign, indices: Sequence[int]
                ) -> tuple[list[int], list[str], list[str], FloatArray, FloatArray]:
-    """The samples ``indices``: their statuses, messages, parameters and metrics."""
+    """The samples ``indices``: their statuses, messages, parameters and metrics.
+
+    Each vehicle's metrics are evaluated in turn, but the delay margins of the chunk's
+    loops are searched together (:func:`loop_margins_batch`: a loop's margin does not
+    depend on the other loops of the chunk, bit for bit)."""
+    from ..wavecontrol._margins import loop_margins_batch
     width_p = sum(int(np.prod(shape)) for _, _, shape in campaign.draws)
     params = np.empty((len(indices), width_p))
     metrics = np.empty((len(indices), sum(campaign.widths)))
-    statuses, messages = [], []
+    outcomes: list[list[FloatArray | Exception]] = []
+    pending: list[tuple[int, int, _Sample, Any]] = []  # (row, metric, sample, ideal loop)
     # one BLAS thread whatever the model's size: a campaign is many small kernels
     with blas_threads(THREADED_SIZE):
         for row, index in enumerate(indices):
             values = campaign.draw(index)
             params[row] = np.concatenate([np.ravel(v) for v in values.values()]) \
                 if values else np.empty(0)
-            status, message, metrics[row] = _evaluate(campaign, values)
-            statuses.append(status)
-            messages.append(message)
+            sample = _Sample(campaign, values)
+            found: list[FloatArray | Exception] = []
+            for position, ((name, metric), width) in enumerate(
+                    zip(campaign.metrics, campaign.widths, strict=True)):
+                if metric == "delay_margin":
+                    try:
+                        pending.append((row, position, sample, sample.ideal_sensor_loop))
+                        found.append(np.empty(0))  # (the batch's, below)
+                    except (SegrocketError, np.linalg.LinAlgError) as exc:
+                        found.append(exc)
+                else:
+                    found.append(_outcome(campaign, sample, name, metric, width))
+            outcomes.append(found)
+        searched = loop_margins_batch([loop for *_, loop in pending], "sensor", gains=False)
+        for (row, position, sample, _), margins in zip(pending, searched, strict=True):
+            try:
+                if isinstance(margins, Exception):
+                    raise margins
+                outcomes[row][position] = np.array([sample.delay_margin(
+                    float(margins["delay_margin"]))])
+            except (_UnstableError, SegrocketError, np.linalg.LinAlgError) as exc:
+                outcomes[row][position] = exc
+    statuses, messages = [], []
+    for row, found in enumerate(outcomes):
+        status, message, metrics[row] = _record(campaign, found)
+        statuses.append(status)
+        messages.append(message)
     return list(indices), statuses, messages, params, metrics
 
 
@@ -820,9 +862,9 @@ class MonteCarloResult(Tables):
             raise OptionError("rerun needs the campaign's model: this result was loaded from "
                               "a file; call monte_carlo with the same arguments and path= "
                               "(it loads the file) and rerun on that result")
+        _, (status,), (message,), _, (flat,) = _run_chunk(c, [i])
         with blas_threads(THREADED_SIZE):
             values = c.draw(i)
-            status, message, flat = _evaluate(c, values)
             sample = _Sample(c, values)
             try:
                 rocket: NumericRocket | None = sample.rocket

@@ -80,7 +80,7 @@ from .._validation import FloatArray
 from ._closed_loop import ClosedLoop
 from ._propagate import balance
 
-__all__ = ["loop_margins", "margins_of", "StateSpaceResponse"]
+__all__ = ["loop_margins", "loop_margins_batch", "margins_of", "StateSpaceResponse"]
 
 #: A refined crossing must satisfy ``|L| = 1`` or ``Im L = 0`` to this relative accuracy.
 VERIFY = 1e-8
@@ -129,12 +129,13 @@ class _StateSpace:
     crossing is refined and verified on the triangular solves.
     """
 
-    def __init__(self, A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray) -> None:
+    def __init__(self, A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray, *,
+                 modal: bool = True) -> None:
         Ab, t = balance(A)
         n = Ab.shape[0]
         T, Z = scipy.linalg.schur(Ab, output="complex")
         select = np.abs(np.diag(T)) > 1e-6 * float(np.abs(np.diag(T)).max(initial=0.0))
-        k = int(select.sum())
+        k = int(select.sum()) if modal else 0  # (no partial fractions: no reordering)
         if 0 < k < n:  # the poles at 0 last
             T, Z, *_ = scipy.linalg.lapack.ztrsen(select.astype(np.int32), T, Z, job="N")
         self._T = T
@@ -243,57 +244,78 @@ class _LoopResponse:
     """
 
     def __init__(self, loop: ClosedLoop, at: str) -> None:
-        plant, ctrl = loop.plant, loop.controller
-        n = plant.n
-        MK = np.linalg.solve(plant.M, np.column_stack([plant.K, plant.damping, plant.b]))
-        Ap = np.block([[np.zeros((n, n)), np.eye(n)], [-MK[:, :n], -MK[:, n:2 * n]]])
-        Bp = np.asarray(np.concatenate([np.zeros(n), MK[:, 2 * n]])[:, None], dtype=float)
-        Cp = np.concatenate([plant.c, np.zeros(n)])[None, :]
-        self._plant = _StateSpace(Ap, Bp, Cp, np.zeros((1, 1)))
-        Ac, Bc, Cc = (np.asarray(x, dtype=float) for x in (ctrl.A, ctrl.B, ctrl.C))
-        Dc = np.asarray(ctrl.D, dtype=float)
-        self._kx, self._kf, controller_poles = _controller_parts(ctrl)
-        self._tau = loop.actuator_lag
-        self._servo = loop.servo if loop.servo is not None and loop.servo.order == 2 else None
-        n_delay = loop.n_states - 2 * n - 4 - loop.n_actuator_states
-        self._sections = n_delay // 2
-        self._h = loop.sensor_delay / self._sections if self._sections else 0.0
-        self._at = at
-        d01 = float(Dc[0, 1])
-        if self._servo is not None:  # the controller's f0 feedback through the servo
-            As, bs, cs = self._servo.matrices()
-            inner = np.block([[Ac, np.outer(Bc[:, 1], cs)],
-                              [np.outer(bs, Cc[0]), As + d01 * np.outer(bs, cs)]])
-        elif self._tau > 0:  # the controller's f0 feedback through the lag
-            inner = np.block([[Ac, Bc[:, 1:2]], [Cc / self._tau,
-                                                 np.array([[(d01 - 1.0) / self._tau]])]])
-        else:
-            inner = Ac + np.outer(Bc[:, 1], Cc[0]) / (1.0 - d01)
-        self.poles = np.concatenate([self._plant.poles, controller_poles,
-                                     np.linalg.eigvals(inner), np.array(loop.block_poles)])
-        lag_inf = 0.0 if self._tau > 0 or self._servo is not None else 1.0
-        self.at_infinity = -d01 * lag_inf if at == "actuator" else 0.0
+        self._plant = _plant_response(loop)
+        self._kx, self._kf, controller_poles = _controller_parts(loop.controller)
+        self._blocks = _Blocks(loop, at)
+        self.poles = np.concatenate([self._plant.poles, controller_poles, self._blocks.poles])
+        self.at_infinity = self._blocks.at_infinity
 
     def __call__(self, w: FloatArray) -> np.ndarray:
         w = np.atleast_1d(np.asarray(w, dtype=float))
-        return self._combine(w, self._plant(w), self._kx(w), self._kf(w))
+        return self._blocks.combine(w, self._plant(w), self._kx(w), self._kf(w))
 
     def sweep(self, w: FloatArray) -> np.ndarray:
         """``L(j w)`` for bracketing (the plant and the controller by their partial
         fractions)."""
         w = np.atleast_1d(np.asarray(w, dtype=float))
-        return self._combine(w, self._plant.sweep(w), self._kx.sweep(w), self._kf.sweep(w))
+        return self._blocks.combine(w, self._plant.sweep(w), self._kx.sweep(w),
+                                    self._kf.sweep(w))
 
-    def _combine(self, w: FloatArray, G: np.ndarray, Kx: np.ndarray, Kf: np.ndarray
-                 ) -> np.ndarray:
+
+def _plant_response(loop: ClosedLoop, *, modal: bool = True) -> _StateSpace:
+    """The plant's ``x1 / f0`` on the Schur form of its first-order matrix."""
+    plant = loop.plant
+    n = plant.n
+    MK = np.linalg.solve(plant.M, np.column_stack([plant.K, plant.damping, plant.b]))
+    Ap = np.block([[np.zeros((n, n)), np.eye(n)], [-MK[:, :n], -MK[:, n:2 * n]]])
+    Bp = np.asarray(np.concatenate([np.zeros(n), MK[:, 2 * n]])[:, None], dtype=float)
+    Cp = np.concatenate([plant.c, np.zeros(n)])[None, :]
+    return _StateSpace(Ap, Bp, Cp, np.zeros((1, 1)), modal=modal)
+
+
+class _Blocks:
+    """The lag (or servo), the Padé cascade and the break point of a loop: how ``G``,
+    ``K_x`` and ``K_f`` combine to ``L`` (:class:`_LoopResponse`), and the poles of the
+    controller's ``f0`` feedback through the lag."""
+
+    def __init__(self, loop: ClosedLoop, at: str) -> None:
+        ctrl = loop.controller
+        Ac, Bc, Cc = (np.asarray(x, dtype=float) for x in (ctrl.A, ctrl.B, ctrl.C))
+        Dc = np.asarray(ctrl.D, dtype=float)
+        self.tau = loop.actuator_lag
+        self.servo = loop.servo if loop.servo is not None and loop.servo.order == 2 else None
+        n_delay = loop.n_states - 2 * loop.plant.n - 4 - loop.n_actuator_states
+        self.sections = n_delay // 2
+        self.h = loop.sensor_delay / self.sections if self.sections else 0.0
+        self.at = at
+        d01 = float(Dc[0, 1])
+        if self.servo is not None:  # the controller's f0 feedback through the servo
+            As, bs, cs = self.servo.matrices()
+            inner = np.block([[Ac, np.outer(Bc[:, 1], cs)],
+                              [np.outer(bs, Cc[0]), As + d01 * np.outer(bs, cs)]])
+        elif self.tau > 0:  # the controller's f0 feedback through the lag
+            inner = np.block([[Ac, Bc[:, 1:2]], [Cc / self.tau,
+                                                 np.array([[(d01 - 1.0) / self.tau]])]])
+        else:
+            inner = Ac + np.outer(Bc[:, 1], Cc[0]) / (1.0 - d01)
+        self.poles = np.concatenate([np.linalg.eigvals(inner), np.array(loop.block_poles)])
+        lag_inf = 0.0 if self.tau > 0 or self.servo is not None else 1.0
+        self.at_infinity = -d01 * lag_inf if at == "actuator" else 0.0
+
+    def combine(self, w: FloatArray, G: np.ndarray, Kx: np.ndarray, Kf: np.ndarray, *,
+                tau: Any = None, h: Any = None, sections: Any = None) -> np.ndarray:
+        """``L`` from the parts at ``w``; ``tau``, ``h``, ``sections`` (per frequency)
+        replace the loop's own (:class:`_BatchLoopResponse`)."""
+        tau = self.tau if tau is None else tau
+        h = self.h if h is None else h
+        sections = self.sections if sections is None else sections
         s = 1j * w
         with np.errstate(all="ignore"):
-            lag = (self._servo.response(s) if self._servo is not None
-                   else 1.0 / (1.0 + s * self._tau))
-            sh = s * self._h
-            pade = ((1.0 - sh / 2 + sh * sh / 12) / (1.0 + sh / 2 + sh * sh / 12)) \
-                ** self._sections
-            if self._at == "actuator":
+            lag = (self.servo.response(s) if self.servo is not None
+                   else 1.0 / (1.0 + s * tau))
+            sh = s * h
+            pade = ((1.0 - sh / 2 + sh * sh / 12) / (1.0 + sh / 2 + sh * sh / 12)) ** sections
+            if self.at == "actuator":
                 return np.asarray(-(Kx * pade * G + Kf) * lag)
             return np.asarray(-G * lag * Kx * pade / (1.0 - lag * Kf))
 
@@ -346,11 +368,14 @@ def _needs_points(w: FloatArray, L: np.ndarray) -> np.ndarray:
     return np.asarray(_excess(w, L) > 1)
 
 
-def _excess(w: FloatArray, L: np.ndarray) -> FloatArray:
+def _excess(w: FloatArray, L: np.ndarray, owner: np.ndarray | None = None) -> FloatArray:
     """The change of ``L`` between neighbours over what they may differ by (> 1: refine;
-    ``inf`` where ``L`` is not finite at an end, 0 where the interval is resolved)."""
+    ``inf`` where ``L`` is not finite at an end, 0 where the interval is resolved or, with
+    ``owner``, its ends belong to different loops)."""
     a, b = L[:-1], L[1:]
     wide = w[1:] > w[:-1] * (1 + 1e-12)
+    if owner is not None:
+        wide &= owner[1:] == owner[:-1]
     finite = np.isfinite(a) & np.isfinite(b)
     with np.errstate(all="ignore"):
         ma, mb = np.abs(a), np.abs(b)
@@ -402,12 +427,45 @@ def _sweep(response: _Response, w: FloatArray) -> tuple[FloatArray, np.ndarray]:
             return w, L
         owner, mid = _new_points(w, L, excess, bad)
         if len(w) + len(mid) > MAX_POINTS:
-            raise IllConditionedError(
-                f"margins: the frequency response does not resolve on {MAX_POINTS} "
-                f"frequencies between {w[0]:.3g} and {w[-1]:.3g} rad/s")
+            raise _unresolved(w)
         Lm = response.sweep(mid)
         w = np.insert(w, owner + 1, mid)
         L = np.insert(L, owner + 1, Lm)
+
+
+def _unresolved(w: FloatArray) -> IllConditionedError:
+    return IllConditionedError(
+        f"margins: the frequency response does not resolve on {MAX_POINTS} "
+        f"frequencies between {w[0]:.3g} and {w[-1]:.3g} rad/s")
+
+
+def _sweep_batch(response: _BatchLoopResponse, w: FloatArray, owner: np.ndarray
+                 ) -> tuple[FloatArray, np.ndarray, np.ndarray, dict[int, Exception]]:
+    """:func:`_sweep` of several loops at once: ``w`` holds each loop's grid in turn
+    (``owner`` its loop), refined the same way within each; a loop whose sweep exceeds
+    :data:`MAX_POINTS` is dropped with its error. Returns ``w``, ``L``, ``owner`` and the
+    errors by loop."""
+    L = response(w, owner)
+    failed: dict[int, Exception] = {}
+    while True:
+        excess = _excess(w, L, owner)
+        bad = np.flatnonzero(excess > 1)
+        if not len(bad):
+            return w, L, owner, failed
+        at, mid = _new_points(w, L, excess, bad)
+        grown = np.bincount(owner, minlength=response.count) + \
+            np.bincount(owner[at], minlength=response.count)
+        over = np.flatnonzero(grown > MAX_POINTS)
+        if len(over):
+            for k in over:
+                failed[int(k)] = _unresolved(w[owner == k])
+            keep = ~np.isin(owner, over)
+            w, L, owner = w[keep], L[keep], owner[keep]
+            continue
+        Lm = response(mid, owner[at])
+        w = np.insert(w, at + 1, mid)
+        L = np.insert(L, at + 1, Lm)
+        owner = np.insert(owner, at + 1, owner[at])
 
 
 def _log_gain(L: np.ndarray) -> np.ndarray:
@@ -429,9 +487,20 @@ def _crossings(response: _Response, w: FloatArray, L: np.ndarray, *, phases: boo
                ) -> tuple[list[float], list[float]]:
     """Gain and (with ``phases``) phase crossovers bracketed on the sampled ``L`` and refined
     on ``response``; brackets holding a ``known`` crossover are skipped."""
-    out: tuple[list[float], list[float]] = ([], [])
+    found = _crossing_roots(response, w, L, phases, known, None)
+    return [float(r) for r in found[0][0]], [float(r) for r in found[1][0]]
+
+
+def _crossing_roots(response: Any, w: FloatArray, L: np.ndarray, phases: bool,
+                    known: tuple[list[float], list[float]], owner: np.ndarray | None
+                    ) -> tuple[tuple[FloatArray, np.ndarray], tuple[FloatArray, np.ndarray]]:
+    """:func:`_crossings` as arrays ``(roots, their owners)``; with ``owner`` (the loop of
+    each frequency of a batched sweep) only brackets within one loop count."""
+    out: list[tuple[FloatArray, np.ndarray]] = [(np.empty(0), np.empty(0, dtype=int))] * 2
     with np.errstate(all="ignore"):
         ok = np.isfinite(L[:-1]) & np.isfinite(L[1:])
+        if owner is not None:
+            ok &= owner[1:] == owner[:-1]
         g = np.log(np.abs(L))
         brackets = [ok & (np.sign(g[:-1]) * np.sign(g[1:]) < 0)]
         if phases:
@@ -445,9 +514,12 @@ def _crossings(response: _Response, w: FloatArray, L: np.ndarray, *, phases: boo
             k = k[(hit >= len(seen)) | (seen[np.minimum(hit, len(seen) - 1)] > w[k + 1])]
         if not len(k):
             continue
-        roots = _roots(response, f, w[k], w[k + 1])
-        roots = roots[np.isfinite(roots)]
-        values = response(roots)
+        own = None if owner is None else owner[k]
+        roots = _roots(response, f, w[k], w[k + 1], own)
+        finite = np.isfinite(roots)
+        roots = roots[finite]
+        own = None if own is None else own[finite]
+        values = response(roots) if own is None else response(roots, own)
         with np.errstate(all="ignore"):
             fine = np.isfinite(values)
             if index == 0:
@@ -455,17 +527,24 @@ def _crossings(response: _Response, w: FloatArray, L: np.ndarray, *, phases: boo
             else:
                 fine &= (np.abs(values.imag) <= VERIFY * np.abs(values)) \
                     & (values.real < 0) & (values.real > -BIG * BIG)
-        out[index].extend(float(r) for r in roots[fine])
-    return out
+        out[index] = (roots[fine], np.zeros(int(fine.sum()), dtype=int) if own is None
+                      else own[fine])
+    return out[0], out[1]
 
 
-def _roots(response: _Response, f: Callable[[np.ndarray], np.ndarray], a: FloatArray,
-           b: FloatArray) -> FloatArray:
+def _roots(response: Any, f: Callable[[np.ndarray], np.ndarray], a: FloatArray,
+           b: FloatArray, owner: np.ndarray | None = None) -> FloatArray:
     """Roots of ``f(L(j w))`` in the brackets ``[a_i, b_i]``, all refined together by the
-    Illinois method to 4 ulp (``nan`` where ``f`` has no sign change on ``response``)."""
+    Illinois method to 4 ulp (``nan`` where ``f`` has no sign change on ``response``;
+    with ``owner``, bracket ``i`` is on the loop ``owner[i]`` of a batched response)."""
     a, b = a.astype(float), b.astype(float)
+
+    def value(x: FloatArray, rows: Any) -> np.ndarray:
+        return np.asarray(f(response(x) if owner is None else response(x, owner[rows])))
+
+    everything = slice(None)
     with np.errstate(all="ignore"):
-        fa, fb = f(response(a)), f(response(b))
+        fa, fb = value(a, everything), value(b, everything)
         root = np.where(fa == 0, a, np.where(fb == 0, b, np.nan))
         active = (fa != 0) & (fb != 0) & ((fa > 0) != (fb > 0))
         side = np.zeros(len(a), dtype=int)  # which end stayed last time (Illinois halving)
@@ -486,7 +565,7 @@ def _roots(response: _Response, f: Callable[[np.ndarray], np.ndarray], a: FloatA
             c = np.where((c >= hi - tol) & (c <= hi), hi - tol, c)
             bad = ~((c > lo) & (c < hi)) | slow[i]
             c = np.where(bad, 0.5 * (ai + bi), c)
-            fc = f(response(c))
+            fc = value(c, i)
             zero = fc == 0
             same = (fc > 0) == (fbi > 0)
             # [a, b] -> [b, c] when f(c) has the sign of f(a); else [a, c], halving f(a)
@@ -548,6 +627,15 @@ def _search(response: _Response, floor: float,
     realisation for the eigenvalue test)."""
     w, L = _sweep(response, _grid(response.poles, floor))
     gains, phases = _crossings(response, w, L, phases=with_phases)
+    return _cross_check(response, floor, model, gains, phases, with_phases)
+
+
+def _cross_check(response: _Response, floor: float,
+                 model: Callable[[list[float]], tuple[FloatArray, ...]] | None,
+                 gains: list[float], phases: list[float], with_phases: bool
+                 ) -> tuple[list[float], list[float]]:
+    """Step 4 of the search: the crossovers of ``model``'s eigenvalue tests the sweep did
+    not find, searched for again by a dense local sweep; the distinct crossovers."""
     if model is not None:
         A, B, C, D = model(gains + phases)
         cand_g, cand_p = _hamiltonian(A, B, C, D, floor, with_phases)
@@ -591,14 +679,25 @@ def _loop_margins(loop: ClosedLoop, at: str, gains: bool) -> dict[str, float]:
     from ._step import analyse
     if not analyse(loop, 1.0).stable:
         raise TuningError("margins: the closed loop is unstable, so it has no stability margins")
-    ideal = loop.dc_loop if loop.dc_loop is not None else loop
-    floor = 1e-6 * float(np.linalg.norm(balance(ideal.A)[0], 2))
+    floor = _floor(loop)
+    return _margins(_LoopResponse(loop, at), floor, _model(loop, at, floor), gains=gains)
 
+
+def _floor(loop: ClosedLoop) -> float:
+    """The frequency below which no crossing counts: 1e-6 of the ideal loop's norm."""
+    ideal = loop.dc_loop if loop.dc_loop is not None else loop
+    return 1e-6 * float(np.linalg.norm(balance(ideal.A)[0], 2))
+
+
+def _model(loop: ClosedLoop, at: str, floor: float
+           ) -> Callable[[list[float]], tuple[FloatArray, ...]]:
+    """The realisation of the cross-check for the crossovers found: the ideal loop when
+    the lag and delay poles are fast above them all, else the loop."""
     def model(found: list[float]) -> tuple[FloatArray, ...]:
         fast = loop.fast_pole >= FAST * max(found, default=floor)
-        return (ideal if fast else loop)._open_matrices(at)
-
-    return _margins(_LoopResponse(loop, at), floor, model, gains=gains)
+        return (loop.dc_loop if fast and loop.dc_loop is not None
+                else loop)._open_matrices(at)
+    return model
 
 
 def margins_of(A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray, floor: float, *,
@@ -615,11 +714,22 @@ def _margins(response: _Response, floor: float,
              model: Callable[[list[float]], tuple[FloatArray, ...]] | None, *,
              gains: bool) -> dict[str, float]:
     gain_w, phase_w = _search(response, floor, model, with_phases=gains)
+    return _from_crossovers(response, gain_w, phase_w, gains)
+
+
+def _from_crossovers(response: _Response, gain_w: list[float], phase_w: list[float],
+                     gains: bool, values: tuple[np.ndarray, np.ndarray] | None = None
+                     ) -> dict[str, float]:
+    """The margins from the crossovers (``L`` evaluated there on ``response``, or given:
+    ``values``, ``L`` at the gain and at the phase crossovers)."""
     upper, lower, w_upper, w_lower = math.inf, 0.0, math.nan, math.nan
     if not gains:
         upper, lower = math.nan, math.nan
     else:
-        candidates = [(w, complex(response(np.array([w]))[0]).real) for w in phase_w]
+        at_phase = (np.concatenate([response(np.array([w])) for w in phase_w])
+                    if values is None and phase_w else
+                    np.empty(0, dtype=complex) if values is None else values[1])
+        candidates = [(w, complex(v).real) for w, v in zip(phase_w, at_phase, strict=True)]
         if response.at_infinity < 0:
             candidates.append((math.inf, response.at_infinity))
         for w, real in candidates:
@@ -629,7 +739,7 @@ def _margins(response: _Response, floor: float,
             elif lower < gain < 1.0:
                 lower, w_lower = gain, w
     pm, w_pm, delay, w_delay = math.inf, math.nan, math.inf, math.nan
-    at_gain = response(np.array(gain_w, dtype=float))
+    at_gain = response(np.array(gain_w, dtype=float)) if values is None else values[0]
     for w, value in zip(gain_w, at_gain, strict=True):
         phase = math.degrees(np.angle(complex(value)))
         margin = (phase + 360.0) % 360.0 - 180.0  # 180 + phase, in [-180, 180)
@@ -642,3 +752,168 @@ def _margins(response: _Response, floor: float,
             "lower_gain_margin": lower, "phase_crossover": w_upper,
             "lower_phase_crossover": w_lower, "phase_margin": pm, "gain_crossover": w_pm,
             "delay_margin": delay, "delay_crossover": w_delay}
+
+
+# -- several loops at once ---------------------------------------------------------------------
+def loop_margins_batch(loops: list[ClosedLoop], at: str = "actuator", *, gains: bool = True
+                       ) -> list[dict[str, float] | Exception]:
+    """:func:`loop_margins` of many loops, their sweeps and root refinements done together.
+
+    The search is that of :func:`loop_margins`, step for step, on every loop at once: the
+    loops' grids side by side, refined within each loop by the same rule, the brackets of
+    all loops refined together, then each loop's cross-check. The frequency response of
+    each loop is evaluated on its plant's Schur form (sweep and refinement alike), one
+    elementwise operation at a time, so a loop's margins do not depend on the other loops
+    of the batch, bit for bit; they agree with :func:`loop_margins` to the refinement's
+    accuracy (the crossovers to a few ulp of the responses' rounding). Loops sharing a
+    controller (the same object) and their plant's size are batched together; a loop with
+    a second-order servo takes :func:`loop_margins`.
+
+    Returns
+    -------
+    list
+        Per loop, its margins, or the :class:`IllConditionedError` / :class:`TuningError`
+        / ``LinAlgError`` that :func:`loop_margins` would raise on it.
+    """
+    from .._errors import SegrocketError
+    from ._step import analyse
+    out: list[dict[str, float] | Exception | None] = [None] * len(loops)
+    groups: dict[tuple[int, int], list[int]] = {}
+    size = max((loop.n_states for loop in loops), default=1)
+    with blas_threads(size):
+        for i, loop in enumerate(loops):
+            try:
+                if loop.servo is not None and loop.servo.order == 2:
+                    out[i] = _loop_margins(loop, at, gains)
+                    continue
+                if not analyse(loop, 1.0).stable:
+                    raise TuningError("margins: the closed loop is unstable, so it has no "
+                                      "stability margins")
+            except (SegrocketError, np.linalg.LinAlgError) as exc:
+                out[i] = exc
+                continue
+            groups.setdefault((id(loop.controller), loop.plant.n), []).append(i)
+        for members in groups.values():
+            batch = [loops[i] for i in members]
+            for i, value in zip(members, _margins_batch(batch, at, gains), strict=True):
+                out[i] = value
+    return [value for value in out if value is not None]
+
+
+def _margins_batch(loops: list[ClosedLoop], at: str, gains: bool
+                   ) -> list[dict[str, float] | Exception]:
+    from .._errors import SegrocketError
+    floors = [_floor(loop) for loop in loops]
+    out: list[dict[str, float] | Exception] = []
+    try:
+        response = _BatchLoopResponse(loops, at)
+    except np.linalg.LinAlgError as exc:
+        return [exc] * len(loops)
+    grids = [_grid(response.poles[k], floor) for k, floor in enumerate(floors)]
+    w = np.concatenate(grids)
+    owner = np.repeat(np.arange(len(loops)), [len(g) for g in grids])
+    w, L, owner, failed = _sweep_batch(response, w, owner)
+    (g_roots, g_owner), (p_roots, p_owner) = _crossing_roots(response, w, L, gains,
+                                                             ([], []), owner)
+    found: dict[int, tuple[list[float], list[float]]] = {}
+    for k, (loop, floor) in enumerate(zip(loops, floors, strict=True)):
+        if k in failed:
+            continue
+        try:
+            found[k] = _cross_check(
+                _OneLoop(response, k), floor, _model(loop, at, floor),
+                [float(r) for r in g_roots[g_owner == k]],
+                [float(r) for r in p_roots[p_owner == k]], gains)
+        except (SegrocketError, np.linalg.LinAlgError) as exc:
+            failed[k] = exc
+    # L at every loop's crossovers, in one evaluation (each point its own arithmetic)
+    keys = list(found)
+    points = [np.array(found[k][side], dtype=float) for k in keys for side in (0, 1)]
+    where = np.repeat(np.repeat(keys, 2), [len(p) for p in points]) if keys else \
+        np.empty(0, dtype=int)
+    values = response(np.concatenate(points) if points else np.empty(0), where.astype(int))
+    ends = np.cumsum([0] + [len(p) for p in points])
+    for k in range(len(loops)):
+        if k in failed:
+            out.append(failed[k])
+            continue
+        j = 2 * keys.index(k)
+        gain_w, phase_w = found[k]
+        out.append(_from_crossovers(_OneLoop(response, k), gain_w, phase_w, gains,
+                                    (values[ends[j]:ends[j + 1]],
+                                     values[ends[j + 1]:ends[j + 2]])))
+    return out
+
+
+def _triangular(T: np.ndarray, b: np.ndarray, c: np.ndarray, d: Any, s: np.ndarray,
+                owner: np.ndarray | None) -> np.ndarray:
+    """``c (s - T)^-1 b + d`` at every point of ``s`` by back substitution, one
+    elementwise operation at a time (a point's arithmetic is its own, whatever the other
+    points): ``T`` upper triangular ``(n, n)``, or ``(loops, n, n)`` with ``b``, ``c``,
+    ``d`` per loop and ``owner`` the loop of each point; ``inf`` at a pole."""
+    n = T.shape[-1]
+
+    def at(arr: np.ndarray, *index: int) -> Any:
+        return arr[index] if owner is None else arr[(owner, *index)]
+
+    x: list[Any] = [None] * n
+    with np.errstate(all="ignore"):
+        out = np.zeros(s.shape, dtype=complex) + (d if owner is None else d[owner])
+        for k in range(n - 1, -1, -1):
+            acc = np.zeros(s.shape, dtype=complex) + at(b, k)
+            for j in range(k + 1, n):
+                acc = acc + at(T, k, j) * x[j]
+            x[k] = acc / (s - at(T, k, k))
+        for k in range(n):
+            out = out + at(c, k) * x[k]
+    out[~np.isfinite(out)] = complex(np.inf)
+    return out
+
+
+class _BatchLoopResponse:
+    """``L(j w)`` of several loops sharing one controller, at points ``(w, owner)``: each
+    plant and the controller on their Schur forms by :func:`_triangular`, combined as
+    :class:`_LoopResponse` does."""
+
+    def __init__(self, loops: list[ClosedLoop], at: str) -> None:
+        plants = [_plant_response(loop, modal=False) for loop in loops]
+        self._T = np.stack([p._T for p in plants])
+        self._b = np.stack([p._b for p in plants])
+        self._c = np.stack([p._c for p in plants])
+        self._zero = np.zeros(len(loops))
+        self._kx, self._kf, controller_poles = _controller_parts(loops[0].controller)
+        blocks = [_Blocks(loop, at) for loop in loops]
+        self._blocks = blocks[0]
+        self._tau = np.array([b.tau for b in blocks], dtype=float)
+        self._h = np.array([b.h for b in blocks], dtype=float)
+        self._sections = np.array([b.sections for b in blocks], dtype=int)
+        self.poles = [np.concatenate([p.poles, controller_poles, b.poles])
+                      for p, b in zip(plants, blocks, strict=True)]
+        self.at_infinity = np.array([b.at_infinity for b in blocks], dtype=float)
+        self.count = len(loops)
+
+    def __call__(self, w: FloatArray, owner: np.ndarray) -> np.ndarray:
+        w = np.asarray(w, dtype=float)
+        s = 1j * w
+        G = _triangular(self._T, self._b, self._c, self._zero, s, owner)
+        Kx, Kf = (_triangular(k._T, k._b, k._c, k.at_infinity, s, None)
+                  for k in (self._kx, self._kf))
+        L = self._blocks.combine(w, G, Kx, Kf, tau=self._tau[owner], h=self._h[owner],
+                                 sections=self._sections[owner])
+        return L
+
+
+class _OneLoop:
+    """Loop ``k`` of a :class:`_BatchLoopResponse`, as a single response (its cross-check
+    and margins evaluate on the batch's arithmetic)."""
+
+    def __init__(self, batch: _BatchLoopResponse, k: int) -> None:
+        self._batch, self._k = batch, k
+        self.poles = batch.poles[k]
+        self.at_infinity = float(batch.at_infinity[k])
+
+    def __call__(self, w: FloatArray) -> np.ndarray:
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        return self._batch(w, np.full(w.shape, self._k))
+
+    sweep = __call__
