@@ -55,7 +55,7 @@ from ..model._numeric import NumericRocket, rocket_names
 from ..wavecontrol._closed_loop import close_loop
 from ..wavecontrol._controller import wbc
 from ..wavecontrol._plant import rocket_plant
-from ..wavecontrol._step import step_response
+from ..wavecontrol._step import checked_step_response
 from ._campaign_store import FORMAT, read_archive, write_archive
 from ._dispersions import Distribution
 
@@ -301,8 +301,10 @@ class _Sample:
     @cached_property
     def response(self) -> Any:
         """The step response of the flown loop reporting the attitudes (and the sensor)
-        only: the metrics need no other output."""
-        return step_response(_reporting(self.loop, self.rocket.outputs))
+        only: the metrics need no other output (nor the overshoots, unless asked for)."""
+        wanted = any(metric == "overshoot" for _, metric in self.campaign.metrics)
+        return checked_step_response(_reporting(self.loop, self.rocket.outputs), 1.0, None,
+                                     None, None, overshoot=wanted)
 
     def stable_response(self) -> Any:
         if not self.response.stable:
@@ -459,12 +461,13 @@ def _run_chunk(campaign: _Campaign, indices: Sequence[int]
             outcomes.append(found)
         searched = loop_margins_batch([loop for *_, loop in pending], "sensor", gains=False)
         for (row, position, sample, _), margins in zip(pending, searched, strict=True):
+            if isinstance(margins, Exception):
+                outcomes[row][position] = margins
+                continue
             try:
-                if isinstance(margins, Exception):
-                    raise margins
                 outcomes[row][position] = np.array([sample.delay_margin(
                     float(margins["delay_margin"]))])
-            except (_UnstableError, SegrocketError, np.linalg.LinAlgError) as exc:
+            except _UnstableError as exc:
                 outcomes[row][position] = exc
     statuses, messages = [], []
     for row, found in enumerate(outcomes):

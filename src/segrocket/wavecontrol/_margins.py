@@ -867,7 +867,7 @@ def _triangular(T: np.ndarray, b: np.ndarray, c: np.ndarray, d: Any, s: np.ndarr
         for k in range(n):
             out = out + at(c, k) * x[k]
     out[~np.isfinite(out)] = complex(np.inf)
-    return out
+    return np.asarray(out)
 
 
 class _BatchLoopResponse:

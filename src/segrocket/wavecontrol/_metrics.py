@@ -96,7 +96,7 @@ FastBound = Callable[[FloatArray], FloatArray]
 
 def locate(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValues,
            sampled: bool = False, *, pieces: int = 1, fast: FastBound | None = None,
-           peak_tol: float = 0.0) -> tuple[FloatArray, FloatArray]:
+           peak_tol: float = 0.0, overshoot: bool = True) -> tuple[FloatArray, FloatArray]:
     """Settling times and overshoots [%] of the rows of ``y``, located between the knots.
 
     Parameters
@@ -124,6 +124,10 @@ def locate(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValues,
         ``fast(times)`` -> (R, len(times)): a bound on the oscillating part of the modes
         the knots do not resolve, non-increasing in time (module notes); with it
         ``sampled`` knots are screened with that part as a bounded perturbation.
+    peak_tol : float, default 0
+        How far below the peak an overshoot may be reported, relative to ``|final|``.
+    overshoot : bool, default True
+        Whether to locate the overshoots (NaN otherwise).
 
     Returns
     -------
@@ -132,7 +136,8 @@ def locate(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValues,
     """
     screen = _Screen(y, _BLOCK if sampled else None, t, fast)
     return (_settling(t, y, finals, nodes, screen, pieces),
-            _overshoot(y, finals, nodes, screen, pieces, peak_tol))
+            _overshoot(y, finals, nodes, screen, pieces, peak_tol) if overshoot
+            else np.full(len(finals), np.nan))
 
 
 def _fits(values: FloatArray, pieces: int) -> FloatArray:

@@ -66,7 +66,14 @@ def balance(A: FloatArray) -> tuple[FloatArray, FloatArray]:
     beyond 2**63 as the lag and delay states of a 1e-12 s loop have; the
     factors themselves are exact.)
     """
-    with np.errstate(invalid="ignore"):
+    A = np.asarray(A)
+    if A.ndim == 2 and A.shape[0] == A.shape[1] and A.size and A.dtype.char in "fdFD" \
+            and np.isfinite(A).all():  # LAPACK's gebal itself, as matrix_balance calls it
+        gebal = scipy.linalg.get_lapack_funcs("gebal", (A,))
+        Ab, _lo, _hi, scale, info = gebal(A, scale=1, permute=0)
+        if info == 0:
+            return Ab, scale
+    with np.errstate(invalid="ignore"):  # (its refusals and its empty matrices)
         Ab, T = scipy.linalg.matrix_balance(A, permute=False)
     return Ab, np.diag(T).copy()
 

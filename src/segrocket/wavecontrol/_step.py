@@ -29,7 +29,8 @@ from ._metrics import SETTLING_BAND, locate
 from ._propagate import balance, fast_modes, propagate
 from ._shaping import SmoothStep, check_shaping, shaped
 
-__all__ = ["StepResponse", "step_response", "SETTLING_BAND", "analyse", "default_duration"]
+__all__ = ["StepResponse", "step_response", "checked_step_response", "SETTLING_BAND", "analyse",
+           "default_duration"]
 
 #: Reprs and HTML of responses with more outputs show this many (sensor and slowest).
 _ROWS = 12
@@ -343,6 +344,14 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
     if n_samples is not None:
         n_samples = integer("n_samples", n_samples, low=2, high=MAX_SAMPLES, error=TuningError)
     shape = check_shaping(shaping)
+    return checked_step_response(loop, r, t_end, n_samples, shape)
+
+
+def checked_step_response(loop: ClosedLoop, r: float, t_end: float | None,
+                          n_samples: int | None, shape: SmoothStep | None, *,
+                          overshoot: bool = True) -> StepResponse:
+    """:func:`step_response` on checked arguments; without ``overshoot`` the overshoots
+    are not located (NaN), for callers that need only the settling times."""
     an = analyse(loop, 1.0)
     slow = an.others[np.abs(an.others) < 0.5 * loop.fast_pole]
     if t_end is None:
@@ -412,7 +421,8 @@ def step_response(loop: ClosedLoop, r: float = 1.0, *, t_end: float | None = Non
             times, peaks = locate(prop.t, unit if ok.all() else unit[rows], finals[rows],
                                   lambda ks, sel: prop.node_values(ks, rows[sel]), sampled=True,
                                   pieces=pieces, fast=bound,
-                                  peak_tol=0.0 if fast is None else PEAK_TOL_FAST)
+                                  peak_tol=0.0 if fast is None else PEAK_TOL_FAST,
+                                  overshoot=overshoot)
             for j, i in enumerate(rows):
                 settle[loop.names[i]] = float(times[j])
                 over[loop.names[i]] = float(peaks[j])
