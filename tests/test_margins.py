@@ -253,3 +253,40 @@ def test_a_resonance_narrower_than_the_grid_is_found():
     assert abs(abs(w - w0) - 0.5) < 1e-2
     assert abs(m["phase_margin"]) == pytest.approx(90.0, abs=0.1)
     assert abs(_response(A, B, C, D, w)) == pytest.approx(1.0, abs=1e-8)
+
+
+def test_margins_of_a_batch_of_loops_are_those_of_each_loop(vega):
+    """``loop_margins_batch`` (the search run on many loops at once, as a Monte-Carlo chunk
+    does): every margin equals ``loop_margins`` of that loop to 1e-10 (the crossovers are
+    refined to a few ulp on either evaluation of ``L``), the sensor delay margins are where
+    the brute-force delayed loop loses stability, a loop's margins do not depend on the
+    other loops of the batch, bit for bit, and an unstable loop is its own TuningError."""
+    from segrocket.wavecontrol._margins import loop_margins, loop_margins_batch
+    chain = segrocket.rocket_chain(vega, "delta", "alpha1")
+    other = segrocket.wbc(chain, omega=1.2 * segrocket.wbc(chain).omega)
+    rockets = [segrocket.rocket_matrices(3, {"k": (6e7 * f, 5.5e7), "T": 2.3e6 * g})
+               for f, g in ((0.9, 1.0), (1.1, 0.97), (1.0, 1.04))]
+    delays = (0.0, 1e-3, 4e-3)
+    loops = [segrocket.close_loop(segrocket.rocket_plant(r, chain), segrocket.wbc(chain),
+                                  sensor_delay=d) for r, d in zip(rockets, delays, strict=True)]
+    loops.append(segrocket.close_loop(segrocket.rocket_plant(rockets[0], chain), other,
+                                      actuator_lag=2e-3))
+    loops.append(segrocket.close_loop(segrocket.rocket_plant(vega, chain),
+                                      segrocket.wbc(chain), sensor_delay=0.05))  # unstable
+    for at, gains in (("actuator", True), ("sensor", False)):
+        batch = loop_margins_batch(loops, at, gains=gains)
+        assert isinstance(batch[-1], segrocket.TuningError)
+        for loop, found in zip(loops[:-1], batch[:-1], strict=True):
+            alone = loop_margins(loop, at, gains=gains)
+            assert set(found) == set(alone)
+            for key, value in alone.items():
+                np.testing.assert_allclose(found[key], value, rtol=1e-10, err_msg=key)
+        for i in (0, 2, 3):
+            again = loop_margins_batch([loops[i]], at, gains=gains)[0]
+            assert repr(sorted(again.items())) == repr(sorted(batch[i].items()))
+    pair = loop_margins_batch(loops[1:3], "sensor", gains=False)
+    for loop, found in zip(loops[1:3], pair, strict=True):
+        delay, scale = found["delay_margin"], _scale(loop)
+        matrices = loop._open_matrices("sensor")
+        assert _growth(_with_delay(*matrices, 0.99 * delay), scale) < 0 < \
+            _growth(_with_delay(*matrices, 1.01 * delay), scale)

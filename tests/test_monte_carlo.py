@@ -84,6 +84,30 @@ def test_chunk_sizes_give_identical_arrays(reference, rocket):
                                                seed=7, chunk=chunk))
 
 
+def test_a_chunk_equals_its_samples_evaluated_one_by_one(rocket):
+    """A chunk searches its delay margins together; each sample evaluated on its own (its
+    metrics by the per-vehicle route: the plain ``ClosedLoop.delay_margin`` of the loop
+    without its sensor delay) gives the same feasible pairs and settling time, and the
+    same delay margin to 1e-10 (the accuracy of the crossover refinement); failed samples
+    (a sensor delay beyond the margin) fail the same way."""
+    from segrocket.app._monte_carlo import _BUILTIN, _build, _run_chunk, _Sample, _UnstableError
+    dispersions = {**DISPERSIONS, "sensor_delay": Uniform(0.0, 0.012)}
+    campaign, _ = _build(rocket, dispersions, METRICS, 3, "delta", "alpha1", "nominal")
+    _, status, _, _, values = _run_chunk(campaign, list(range(12)))
+    assert "unstable" in status and "ok" in status
+    for row in range(12):
+        sample = _Sample(campaign, campaign.draw(row))
+        alone = []
+        for metric in METRICS:
+            try:
+                alone.append(float(_BUILTIN[metric](sample)))
+            except _UnstableError:
+                alone.append(np.nan)
+        assert status[row] == ("ok" if np.isfinite(alone).all() else "unstable")
+        assert values[row, :2].tobytes() == np.array(alone[:2]).tobytes()
+        np.testing.assert_allclose(values[row, 2], alone[2], rtol=1e-10)
+
+
 @pytest.mark.subprocess
 def test_process_pool_gives_identical_arrays(reference, rocket):
     result = segrocket.monte_carlo(rocket, DISPERSIONS, 8, metrics=METRICS, seed=7,

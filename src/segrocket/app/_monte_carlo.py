@@ -325,14 +325,16 @@ class _Sample:
 
 
 def _reporting(loop: Any, names: Sequence[str]) -> Any:
-    """``loop`` (and its ideal loop) reporting only the positions ``names`` and the sensor."""
+    """``loop`` (and its ideal loop) reporting only the positions ``names`` and the sensor,
+    and no actuator histories."""
     from dataclasses import replace
     sensor = loop.names[loop.sensor_index]
     kept = tuple(n for n in loop.names if n in names or n == sensor)
     rows = [loop.names.index(n) for n in kept]
 
     def cut(part: Any) -> Any:
-        return replace(part, Yz=part.Yz[rows], names=kept, sensor_index=kept.index(sensor))
+        return replace(part, Yz=part.Yz[rows], names=kept, sensor_index=kept.index(sensor),
+                       Uz=None)
 
     ideal = loop.dc_loop
     return replace(cut(loop), dc_loop=None if ideal is None else cut(ideal))
