@@ -8,8 +8,10 @@ of (delta, alpha1).
     python bench/montecarlo.py --n 10000 --backends processes
     python bench/montecarlo.py --dask          # also a LocalCluster of 2 workers
 
-The per-call profile times one sample's public calls (one BLAS thread, as in a campaign);
-"none" also reports the CPU time a sample takes (independent of other load on the machine).
+The per-call profile times one sample's public calls (one BLAS thread, as in a campaign),
+and the delay margin as a campaign's chunk searches it (``loop_margins_batch`` over the
+profile's loops, per loop); "none" also reports the CPU time a sample takes (less dependent
+on other load on the machine than the wall time).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import numpy as np
 
 import segrocket
 from segrocket import Uniform
+from segrocket.wavecontrol._margins import loop_margins_batch
 
 DISPERSIONS = {"k": Uniform(rel=0.1), "m": Uniform(rel=0.1), "I": Uniform(rel=0.1),
                "T": Uniform(rel=0.05), "sensor_delay": Uniform(0.0, 0.005)}
@@ -46,6 +49,7 @@ def profile(repeats: int = 30) -> None:
     nominal = segrocket.rocket_matrices(3)
     chain0 = segrocket.rocket_chain(nominal, "delta", "alpha1")
     steps = {}
+    ideal = []
     with threadpool_limits(1, "blas"):
         for _ in range(repeats):
             marks = [time.perf_counter()]
@@ -62,15 +66,20 @@ def profile(repeats: int = 30) -> None:
             marks.append(time.perf_counter())
             loop.dc_loop.delay_margin()  # the campaign's: the loop without its delay
             marks.append(time.perf_counter())
+            ideal.append(loop.dc_loop)
             for name, a, b in zip(["rocket_matrices", "modal_form", "screen", "close_loop",
                                    "step_response", "delay_margin"], marks, marks[1:],
                                   strict=False):
                 steps.setdefault(name, []).append(b - a)
+        start = time.perf_counter()
+        loop_margins_batch(ideal, "sensor", gains=False)
+        batched = (time.perf_counter() - start) / len(ideal)
     total = sum(np.median(v) for v in steps.values())
     print(f"one sample, median of {repeats} (ms):")
     for name, values in steps.items():
         print(f"  {name:16s} {1e3 * np.median(values):7.2f}")
     print(f"  {'total':16s} {1e3 * total:7.2f}")
+    print(f"  {'delay_margin in a chunk of ' + str(len(ideal)):16s} {1e3 * batched:7.2f}")
 
 
 def main() -> None:

@@ -261,7 +261,7 @@ def test_margins_of_a_batch_of_loops_are_those_of_each_loop(vega):
     refined to a few ulp on either evaluation of ``L``), the sensor delay margins are where
     the brute-force delayed loop loses stability, a loop's margins do not depend on the
     other loops of the batch, bit for bit, and an unstable loop is its own TuningError."""
-    from segrocket.wavecontrol._margins import loop_margins, loop_margins_batch
+    from segrocket.wavecontrol._margins import BATCH_STATES, loop_margins, loop_margins_batch
     chain = segrocket.rocket_chain(vega, "delta", "alpha1")
     other = segrocket.wbc(chain, omega=1.2 * segrocket.wbc(chain).omega)
     rockets = [segrocket.rocket_matrices(3, {"k": (6e7 * f, 5.5e7), "T": 2.3e6 * g})
@@ -284,6 +284,11 @@ def test_margins_of_a_batch_of_loops_are_those_of_each_loop(vega):
         for i in (0, 2, 3):
             again = loop_margins_batch([loops[i]], at, gains=gains)[0]
             assert repr(sorted(again.items())) == repr(sorted(batch[i].items()))
+    big = _beam_loop(21)  # a plant beyond BATCH_STATES: the loop's own search
+    assert 2 * big.plant.n > BATCH_STATES
+    found, = loop_margins_batch([big], "sensor", gains=False)
+    assert repr(sorted(found.items())) == repr(sorted(loop_margins(big, "sensor",
+                                                                   gains=False).items()))
     pair = loop_margins_batch(loops[1:3], "sensor", gains=False)
     for loop, found in zip(loops[1:3], pair, strict=True):
         delay, scale = found["delay_margin"], _scale(loop)

@@ -104,6 +104,10 @@ BIG = 1e4
 FAST = 1e4
 #: Regula falsi steps allowed to shrink a bracket by less than half before a bisection.
 _PATIENCE = 3
+#: Largest plant order (states) searched in a batch (:func:`loop_margins_batch`): its
+#: evaluation costs ``O(n^2)`` a frequency in the sweep too, where a single loop's partial
+#: fractions cost ``O(n)``.
+BATCH_STATES = 40
 
 
 class _Response(Protocol):
@@ -767,13 +771,47 @@ def loop_margins_batch(loops: list[ClosedLoop], at: str = "actuator", *, gains: 
     of the batch, bit for bit; they agree with :func:`loop_margins` to the refinement's
     accuracy (the crossovers to a few ulp of the responses' rounding). Loops sharing a
     controller (the same object) and their plant's size are batched together; a loop with
-    a second-order servo takes :func:`loop_margins`.
+    a second-order servo or a plant of more than :data:`BATCH_STATES` states takes
+    :func:`loop_margins`.
+
+    Parameters
+    ----------
+    loops : list of ClosedLoop
+    at : {"actuator", "sensor"}, default "actuator"
+        Where the loops are broken (as :func:`loop_margins`).
+    gains : bool, default True
+        Without gains only the phase and delay margins (gain margins ``nan``).
 
     Returns
     -------
     list
-        Per loop, its margins, or the :class:`IllConditionedError` / :class:`TuningError`
-        / ``LinAlgError`` that :func:`loop_margins` would raise on it.
+        Per loop, its margins (the keys of :meth:`ClosedLoop.margins`), or the
+        :class:`IllConditionedError` / :class:`TuningError` / ``LinAlgError`` that
+        :func:`loop_margins` would raise on it.
+
+    See Also
+    --------
+    loop_margins, segrocket.monte_carlo
+
+    References
+    ----------
+    The search of the module notes: Boyd, Balakrishnan and Kabamba (1989) for the
+    cross-check, Dowell and Jarratt (1971) for the refinement.
+
+    Examples
+    --------
+    >>> from segrocket import close_loop, derive, rocket_chain, rocket_plant, wbc
+    >>> from segrocket.wavecontrol._margins import loop_margins, loop_margins_batch
+    >>> vega = derive(3).numeric()
+    >>> chain = rocket_chain(vega, "delta", "alpha1")
+    >>> loops = [close_loop(rocket_plant(vega, chain), wbc(chain), sensor_delay=d)
+    ...          for d in (0.0, 0.002)]
+    >>> batch = loop_margins_batch(loops, "sensor", gains=False)
+    >>> [round(m["delay_margin"] * 1e3, 2) for m in batch]
+    [9.9, 7.9]
+    >>> alone = loop_margins(loops[1], "sensor", gains=False)["delay_margin"]
+    >>> abs(batch[1]["delay_margin"] / alone - 1) < 1e-10
+    True
     """
     from .._errors import SegrocketError
     from ._step import analyse
@@ -783,7 +821,8 @@ def loop_margins_batch(loops: list[ClosedLoop], at: str = "actuator", *, gains: 
     with blas_threads(size):
         for i, loop in enumerate(loops):
             try:
-                if loop.servo is not None and loop.servo.order == 2:
+                if (loop.servo is not None and loop.servo.order == 2) \
+                        or 2 * loop.plant.n > BATCH_STATES:
                     out[i] = _loop_margins(loop, at, gains)
                     continue
                 if not analyse(loop, 1.0).stable:
