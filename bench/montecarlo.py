@@ -50,6 +50,7 @@ def profile(repeats: int = 30) -> None:
     chain0 = segrocket.rocket_chain(nominal, "delta", "alpha1")
     steps = {}
     ideal = []
+    shared = segrocket.wbc(chain0)  # a campaign's chunk flies one controller
     with threadpool_limits(1, "blas"):
         for _ in range(repeats):
             marks = [time.perf_counter()]
@@ -66,7 +67,8 @@ def profile(repeats: int = 30) -> None:
             marks.append(time.perf_counter())
             loop.dc_loop.delay_margin()  # the campaign's: the loop without its delay
             marks.append(time.perf_counter())
-            ideal.append(loop.dc_loop)
+            ideal.append(segrocket.close_loop(segrocket.rocket_plant(rocket, chain0), shared,
+                                              sensor_delay=0.003).dc_loop)
             for name, a, b in zip(["rocket_matrices", "modal_form", "screen", "close_loop",
                                    "step_response", "delay_margin"], marks, marks[1:],
                                   strict=False):

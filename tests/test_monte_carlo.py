@@ -108,6 +108,21 @@ def test_a_chunk_equals_its_samples_evaluated_one_by_one(rocket):
         np.testing.assert_allclose(values[row, 2], alone[2], rtol=1e-10)
 
 
+def test_a_controller_per_sample_keeps_each_loop_s_own_margin_search(rocket):
+    """design="sample" (a controller per sample): the delay margin is the plain
+    ``ClosedLoop.delay_margin`` of the sample's own design, the same for any chunk."""
+    dispersions = {"k": Uniform(rel=0.1), "sensor_delay": Uniform(0.0, 0.003)}
+    runs = [segrocket.monte_carlo(rocket, dispersions, 3, metrics=["delay_margin"], seed=2,
+                                  design="sample", chunk=chunk) for chunk in (1, 3)]
+    _same(*runs)
+    again = runs[0].rerun(2)
+    chain = segrocket.rocket_chain(again["rocket"], "delta", "alpha1")
+    ideal = segrocket.close_loop(segrocket.rocket_plant(again["rocket"], chain),
+                                 segrocket.wbc(chain))
+    delay = float(runs[0].parameters["sensor_delay"][2])
+    assert runs[0].metrics["delay_margin"][2] == ideal.delay_margin() - delay
+
+
 @pytest.mark.subprocess
 def test_process_pool_gives_identical_arrays(reference, rocket):
     result = segrocket.monte_carlo(rocket, DISPERSIONS, 8, metrics=METRICS, seed=7,

@@ -433,15 +433,18 @@ def _run_chunk(campaign: _Campaign, indices: Sequence[int]
                ) -> tuple[list[int], list[str], list[str], FloatArray, FloatArray]:
     """The samples ``indices``: their statuses, messages, parameters and metrics.
 
-    Each vehicle's metrics are evaluated in turn, but the delay margins of the chunk's
-    loops are searched together (:func:`loop_margins_batch`: a loop's margin does not
-    depend on the other loops of the chunk, bit for bit)."""
+    Each vehicle's metrics are evaluated in turn, but when every sample flies the one
+    nominal controller the delay margins of the chunk's loops are searched together
+    (:func:`loop_margins_batch`: a loop's margin does not depend on the other loops of the
+    chunk, bit for bit); with a controller per sample each loop's own search."""
     from ..wavecontrol._margins import loop_margins_batch
     width_p = sum(int(np.prod(shape)) for _, _, shape in campaign.draws)
     params = np.empty((len(indices), width_p))
     metrics = np.empty((len(indices), sum(campaign.widths)))
     outcomes: list[list[FloatArray | Exception]] = []
     pending: list[tuple[int, int, _Sample, Any]] = []  # (row, metric, sample, ideal loop)
+    tuned = {name for name, _, _ in campaign.draws} & {"omega", "k0"}
+    batched = campaign.design == "nominal" and not tuned
     # one BLAS thread whatever the model's size: a campaign is many small kernels
     with blas_threads(THREADED_SIZE):
         for row, index in enumerate(indices):
@@ -452,7 +455,7 @@ def _run_chunk(campaign: _Campaign, indices: Sequence[int]
             found: list[FloatArray | Exception] = []
             for position, ((name, metric), width) in enumerate(
                     zip(campaign.metrics, campaign.widths, strict=True)):
-                if metric == "delay_margin":
+                if metric == "delay_margin" and batched:
                     try:
                         pending.append((row, position, sample, sample.ideal_sensor_loop))
                         found.append(np.empty(0))  # (the batch's, below)
