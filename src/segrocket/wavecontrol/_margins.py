@@ -817,6 +817,7 @@ def loop_margins_batch(loops: list[ClosedLoop], at: str = "actuator", *, gains: 
     from ._step import analyse
     out: list[dict[str, float] | Exception | None] = [None] * len(loops)
     groups: dict[tuple[int, int], list[int]] = {}
+    parts: dict[int, tuple[_StateSpace, _Blocks, float]] = {}
     size = max((loop.n_states for loop in loops), default=1)
     with blas_threads(size):
         for i, loop in enumerate(loops):
@@ -828,24 +829,31 @@ def loop_margins_batch(loops: list[ClosedLoop], at: str = "actuator", *, gains: 
                 if not analyse(loop, 1.0).stable:
                     raise TuningError("margins: the closed loop is unstable, so it has no "
                                       "stability margins")
+                # each loop's own parts (what fails, fails for that loop alone)
+                parts[i] = (_plant_response(loop, modal=False), _Blocks(loop, at),
+                            _floor(loop))
             except (SegrocketError, np.linalg.LinAlgError) as exc:
                 out[i] = exc
                 continue
             groups.setdefault((id(loop.controller), loop.plant.n), []).append(i)
         for members in groups.values():
             batch = [loops[i] for i in members]
-            for i, value in zip(members, _margins_batch(batch, at, gains), strict=True):
+            found = _margins_batch(batch, [parts[i] for i in members], at, gains)
+            for i, value in zip(members, found, strict=True):
                 out[i] = value
     return [value for value in out if value is not None]
 
 
-def _margins_batch(loops: list[ClosedLoop], at: str, gains: bool
-                   ) -> list[dict[str, float] | Exception]:
+def _margins_batch(loops: list[ClosedLoop], parts: list[tuple[_StateSpace, _Blocks, float]],
+                   at: str, gains: bool) -> list[dict[str, float] | Exception]:
+    """The search of :func:`_margins` on loops sharing a controller, with their plants'
+    responses, blocks and floors ``parts``."""
     from .._errors import SegrocketError
-    floors = [_floor(loop) for loop in loops]
+    floors = [floor for *_, floor in parts]
     out: list[dict[str, float] | Exception] = []
-    try:
-        response = _BatchLoopResponse(loops, at)
+    try:  # (the controller's parts: a failure is every loop's that flies it)
+        response = _BatchLoopResponse(loops[0].controller, [p for p, _, _ in parts],
+                                      [b for _, b, _ in parts])
     except np.linalg.LinAlgError as exc:
         return [exc] * len(loops)
     grids = [_grid(response.poles[k], floor) for k, floor in enumerate(floors)]
@@ -914,14 +922,13 @@ class _BatchLoopResponse:
     plant and the controller on their Schur forms by :func:`_triangular`, combined as
     :class:`_LoopResponse` does."""
 
-    def __init__(self, loops: list[ClosedLoop], at: str) -> None:
-        plants = [_plant_response(loop, modal=False) for loop in loops]
+    def __init__(self, controller: Any, plants: list[_StateSpace], blocks: list[_Blocks]
+                 ) -> None:
         self._T = np.stack([p._T for p in plants])
         self._b = np.stack([p._b for p in plants])
         self._c = np.stack([p._c for p in plants])
-        self._zero = np.zeros(len(loops))
-        self._kx, self._kf, controller_poles = _controller_parts(loops[0].controller)
-        blocks = [_Blocks(loop, at) for loop in loops]
+        self._zero = np.zeros(len(plants))
+        self._kx, self._kf, controller_poles = _controller_parts(controller)
         self._blocks = blocks[0]
         self._tau = np.array([b.tau for b in blocks], dtype=float)
         self._h = np.array([b.h for b in blocks], dtype=float)
@@ -929,7 +936,7 @@ class _BatchLoopResponse:
         self.poles = [np.concatenate([p.poles, controller_poles, b.poles])
                       for p, b in zip(plants, blocks, strict=True)]
         self.at_infinity = np.array([b.at_infinity for b in blocks], dtype=float)
-        self.count = len(loops)
+        self.count = len(plants)
 
     def __call__(self, w: FloatArray, owner: np.ndarray) -> np.ndarray:
         w = np.asarray(w, dtype=float)
