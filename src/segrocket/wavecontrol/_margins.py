@@ -288,7 +288,7 @@ class _Blocks:
         Dc = np.asarray(ctrl.D, dtype=float)
         self.tau = loop.actuator_lag
         self.servo = loop.servo if loop.servo is not None and loop.servo.order == 2 else None
-        n_delay = loop.n_states - 2 * loop.plant.n - 4 - loop.n_actuator_states
+        n_delay = loop.n_states - 2 * loop.plant.n - ctrl.order - loop.n_actuator_states
         self.sections = n_delay // 2
         self.h = loop.sensor_delay / self.sections if self.sections else 0.0
         self.at = at

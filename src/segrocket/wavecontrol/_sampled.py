@@ -78,7 +78,7 @@ def check_sample_rate(sample_rate: object, controller: Any) -> float | None:
         raise TuningError(
             f"sample_rate = {rate:g} Hz: its Nyquist frequency pi * sample_rate = "
             f"{math.pi * rate:.4g} rad/s is not above the controller's fastest pole "
-            f"{fastest:.4g} rad/s (the wave filter's bandwidth): its discrete equivalent "
+            f"{fastest:.4g} rad/s (WBC: the wave filter's bandwidth): its discrete equivalent "
             f"aliases it; sample at least {fastest / math.pi:.4g} Hz or lower omega")
     return rate
 
@@ -123,8 +123,8 @@ class Hybrid:
 
     @property
     def hold(self) -> int:
-        """Index of the held command in ``d``."""
-        return self.n_c + 4
+        """Index of the held command in ``d`` (the last)."""
+        return int(self.Phi.shape[0]) - 1
 
 
 #: The unshaped :class:`Hybrid` of every live sampled loop (a loop is immutable).
@@ -148,12 +148,13 @@ def _hybrid(loop: ClosedLoop, shape: SmoothStep | None) -> Hybrid:
     plant, ctrl = loop.plant, loop.controller
     n = plant.n
     act = loop.n_actuator_states
-    n_delay = loop.n_states - 2 * n - 4 - act
+    k = ctrl.order
+    n_delay = loop.n_states - 2 * n - k - act
     sections = max(n_delay // 2, 1)
     F, _fr, Yz, Vz, _s = _assemble(plant, ctrl, loop.actuator_lag, loop.sensor_delay,
                                    sections, open_at_actuator=True, servo=loop._second_order)
     N = F.shape[0]
-    keep = np.r_[0:2 * n, 2 * n + 4:N]
+    keep = np.r_[0:2 * n, 2 * n + k:N]
     Acc = F[np.ix_(keep, keep)]
     bh = F[keep, N + 1]
     # the readings over z_c: x1 through the sensor delay, the applied force
@@ -162,7 +163,7 @@ def _hybrid(loop: ClosedLoop, shape: SmoothStep | None) -> Hybrid:
     if loop.sensor_delay > 0:
         _Ad, _Bd, Cd, Dd = _pade_delay(loop.sensor_delay, sections)
         x1 = Dd[0, 0] * x1
-        x1[2 * n + 4 + act:] += Cd[0]
+        x1[2 * n + k + act:] += Cd[0]
     rx = x1[keep]
     m = 0 if shape is None else shape.order
     nc = keep.size + m
@@ -191,9 +192,9 @@ def _hybrid(loop: ClosedLoop, shape: SmoothStep | None) -> Hybrid:
     E = scipy.linalg.expm(Ab * T) * (s[:, None] / s[None, :])
     Ad, Bd = zoh(np.asarray(ctrl.A, dtype=float), np.asarray(ctrl.B, dtype=float), T)
     Cw, Dw = np.asarray(ctrl.C, dtype=float)[0], np.asarray(ctrl.D, dtype=float)[0]
-    Nd = nc + 5
-    flow = np.r_[0:nc, nc + 4]
-    iw = slice(nc, nc + 4)
+    Nd = nc + k + 1
+    flow = np.r_[0:nc, nc + k]
+    iw = slice(nc, nc + k)
     R = np.zeros((3, Nd))          # u_k = R d_k + e_r r
     R[0, flow] = np.concatenate([rx, np.zeros(m + 1)])
     R[1, flow] = f0
@@ -203,12 +204,12 @@ def _hybrid(loop: ClosedLoop, shape: SmoothStep | None) -> Hybrid:
     Phi[np.ix_(np.arange(nc), flow)] = E[:nc, :Nw]
     Phi[iw, iw] = Ad
     Phi[iw, :] += Bd @ R
-    Phi[nc + 4, iw] = Cw
-    Phi[nc + 4, :] += Dw @ R
+    Phi[nc + k, iw] = Cw
+    Phi[nc + k, :] += Dw @ R
     Gamma = np.zeros(Nd)
     Gamma[:nc] = E[:nc, Nw]
     Gamma[iw] = Bd @ er
-    Gamma[nc + 4] = Dw @ er
+    Gamma[nc + k] = Dw @ er
     Yw = np.zeros((Yz.shape[0], Nw))
     Yw[:, :keep.size] = Yz[:, keep]
     Vw = np.zeros((Vz.shape[0], Nw))
@@ -236,7 +237,7 @@ def open_matrices(loop: ClosedLoop, at: str = "actuator"
         ctrl = loop.controller
         _Ad, Bd = zoh(np.asarray(ctrl.A, dtype=float), np.asarray(ctrl.B, dtype=float), h.T)
         B = np.zeros(Nd)
-        B[h.n_c:h.n_c + 4] = Bd[:, 0]
+        B[h.n_c:h.hold] = Bd[:, 0]
         B[h.hold] = float(np.asarray(ctrl.D, dtype=float)[0, 0])
         Phi -= np.outer(B, h.reading)
         C[0] = -h.reading
