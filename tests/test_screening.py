@@ -5,7 +5,7 @@ import pytest
 
 import segrocket
 from segrocket import derive, screen
-from segrocket.core._screening import sign_condition
+from segrocket.core._screening import feasible_count, sign_condition
 
 
 @pytest.fixture(scope="module")
@@ -47,3 +47,18 @@ def test_table_is_aligned(pairs):
 def test_screen_type_error():
     with pytest.raises(segrocket.ArgumentTypeError, match="modal must be a ModalSystem"):
         screen(derive(3).numeric())
+
+
+@pytest.mark.parametrize(("n", "params"), [
+    (2, {}), (5, {}), (3, {"T": 0.0}), (4, {"s": 0.0}), (3, {"h": (1.0, 30.0, 2.0)}),
+    (3, {"k": (6.3e7, 5.7e7), "m": (5.2e4, 4.9e4, 5.0e4), "T": 2.35e6})])
+def test_feasible_count_is_the_screenings_count(n, params):
+    """``feasible_count`` (every pair's sign condition at once) counts the pairs that
+    ``screen`` finds feasible (Eq. 30/31, each pair's sign_condition)."""
+    modal = segrocket.modal_form(segrocket.rocket_matrices(n, params))
+    assert feasible_count(modal) == len(screen(modal).feasible)
+
+
+def test_feasible_count_refuses_what_is_not_a_modal_system():
+    with pytest.raises(segrocket.ArgumentTypeError, match="modal"):
+        feasible_count("modal")

@@ -126,6 +126,24 @@ def test_pade_cascade_matches_the_delay():
     np.testing.assert_allclose(np.abs(H), 1.0, rtol=1e-12)
 
 
+
+@pytest.mark.parametrize("sections", [1, 3, 6])
+def test_pade_cascade_is_the_product_of_its_sections(sections):
+    """The cascade's transfer function is the [2/2] Pade approximant of exp(-s h),
+    (1 - s h/2 + (s h)^2/12) / (1 + s h/2 + (s h)^2/12) (Baker & Graves-Morris, Pade
+    Approximants, Table 1.2.1), to the power of the number of sections, h = delay /
+    sections."""
+    from segrocket.wavecontrol._loop_matrices import _pade_delay
+    delay = 0.012
+    A, B, C, D = _pade_delay(delay, sections)
+    h = delay / sections
+    for s in (0.3j, 50.0 + 80.0j, 900.0j):
+        gain = (C @ np.linalg.solve(s * np.eye(A.shape[0]) - A, B) + D)[0, 0]
+        x = s * h
+        expected = ((1 - x / 2 + x * x / 12) / (1 + x / 2 + x * x / 12)) ** sections
+        assert gain == pytest.approx(expected, rel=1e-11)
+
+
 def test_robustness_study_shapes_and_nominal_point(vega):
     study = segrocket.robustness_study(derive(3), "delta", "alpha1", delays=[0.0, 0.004],
                                        stiffness_errors=[-0.3, 0.0, 0.3])

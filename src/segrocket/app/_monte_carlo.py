@@ -48,7 +48,7 @@ from .._validation import (
 )
 from ..core._modal import modal_form
 from ..core._rocket_chain import rocket_chain
-from ..core._screening import screen
+from ..core._screening import feasible_count
 from ..core._stability import critical_thrust
 from ..model._matrices import rocket_matrices
 from ..model._numeric import NumericRocket, rocket_names
@@ -372,7 +372,7 @@ def _peak_actuator(s: _Sample) -> float:
 
 
 _BUILTIN: dict[str, Callable[[_Sample], Any]] = {
-    "feasible_pairs": lambda s: len(screen(s.modal).feasible),
+    "feasible_pairs": lambda s: feasible_count(s.modal),
     "masses": lambda s: s.chain.masses,
     "springs": lambda s: s.chain.springs,
     "settling_time": lambda s: max(s.stable_response().settling_time[a]

@@ -15,7 +15,8 @@ from .._validation import FrozenDict, check_products, check_type, freeze, positi
 from ._modal import ModalSystem
 from ._weights import BlendSpec, blend_spec
 
-__all__ = ["PairScreen", "Screening", "screen", "sign_condition", "ZERO_RTOL"]
+__all__ = ["PairScreen", "Screening", "screen", "sign_condition", "feasible_count",
+           "ZERO_RTOL"]
 
 #: A fixed relative threshold for "zero" products, for the ``zero_rtol`` override:
 #: ``screen(modal, zero_rtol=ZERO_RTOL)`` judges products by it instead of their bounds.
@@ -284,12 +285,11 @@ def screen(modal: ModalSystem, *, zero_rtol: float | None = None,
     rows: list[tuple[str, str, npt.NDArray[np.float64], npt.NDArray[np.float64],
                      Callable[[], npt.NDArray[np.float64]], Mapping[str, float]]] = []
     if pairs is None:  # every single pair: columns of b and rows of c, checked in one call
-        check_products(modal.b.T[:, None, :], modal.c[None, :, :], where=lambda i: (
-            f"pair ({modal.inputs[i[0]]}, {modal.outputs[i[1]]}), mode {i[2] + 1}"))
+        _products, bounds = _single_pairs(modal)
         for j, u in enumerate(modal.inputs):
             for i, y in enumerate(modal.outputs):
                 rows.append((u, y, modal.b[:, j], modal.c[i, :],
-                             partial(modal.product_bound, j, i), FrozenDict({u: 1.0})))
+                             partial(bounds.__getitem__, (j, i)), FrozenDict({u: 1.0})))
     else:
         if isinstance(pairs, (str, bytes, Mapping)) or not isinstance(pairs, Sequence) or \
                 not all(isinstance(p, (tuple, list)) and len(p) == 2 for p in pairs):
@@ -315,3 +315,59 @@ def screen(modal: ModalSystem, *, zero_rtol: float | None = None,
         out.append(PairScreen(u, y, sign != 0, sign, tuple(products.tolist()), reason, zer,
                               pos, neg, weights))
     return Screening(out)
+
+
+def _single_pairs(modal: ModalSystem) -> tuple[npt.NDArray[np.float64],
+                                                npt.NDArray[np.float64]]:
+    """The products ``b_i c_i`` of every single pair and their bounds
+    (:meth:`ModalSystem.product_bound`), both of shape (inputs, outputs, modes), checked
+    for overflow and underflow."""
+    b, c = modal.b.T[:, None, :], modal.c[None, :, :]
+    check_products(b, c, where=lambda i: (
+        f"pair ({modal.inputs[i[0]]}, {modal.outputs[i[1]]}), mode {i[2] + 1}"))
+    bb = np.asarray(modal.b_bound).T[:, None, :]
+    cb = np.asarray(modal.c_bound)[None, :, :]
+    return b * c, np.abs(b) * cb + bb * np.abs(c) + bb * cb
+
+
+def feasible_count(modal: ModalSystem) -> int:
+    """The number of feasible single pairs of ``modal``: ``len(screen(modal).feasible)``
+    without the verdicts' texts (every pair's sign condition at once).
+
+    Parameters
+    ----------
+    modal : ModalSystem
+
+    Returns
+    -------
+    int
+        The pairs whose products ``b_i c_i`` are all beyond their accuracy bounds
+        (:meth:`ModalSystem.product_bound`) and of one sign.
+
+    Raises
+    ------
+    ArgumentTypeError
+        If ``modal`` is not a :class:`ModalSystem`.
+    DataError
+        If a product ``b_i c_i`` overflows or underflows the double range.
+
+    See Also
+    --------
+    screen, sign_condition
+
+    References
+    ----------
+    Eqs. 30 and 31 of the paper.
+
+    Examples
+    --------
+    >>> from segrocket import derive, modal_form
+    >>> from segrocket.core._screening import feasible_count
+    >>> feasible_count(modal_form(derive(3).numeric()))
+    3
+    """
+    check_type("modal", modal, ModalSystem, " (see modal_form)")
+    products, bounds = _single_pairs(modal)
+    beyond = (np.abs(products) > bounds).all(axis=2)
+    one_sign = (products > 0).all(axis=2) | (products < 0).all(axis=2)
+    return int(np.count_nonzero(beyond & one_sign))

@@ -45,13 +45,17 @@ def _pade_delay(delay: float, sections: int
     at w h.
     """
     A1, B1, C1, D1 = _pade_section(delay / sections)
-    A, B, C, D = A1, B1, C1, D1
-    for _ in range(sections - 1):
-        A = np.block([[A, np.zeros((A.shape[0], A1.shape[1]))], [B1 @ C, A1]])
-        B = np.vstack([B, B1 @ D])
-        C = np.hstack([D1 @ C, C1])
-        D = D1 @ D
-    return A, B, C, D
+    # section j is driven by the output of sections 1..j - 1, C1 z_1 + ... + C1 z_(j-1) plus
+    # the input (D1 = 1): diagonal blocks A1, the blocks below them B1 C1, and B, C the
+    # sections' B1, C1 side by side
+    coupling = B1 @ C1
+    A = np.zeros((2 * sections, 2 * sections))
+    for j in range(sections):
+        rows = slice(2 * j, 2 * j + 2)
+        A[rows, 2 * j:2 * j + 2] = A1
+        for i in range(j):
+            A[rows, 2 * i:2 * i + 2] = coupling
+    return A, np.tile(B1, (sections, 1)), np.tile(C1, (1, sections)), D1.copy()
 
 
 def _assemble(plant: MechanicalPlant, controller: LinearController, actuator_lag: float,

@@ -409,11 +409,14 @@ def batch_last_crossing(coef: FloatArray, level: FloatArray) -> FloatArray:
 
 
 def _horner_rows(coef: FloatArray, x: FloatArray) -> FloatArray:
-    """Row p's polynomial at ``x[p]`` for every row (Horner, vectorised over rows)."""
-    acc = np.zeros(coef.shape[0])
-    for k in range(coef.shape[1]):
-        acc = acc * x + coef[:, k]
-    return acc
+    """Row p's polynomial at ``x[p]`` for every row (Horner, vectorised over rows, in
+    place: each step rounds ``acc x`` and then its sum with the coefficient)."""
+    cols = coef.T
+    acc = cols[0].copy()
+    for k in range(1, cols.shape[0]):
+        acc *= x
+        acc += cols[k]
+    return np.asarray(acc)
 
 
 _GRID = np.linspace(-1.0, 1.0, 4 * NODES)
