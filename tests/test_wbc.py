@@ -178,3 +178,20 @@ def test_invalid_plant_and_pair(vega):
         simulate(vega, "f1", "alpha1")
     with pytest.raises(segrocket.TuningError, match="sensor_delay must be"):
         close_loop(rocket_plant(vega, chain), wbc(chain), sensor_delay=-1.0)
+
+
+def test_sensor_rows_is_numpys_isclose_test():
+    """``sensor_rows`` is ``numpy.isclose`` (its documented formula |a - b| <= atol + rtol
+    |b|, equal infinities close) row by row, on near and far rows and infinities."""
+    from segrocket.wavecontrol._loop_matrices import sensor_rows
+    rng = np.random.default_rng(7)
+    found = set()
+    for trial in range(300):
+        Y = rng.normal(size=(4, 3)) * 10.0 ** rng.integers(-10, 4)
+        c = Y[trial % 4] * (1.0 + rng.choice([0.0, 1e-9, 1e-6, 1e-3]))
+        if trial % 10 == 0:
+            Y[trial % 4, 0] = c[0] = np.inf
+        expected = np.flatnonzero(np.all(np.isclose(Y, c[None, :]), axis=1))
+        np.testing.assert_array_equal(sensor_rows(Y, c), expected)
+        found.add(expected.size)
+    assert {0, 1} <= found  # no row and one row close (several: rows within atol)

@@ -194,6 +194,10 @@ def _bytes(n: float) -> str:
 def real_number(name: str, value: object, *, error: type[SegrocketError] = DataError,
                 finite: bool = True) -> float:
     """``value`` as a float: a real number, not a bool, a string or a complex number."""
+    if type(value) is float:  # the common case, without the abstract-class checks
+        if finite and not math.isfinite(value):
+            raise error(f"{name} must be finite, got {value!r}")
+        return value
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
             value = value.item()

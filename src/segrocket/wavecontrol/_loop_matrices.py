@@ -16,7 +16,16 @@ from ._controller import LinearController
 if TYPE_CHECKING:
     from ._plant import MechanicalPlant
 
-__all__ = ["_pade_delay", "_assemble"]
+__all__ = ["_pade_delay", "_assemble", "sensor_rows"]
+
+
+def sensor_rows(positions: FloatArray, c: FloatArray) -> np.ndarray:
+    """The rows of ``positions`` that read the sensor ``c``: ``numpy.isclose`` (``rtol =
+    1e-5``, ``atol = 1e-8``) in every entry, its formula written out."""
+    with np.errstate(invalid="ignore"):
+        close = ((np.abs(positions - c) <= 1e-8 + 1e-5 * np.abs(c)) & np.isfinite(c)
+                 | (positions == c))
+    return np.flatnonzero(close.all(axis=1))
 
 
 def _pade_section(h: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -141,5 +150,6 @@ def _assemble(plant: MechanicalPlant, controller: LinearController, actuator_lag
     Yz[:, iq] = plant.Y
     Vz = np.zeros((n, N))
     Vz[:, iv] = np.eye(n)
-    sensor = int(np.argmax(np.all(np.isclose(plant.Y, plant.c[None, :]), axis=1)))
+    rows = sensor_rows(plant.Y, plant.c)
+    sensor = int(rows[0]) if rows.size else 0
     return F, (x1 if open_at_sensor else fr), Yz, Vz, sensor

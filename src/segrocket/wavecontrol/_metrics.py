@@ -256,12 +256,14 @@ def _settling(t: FloatArray, y: FloatArray, finals: FloatArray, nodes: NodeValue
     ks = last[active]
     f_a, b_a = finals[active], band[active]
     # the last piece of the interval whose polynomial leaves the band (the first if none:
-    # its first node, the last knot outside, is outside)
+    # its first node, the last knot outside, is outside; the only one of a whole interval)
     coef = _fits(nodes(ks, active), pieces).reshape(ks.size, pieces, NODES)
-    leaves = _excess(coef.reshape(-1, NODES), np.repeat(f_a, pieces)).reshape(
-        ks.size, pieces) > b_a[:, None]
-    _any, piece = _last_true(leaves)
-    piece = np.where(_any, piece, 0)
+    piece = np.zeros(ks.size, dtype=int)
+    if pieces > 1:
+        leaves = _excess(coef.reshape(-1, NODES), np.repeat(f_a, pieces)).reshape(
+            ks.size, pieces) > b_a[:, None]
+        _any, last_piece = _last_true(leaves)
+        piece = np.where(_any, last_piece, 0)
     coef = coef[np.arange(ks.size), piece]
     both = batch_last_crossing(np.vstack([coef, coef]), np.concatenate([f_a + b_a, f_a - b_a]))
     x = np.fmax(both[:ks.size], both[ks.size:])

@@ -20,6 +20,7 @@ from ..core._chain import EquivalentChain
 from ..core._weights import blend_label
 from ..model._numeric import NumericRocket
 from ..model._stations import Stations, stations_of
+from ._loop_matrices import sensor_rows
 
 __all__ = ["MechanicalPlant", "chain_plant", "rocket_plant", "blend_vectors", "chain_vectors",
            "input_name", "reported_positions"]
@@ -431,7 +432,7 @@ def reported_positions(rocket: NumericRocket, chain: EquivalentChain, v: FloatAr
     names = (*rocket.outputs, *(f"x{k + 1}" for k in range(chain.n) if own))
     c = v @ C
     # the closed loop finds its sensor by the same test (close_loop)
-    same = np.flatnonzero(np.all(np.isclose(Y, c[None, :]), axis=1))
+    same = sensor_rows(Y, c)
     if same.size:
         return Y, names, names[int(same[0])]
     label = blend_label({name: float(x) for name, x in zip(rocket.outputs, v, strict=True)
