@@ -991,7 +991,16 @@ def close_loop(plant: MechanicalPlant, controller: LinearController, *,
     if second is not None:
         check_scales("the closed loop", [("servo bandwidth^2", second.bandwidth, 2)],
                      error=TuningError)
+    return _closed(plant, controller, actuator_lag, sensor_delay, pade_sections, servo,
+                   second, rate)
 
+
+def _closed(plant: MechanicalPlant, controller: LinearController, actuator_lag: float,
+            sensor_delay: float, pade_sections: int, servo: Servo | None,
+            second: Servo | None, rate: float | None) -> ClosedLoop:
+    """The :class:`ClosedLoop` of :func:`close_loop`'s checked arguments. Its ideal loop
+    (no lag, delay or servo) is built here unchecked: its scales are a subset of the
+    loop's, so the loop's checks cover it."""
     F, fr, Yz, Vz, sensor = _assemble(plant, controller, actuator_lag, sensor_delay,
                                       pade_sections, servo=second)
     N = F.shape[0]
@@ -1004,7 +1013,7 @@ def close_loop(plant: MechanicalPlant, controller: LinearController, *,
     fast = float("inf")
     poles: list[complex] = []
     if actuator_lag > 0 or sensor_delay > 0 or second is not None:
-        dc_loop = close_loop(plant, controller)
+        dc_loop = _closed(plant, controller, 0.0, 0.0, 6, None, None, None)
         if actuator_lag > 0:
             fast = 1.0 / actuator_lag
             poles.append(complex(-1.0 / actuator_lag))
