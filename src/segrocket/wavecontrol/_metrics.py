@@ -365,7 +365,7 @@ def _maximum(coef: FloatArray, sign: FloatArray) -> tuple[FloatArray, FloatArray
         den = _horner_rows(d2, x)
         step = _horner_rows(d1, x) / np.where(den == 0, -1.0, den)
         moved = np.clip(x - step, lo, hi)
-        if np.array_equal(moved, x):  # a fixed point: the remaining steps stay on it
+        if (moved == x).all():  # a fixed point: the remaining steps stay on it
             break
         x = moved
     refined = _horner_rows(c, x)
@@ -389,7 +389,7 @@ def batch_last_crossing(coef: FloatArray, level: FloatArray) -> FloatArray:
     done = ~has  # rows without a crossing, and converged ones, stay where they are
     for _ in range(64):
         f = _horner_rows(coef, x) - level
-        if not np.any(f):
+        if not f.any():
             break
         keep = ((f > 0) == (f_lo > 0)) & (f != 0)  # the root lies in [x, hi]
         lo = np.where(keep, x, lo)
