@@ -119,6 +119,31 @@ def test_loop_round_trips_to_the_same_matrices_and_response(vega, options):
     assert all(np.array_equal(a.y[k], b.y[k]) for k in a.y)
 
 
+@pytest.mark.parametrize("options", [
+    {"actuator": segrocket.Servo(30.0, 0.7, position_limit=0.1, rate_limit=2.0)},
+    {"actuator": segrocket.Servo(30.0, None)},
+    {"actuator": segrocket.Servo(30.0, 0.7), "sensor_delay": 0.002, "pade_sections": 1},
+    {"actuator": segrocket.Servo(80.0, 0.7), "sample_rate": 1000.0},
+], ids=["servo", "first-order servo", "servo+one Pade section", "sampled"])
+def test_loop_round_trips_its_actuator_delay_and_sampling(vega, options):
+    chain = segrocket.rocket_chain(vega, "delta", "alpha1")
+    loop = segrocket.close_loop(segrocket.rocket_plant(vega, chain), segrocket.wbc(chain),
+                                **options)
+    back = ClosedLoop.from_dict(_json(loop.to_dict()))
+    assert back.A.shape == loop.A.shape and np.array_equal(back.A, loop.A)
+    assert back.servo == loop.servo and back.sample_rate == loop.sample_rate
+    assert back.state_names == loop.state_names
+
+
+def test_a_malformed_servo_is_refused_by_name(vega):
+    chain = segrocket.rocket_chain(vega, "delta", "alpha1")
+    data = segrocket.close_loop(segrocket.rocket_plant(vega, chain), segrocket.wbc(chain),
+                                actuator=segrocket.Servo(30.0, 0.7)).to_dict()
+    data["servo"] = {"bandwidth": 30.0}
+    with pytest.raises(segrocket.DataError, match="ClosedLoop servo must be a mapping"):
+        ClosedLoop.from_dict(data)
+
+
 @pytest.mark.parametrize(("cls", "data", "error", "match"), [
     (NumericRocket, [1, 2], segrocket.ArgumentTypeError, "needs a mapping"),
     (NumericRocket, {"kind": "EquivalentChain"}, segrocket.DataError, "kind = 'NumericRocket'"),

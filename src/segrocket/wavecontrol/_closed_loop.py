@@ -195,9 +195,10 @@ class ClosedLoop:
         """Strict-JSON dictionary of what the loop is made of (``kind`` ``"ClosedLoop"``).
 
         The plant and the controller (their own ``to_dict()``), the
-        ``actuator_lag`` and ``sensor_delay`` [s] and the number of
-        ``pade_sections``: :meth:`from_dict` closes the same loop again, with
-        the same matrices bit for bit.
+        ``actuator_lag`` and ``sensor_delay`` [s], the number of
+        ``pade_sections``, the ``servo`` (:meth:`Servo.to_dict`, or None) and the
+        ``sample_rate`` [Hz] (or None): :meth:`from_dict` closes the same loop
+        again, with the same matrices bit for bit.
 
         Returns
         -------
@@ -217,11 +218,13 @@ class ClosedLoop:
         (True, 0.002)
         """
         n_delay = (self.n_states - 2 * self.plant.n - self.controller.order
-                   - int(self.actuator_lag > 0))
+                   - self.n_actuator_states)
         return {"kind": "ClosedLoop", "plant": self.plant.to_dict(),
                 "controller": self.controller.to_dict(), "actuator_lag": float(self.actuator_lag),
                 "sensor_delay": float(self.sensor_delay),
-                "pade_sections": max(n_delay // 2, 1), "sample_rate": self.sample_rate}
+                "pade_sections": n_delay // 2 if n_delay else 6,
+                "servo": None if self.servo is None else self.servo.to_dict(),
+                "sample_rate": self.sample_rate}
 
     @classmethod
     def from_dict(cls, data: Any) -> ClosedLoop:
@@ -259,11 +262,14 @@ class ClosedLoop:
         from .._io import check_kind, field
         kind = "ClosedLoop"
         data = check_kind(data, kind)
+        servo = _servo_from_dict(data.get("servo"))
         return close_loop(MechanicalPlant.from_dict(field(data, "plant", kind)),
                           controller_from_dict(field(data, "controller", kind)),
-                          actuator_lag=field(data, "actuator_lag", kind),
+                          actuator_lag=0.0 if servo is not None
+                          else field(data, "actuator_lag", kind),
                           sensor_delay=field(data, "sensor_delay", kind),
                           pade_sections=field(data, "pade_sections", kind),
+                          actuator=servo,
                           sample_rate=data.get("sample_rate"))
 
     def save_npz(self, path: str | Path) -> Path:
@@ -843,6 +849,17 @@ class ClosedLoop:
 #: Smallest non-zero sensor delay [s]: the Padé sections' coefficients ~ (sections /
 #: delay)^2 exceed the double range below it.
 MIN_SENSOR_DELAY = 1e-300
+
+
+def _servo_from_dict(data: Any) -> Servo | None:
+    """The servo of a :meth:`ClosedLoop.to_dict` (None when absent)."""
+    if data is None:
+        return None
+    if not isinstance(data, dict) or set(data) != {"bandwidth", "damping", "position_limit",
+                                                   "rate_limit"}:
+        raise DataError(f"ClosedLoop servo must be a mapping of bandwidth, damping, "
+                        f"position_limit and rate_limit, got {data!r:.200}")
+    return Servo(**data)
 
 
 def check_sensor_delay(sensor_delay: object) -> float:
