@@ -228,3 +228,31 @@ def test_screened_metrics_equal_a_search_of_every_interval(vega, case):
         assert resp.settling_time[name] == pytest.approx(expected_t, abs=1e-9), name
     if case.startswith("N=3"):  # the peak search was exercised (the beam's (delta, alpha1)
         assert overshooting >= 1  # overshoots by < 1e-9 %, a rounding-level peak)
+
+
+@pytest.mark.parametrize("delay", [1e-12, 1e-9, 1e-6, 1e-4, 3e-3])
+@pytest.mark.parametrize("lag", [0.0, 1e-10, 0.02])
+def test_eigenvalues_skip_the_ideal_eigenvectors_only_where_unused(delay, lag):
+    """The closed-loop eigenvalues are the same, bit for bit, as with the ideal loop's
+    eigen-decomposition always computed (the rule of ``_eigenvalues``: the ideal loop's
+    eigenvalues and the block poles when those are 1e4 times faster than every mode and
+    well separated, else the full balanced matrix's)."""
+    from segrocket.wavecontrol._propagate import balance
+    from segrocket.wavecontrol._step import _eigenvalues
+    vega = segrocket.derive(3).numeric()
+    chain = segrocket.rocket_chain(vega, "delta", "alpha1")
+    loop = segrocket.close_loop(segrocket.rocket_plant(vega, chain), segrocket.wbc(chain),
+                                sensor_delay=delay, actuator_lag=lag)
+    A0b = balance(loop.dc_loop.A)[0]
+    lam0, left, right = scipy.linalg.eig(A0b, left=True, right=True)
+    big = float(np.abs(lam0).max())
+    expected = np.asarray(scipy.linalg.eigvals(balance(loop.A)[0]))
+    if loop.fast_pole > 1e4 * big:
+        kappa = (np.linalg.norm(left, axis=0) * np.linalg.norm(right, axis=0)
+                 / np.abs(np.einsum("ij,ij->j", left.conj(), right)))
+        shift = np.abs(lam0) * kappa * big / loop.fast_pole
+        zero = np.abs(lam0) <= 1e3 * A0b.shape[0] * np.finfo(float).eps * big
+        if np.all(zero | (np.abs(lam0.real) > shift)):
+            expected = np.concatenate([lam0, np.array(loop.block_poles, dtype=complex)])
+    got = _eigenvalues(loop, A0b)
+    assert got.tobytes() == expected.tobytes()

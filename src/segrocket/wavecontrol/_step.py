@@ -629,9 +629,13 @@ def _eigenvalues(loop: ClosedLoop, A0b: FloatArray) -> np.ndarray:
     moved by at most ``|lambda| kappa / 1e4`` (``kappa`` their condition
     number; the fast blocks act like ``1 - s tau``); if every one of them is
     farther than that from the imaginary axis they are used, with the known
-    block poles. Otherwise the balanced full matrix is used.
+    block poles. Otherwise the balanced full matrix is used. The ideal loop's eigenvectors
+    are computed only when the block poles may be that fast: ``|trace| / n`` is at most the
+    largest ``|lambda|``, so block poles within ``0.5e4 |trace| / n`` are not (the half a
+    margin for the eigenvalues' rounding).
     """
-    if loop.dc_loop is not None:
+    n0 = A0b.shape[0]
+    if loop.dc_loop is not None and loop.fast_pole > 0.5e4 * abs(float(np.trace(A0b))) / n0:
         lam0, left, right = scipy.linalg.eig(A0b, left=True, right=True)
         big = float(np.abs(lam0).max())
         if loop.fast_pole > 1e4 * big:
