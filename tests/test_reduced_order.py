@@ -15,6 +15,7 @@ from segrocket import (
     NameLookupError,
     Normal,
     ParameterError,
+    Servo,
     ShapeError,
     SignConditionError,
     TuningError,
@@ -208,9 +209,23 @@ def test_truth_model_on_the_design_model_equals_the_design_loop():
     assert a.settling_time == b.settling_time
 
 
-def test_limits_are_refused_on_a_linear_truth_model():
-    with pytest.raises(TuningError, match="linear truth model"):
-        simulate(beam(4), "delta", "alpha1", plant=beam(8), saturation={"delta": 0.1})
+def test_limits_on_a_linear_truth_model_are_integrated_by_station():
+    """Limits the loop never reaches: the integrated loop around a linear truth model of
+    another size equals its exact linear response (the integrator's rtol is 1e-9); a limit
+    that acts bounds the applied gimbal."""
+    design, truth = beam(4), beam(8)
+    exact = simulate(design, "delta", "alpha1", plant=truth, actuator=Servo(40.0, 0.7),
+                     r=1e-3, t_end=2.0)
+    free = simulate(design, "delta", "alpha1", plant=truth, r=1e-3, t_end=2.0,
+                    actuator=Servo(40.0, 0.7, position_limit=1.0, rate_limit=100.0))
+    assert free.plant == "linear, saturated"
+    for name in truth.outputs:
+        y = np.interp(exact.t, free.t, free.y[name])
+        np.testing.assert_allclose(y, exact.y[name], atol=1e-6 * 1e-3)
+    clipped = simulate(design, "delta", "alpha1", plant=truth, r=1e-3, t_end=2.0,
+                       actuator=Servo(40.0, 0.7, position_limit=1e-4))
+    assert clipped.actuator_peaks["delta"] <= 1e-4 * (1 + 1e-12)
+    assert exact.actuator_peaks["delta"] > 2e-4
 
 
 def test_design_converges_on_the_finer_truth_model():

@@ -458,3 +458,25 @@ def test_nonlinear_plant_under_the_digital_controller(parts):
     fr = nl.actuators["f_r"]
     step = (nl.t.size - 1) // 200
     assert all(np.ptp(fr[k * step:(k + 1) * step]) == 0 for k in range(200))
+
+
+@pytest.mark.slow
+def test_a_slow_creep_cut_short_is_not_at_rest():
+    """A soft WBC tuning of the 30 m vehicle at 100 Hz creeps toward its final value with a
+    ~20 s time constant after a fast transient: cut at 54 s, its velocities have decayed
+    to 1e-3 of their peak but its slowest mode has not (exp(-sigma t) > 1e-3), so the
+    response is not at rest (and the final values are not checked against its end);
+    at the default duration (10 time constants) it is, and they agree."""
+    from segrocket import Servo, beam_parameters, rocket_matrices
+    beam = {"length": 30.0, "mass": 1.5e5, "EI": 6e8, "thrust": 2.3e6}
+    design = rocket_matrices(10, {**beam_parameters(10, **beam), "zeta": 0.005})
+    truth = rocket_matrices(20, {**beam_parameters(20, **beam), "zeta": 0.005})
+    chain = rocket_chain(design, "delta", "alpha1", modes=2)
+    loop = close_loop(rocket_plant(truth, chain), wbc(chain, omega=1.09787, k0=0.0965967),
+                      actuator=Servo(50.0, 0.7), sample_rate=100.0)
+    short = step_response(loop, t_end=54.0)
+    assert short.stable and not short.at_rest
+    full = step_response(loop)
+    assert full.at_rest
+    for name in truth.outputs:
+        assert abs(full.y[name][-1] - full.final[name]) < 1e-3 * abs(full.final[name])

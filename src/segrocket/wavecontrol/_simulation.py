@@ -157,7 +157,9 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         The truth model to close the loop around, default the linear ``rocket``. A linear
         model of the same vehicle with any number of segments (or damping, or other
         numbers): the design's actuator and sensor move to it by station (see
-        :func:`rocket_plant`), and the response is exact as for the design model. Or a
+        :func:`rocket_plant`), and the response is exact as for the design model (with
+        limits it is integrated as the design model is: a fine model's fast modes make
+        that slow, see the work bound under ``t_end``). Or a
         nonlinear plant: the
         Kane rocket (:func:`derive_nonlinear`, ``.numeric(params)``) or any description's
         :meth:`Multibody.nonlinear` (slosh masses, trees of bodies, torques). Its
@@ -292,11 +294,6 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     chain = rocket_chain(rocket, input, output, modes=modes, max_frequency=max_frequency)
     controller = wbc(chain, omega=omega, k0=k0)
     linear_truth = isinstance(plant, NumericRocket)
-    if linear_truth and (saturation is not None or rate_limit is not None or (
-            actuator is not None and (actuator.position_limit or actuator.rate_limit))):
-        raise TuningError("saturation and rate_limit (and a Servo's limits) are simulated on "
-                          "a nonlinear plant or on the design model; a linear truth model of "
-                          "another size takes the exact linear response only")
     loop = close_loop(rocket_plant(plant if isinstance(plant, NumericRocket) else rocket,
                                    chain), controller, actuator_lag=actuator_lag,
                       sensor_delay=sensor_delay, actuator=actuator, sample_rate=sample_rate)
@@ -322,7 +319,10 @@ def simulate(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
     duration = default_duration(loop) if t_end is None else positive_number(
         "t_end", t_end, error=TuningError, unit="s")
     _check_work(loop, duration)
-    assert not isinstance(plant, NumericRocket)  # a linear truth model returned above
+    if isinstance(plant, NumericRocket):
+        # a linear truth model with limits: integrated as the linear plant it is, read and
+        # driven by station (the loop above was closed around it)
+        rocket, plant = plant, None
     if isinstance(plant, NonlinearMultibody) and plant.coordinates != rocket.coordinates:
         # another model of the vehicle: the loop reads and drives it by station, through
         # the names and rows of its own linear model

@@ -459,7 +459,10 @@ def _finish(loop: ClosedLoop, r: float, an: _Analysis, t: FloatArray, unit: Floa
             settle[name], over[name] = np.inf, np.nan
     peak = np.abs(V).max()
     residual = float(np.abs(V[:, -1]).max() / peak) if peak > 0 else 0.0
-    at_rest = an.stable and residual < 1e-3
+    # at rest: the velocities decayed and so did the slowest mode (a slow creep after a
+    # fast transient has small velocities long before its offset is gone)
+    sigma = -float(an.others.real.max()) if an.others.size else math.inf
+    at_rest = an.stable and residual < 1e-3 and sigma * float(t[-1]) > _REST_DECAYS
     if at_rest:
         end_error = float(np.abs(unit[:, -1] - finals).max())
         if end_error > 1e-3:
@@ -545,6 +548,11 @@ def _unresolved(run: ClosedLoop, an: _Analysis, resolved: float, t_end: float) -
     return (f"the {fast.count} modes faster than {resolved:.4g} rad/s (not resolved by the "
             f"samples) reach {share[:, 0].max():.3g} of the final value at t = 0 and "
             f"{share[:, 1].max():.3g} at t_end (bound)")
+
+
+#: A response is at rest when its slowest mode has decayed by exp(-this) = 1e-3 (and its
+#: velocities to 1e-3 of their peak).
+_REST_DECAYS = math.log(1e3)
 
 
 @dataclass(frozen=True)
