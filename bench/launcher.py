@@ -1,36 +1,61 @@
-"""The launcher study: WBC on the 30 m vehicle at N = 10, 20, 40, 80 segments.
+"""The launcher study: WBC, PD and LQG on the 30 m vehicle at N = 10, 20, 40, 80 segments.
 
 The vehicle is ``beam_parameters(N, length=30, mass=1.5e5, EI=6e8, thrust=2.3e6)`` with
-modal damping ``zeta = 0.005``, the pair (delta, alpha1) and a first-order actuator lag
-(``--lag``, default 0: ideal). For each N:
+modal damping ``zeta = 0.005`` and the pair (delta, alpha1). The study:
 
-* the paper's tuning on the full chain: omega, settling time of the slowest attitude and
-  the margins (gain, phase, delay) of the loop around the same model;
-* ``tune_wbc(..., modes=2)``: the design on the rigid mode and two elastic modes, tuned
-  on the margins (``--gain-margin``, ``--phase-margin``, ``--delay-margin``) of the loop
-  around the model itself: omega, k0, settling and margins, and the time the search took;
+1. **The paper's rule** (full chain, ``omega = sqrt(k1/m1)``, ``k0 = k1``, ideal actuator):
+   omega, settling time of the slowest attitude and the margins of the loop, per N.
+2. **Tuned on margins, ideal actuator** (``tune_wbc(..., modes=2)``, gain margin >= 2,
+   phase margin >= 30 deg): omega, k0, settling and margins per N, and their change
+   between consecutive N.
+3. **The launcher's actuators**: a 50 rad/s, 0.7 gimbal servo with |delta| <= 0.1 rad and
+   |delta'| <= 0.5 rad/s, a digital controller at 100 Hz (zero-order hold, one sample of
+   delay): the tuned WBC, PD and LQG (``tuning_frontier``, ``modes=2``) for gain margin
+   >= ``--gain-margin`` (2), phase margin >= 30 deg and delay margin >= 10 ms, per N:
+   settling, overshoot, margins, peak gimbal and rate per unit step; where a family meets
+   no design, the best margins it reached. The same at gain margin >= 1.5 (where WBC has
+   designs).
+4. **Flown**: the N = 10 WBC design (gain margin >= 1.5) flown by ``simulate`` with the
+   servo's limits at 100 Hz on the design model and on the nonlinear N = 10 rocket (Kane's
+   equations with joint dashpots that damp its first elastic mode by zeta; both
+   integrated), and on the N = 80 model (the exact sampled linear response: too stiff to
+   integrate, and the limits act only where its peaks reach them), for a 0.05 rad step:
+   stable, settling, peak gimbal and rate.
+5. **The frontier** at N = 10 (gain margin >= 1.5, phase margin >= 30 deg): settling against
+   the required delay margin, 0 to 100 ms, for the three families.
 
-then the design on N = 10 flown on the N = 80 model (stable? settling against the design
-model's); then, with a second-order gimbal servo (``--servo``, default 50 rad/s and damping
-0.7) and, with ``--sample-rate``, digital control, the tuned WBC against the PD and LQG
-baselines designed on the same reduced model (``tuning_frontier``: settling, overshoot,
-margins, peak gimbal and rate per N; ``--servo 0`` skips it). Prints Markdown tables and
-the command that produced them.
+Prints Markdown tables and the command. ``--write PATH`` writes every number as JSON (the
+docs' launcher page and notebook 07 read ``notebooks/data/launcher_study.json``),
+``--figure PATH`` the frontier figure (``docs/images/launcher_frontier.png``).
 
-    python bench/launcher.py [--segments 10,20,40,80] [--lag 0.0] [--servo 50,0.7]
-                             [--sample-rate 100]
+    python bench/launcher.py [--segments 10,20,40,80]
+                             [--write notebooks/data/launcher_study.json]
+                             [--figure docs/images/launcher_frontier.png]
 """
 
 import argparse
+import datetime
 import itertools
+import json
 import math
+import os
+import platform
+import subprocess
 import sys
 import time
+from pathlib import Path
 
 import segrocket
 
 BEAM = {"length": 30.0, "mass": 1.5e5, "EI": 6e8, "thrust": 2.3e6}
 ZETA = 0.005
+SERVO = {"bandwidth": 50.0, "damping": 0.7, "position_limit": 0.1, "rate_limit": 0.5}
+SAMPLE_RATE = 100.0
+PHASE_MARGIN = 30.0
+DELAY_MARGIN = 0.010
+RELAXED_GAIN_MARGIN = 1.5
+STEP = 0.05
+FRONTIER_DELAYS = (0.0, 0.01, 0.02, 0.05, 0.1)
 
 
 def vehicle(n):
@@ -38,142 +63,226 @@ def vehicle(n):
     return segrocket.rocket_matrices(n, {**segrocket.beam_parameters(n, **BEAM), "zeta": ZETA})
 
 
-def slowest(response, rocket):
-    return max(response.settling_time[name] for name in rocket.outputs)
+def dashpots(n):
+    """The n-segment vehicle's parameters with joint dashpots ``c = 2 zeta k / w1``
+    (stiffness-proportional damping: the first elastic mode damped by ``zeta``, mode i by
+    about ``zeta w_i / w1``): the nonlinear model takes dashpots, not modal ratios."""
+    params = segrocket.beam_parameters(n, **BEAM)
+    w1 = math.sqrt(segrocket.modal_form(vehicle(n)).eigenvalues[1])
+    return {**params, "c": 2.0 * ZETA * params["k"] / w1}
+
+
+def slowest(response, outputs):
+    return max(response.settling_time[name] for name in outputs)
+
+
+def number(x):
+    """A JSON number, or None for inf / nan."""
+    return float(x) if math.isfinite(x) else None
+
+
+def margins_of(m):
+    return {key: number(abs(m[key])) for key in ("gain_margin", "phase_margin", "delay_margin")}
+
+
+def paper_rule(rocket):
+    chain = segrocket.rocket_chain(rocket, "delta", "alpha1")
+    loop = segrocket.close_loop(segrocket.rocket_plant(rocket, chain), segrocket.wbc(chain))
+    response = segrocket.step_response(loop)
+    try:
+        margins, error = margins_of(loop.margins()), None
+    except segrocket.SegrocketError as exc:
+        margins, error = None, type(exc).__name__
+    return {"N": rocket.n_segments, "omega": float(loop.controller.omega),
+            "settling": number(slowest(response, rocket.outputs)),
+            "stable": bool(response.stable), "margins": margins, "error": error}
+
+
+def tuned_ideal(rocket, gain_margin):
+    start = time.perf_counter()
+    design = segrocket.tune_wbc(rocket, "delta", "alpha1", modes=2, gain_margin=gain_margin,
+                                phase_margin=PHASE_MARGIN)
+    return {"N": rocket.n_segments, "omega": float(design.omega), "k0": float(design.k0),
+            "settling": float(design.settling_time), "margins": margins_of(design.margins),
+            "tunings": int(design.evaluations), "search_s": time.perf_counter() - start}
+
+
+def comparison(rocket, servo, gain_margin, delays):
+    """One tuning_frontier of the three families: its rows, one per family and delay."""
+    front = segrocket.tuning_frontier(rocket, "delta", "alpha1", modes=2, actuator=servo,
+                                      sample_rate=SAMPLE_RATE, delay_margins=list(delays),
+                                      gain_margin=gain_margin, phase_margin=PHASE_MARGIN)
+    rows = []
+    for family in front.families:
+        for j, need in enumerate(front.delay_margins):
+            m = {key: getattr(front, key)[family][j]
+                 for key in ("gain_margin", "phase_margin", "delay_margin")}
+            ok = bool(front.feasible[family][j])
+            rows.append({
+                "N": rocket.n_segments, "family": family, "required_delay_margin": float(need),
+                "feasible": ok, "stable_found": max(m.values()) > 0,
+                "settling": number(front.settling_time[family][j]) if ok else None,
+                "overshoot": number(front.overshoot[family][j]) if ok else None,
+                "margins": margins_of(m),
+                "peak_gimbal": number(front.peak_actuator[family][j]) if ok else None,
+                "peak_rate": number(front.peak_rate[family][j]) if ok else None})
+    return front, rows
+
+
+def flown(design_model, controller, truth, servo, label):
+    """The design flown on ``truth``: integrated with the servo's limits on the design model
+    and a nonlinear plant; the exact sampled linear response on a fine linear model (too
+    stiff to integrate; the limits act only if its peaks reach them, reported)."""
+    limited = not isinstance(truth, segrocket.NumericRocket) or truth is design_model
+    actuator = servo if limited else segrocket.Servo(servo.bandwidth, servo.damping)
+    response = segrocket.simulate(design_model, "delta", "alpha1", omega=controller.omega,
+                                  k0=controller.k0, modes=2, plant=truth, actuator=actuator,
+                                  sample_rate=SAMPLE_RATE, r=STEP)
+    outputs = [name for name in response.settling_time if name.startswith("alpha")]
+    return {"truth": label, "limits": "integrated" if limited else "linear",
+            "stable": bool(response.stable), "settling": number(slowest(response, outputs)),
+            "peak_gimbal": float(response.actuator_peaks["delta"]),
+            "peak_rate": float(response.actuator_peak_rates["delta"])}
 
 
 def row(cells):
-    return "| " + " | ".join(cells) + " |"
+    return "| " + " | ".join(str(c) for c in cells) + " |"
 
 
-def paper_tuning(rocket, lag):
-    chain = segrocket.rocket_chain(rocket, "delta", "alpha1")
-    loop = segrocket.close_loop(segrocket.rocket_plant(rocket, chain), segrocket.wbc(chain),
-                                actuator_lag=lag)
-    response = segrocket.step_response(loop)
+def fmt(x, spec=".4g"):
+    return "-" if x is None else format(x, spec)
+
+
+def margin_cells(m, prefix=""):
+    if m is None:
+        return ["-"] * 3
+    return [prefix + fmt(m["gain_margin"], ".3g"), prefix + fmt(m["phase_margin"], ".3g"),
+            prefix + fmt(None if m["delay_margin"] is None else 1e3 * m["delay_margin"],
+                         ".3g")]
+
+
+def comparison_table(rows):
+    lines = [row(["N", "controller", "settling [s]", "overshoot [%]", "gain margin",
+                  "phase margin [deg]", "delay margin [ms]", "peak gimbal [rad/rad]",
+                  "peak rate [1/s per rad]"]), row(["---"] * 9)]
+    for r in rows:
+        if r["feasible"]:
+            cells = [fmt(r["settling"]), fmt(r["overshoot"], ".3g"), *margin_cells(r["margins"]),
+                     fmt(r["peak_gimbal"], ".3g"), fmt(r["peak_rate"], ".3g")]
+        elif r["stable_found"]:
+            cells = ["infeasible", "-", *margin_cells(r["margins"], "best "), "-", "-"]
+        else:
+            cells = ["no stable loop", "-", "-", "-", "-", "-", "-"]
+        lines.append(row([r["N"], r["family"].upper(), *cells]))
+    return "\n".join(lines)
+
+
+def tables(record):
+    """The study's Markdown tables, from its record (the docs page renders the same)."""
+    out = ["The paper's rule (full chain, omega = sqrt(k1/m1), k0 = k1, ideal actuator):", "",
+           row(["N", "omega [rad/s]", "settling [s]", "stable", "gain margin",
+                "phase margin [deg]", "delay margin [ms]"]), row(["---"] * 7)]
+    for r in record["paper_rule"]:
+        cells = margin_cells(r["margins"]) if r["margins"] else [r["error"]] * 3
+        out.append(row([r["N"], fmt(r["omega"]), fmt(r["settling"], ".3f"), r["stable"],
+                        *cells]))
+    req = record["requirements"]
+    out += ["", (f"Tuned on margins (tune_wbc, modes=2, ideal actuator; gain margin >= "
+                f"{req['gain_margin']:g}, phase margin >= {req['phase_margin']:g} deg):"), "",
+            row(["N", "omega [rad/s]", "k0", "settling [s]", "gain margin",
+                 "phase margin [deg]", "delay margin [ms]", "tunings"]), row(["---"] * 8)]
+    for r in record["tuned_ideal"]:
+        out.append(row([r["N"], fmt(r["omega"], ".5g"), fmt(r["k0"], ".5g"),
+                        fmt(r["settling"]), *margin_cells(r["margins"]), r["tunings"]]))
+    out += ["", "Change of the tuned design between consecutive N:", "",
+            row(["N", "omega change [%]", "settling change [%]"]), row(["---"] * 3)]
+    for a, b in itertools.pairwise(record["tuned_ideal"]):
+        out.append(row([f"{a['N']} -> {b['N']}", f"{100 * (b['omega'] / a['omega'] - 1):+.2f}",
+                        f"{100 * (b['settling'] / a['settling'] - 1):+.2f}"]))
+    for key, gm in (("launcher", req["gain_margin"]), ("launcher_relaxed",
+                                                         req["relaxed_gain_margin"])):
+        out += ["", (f"The launcher's actuators (servo {SERVO['bandwidth']:g} rad/s, damping "
+                    f"{SERVO['damping']:g}, {SAMPLE_RATE:g} Hz; gain margin >= {gm:g}, phase "
+                    f"margin >= {req['phase_margin']:g} deg, delay margin >= "
+                    f"{1e3 * req['delay_margin']:g} ms):"), "", comparison_table(record[key])]
+    out += ["", (f"The N = 10 WBC design (gain margin >= {req['relaxed_gain_margin']:g}) flown "
+                f"with the servo's limits at {SAMPLE_RATE:g} Hz, a {STEP:g} rad step:"), "",
+            row(["truth model", "limits", "stable", "settling [s]", "peak gimbal [rad]",
+                 "peak rate [rad/s]"]), row(["---"] * 6)]
+    for r in record["flown"]:
+        out.append(row([r["truth"], r["limits"], r["stable"], fmt(r["settling"]),
+                        fmt(r["peak_gimbal"], ".3g"), fmt(r["peak_rate"], ".3g")]))
+    out += ["", (f"The frontier at N = 10 (gain margin >= {req['relaxed_gain_margin']:g}, phase "
+                f"margin >= {req['phase_margin']:g} deg):"), "",
+            comparison_table(record["frontier"])]
+    return "\n".join(out)
+
+
+def revision():
+    """The git revision of this tree, ``+changes`` when its sources differ from it."""
+    here = Path(__file__).parent
     try:
-        m = loop.margins()
-    except segrocket.SegrocketError as exc:
-        m = {"error": type(exc).__name__}
-    return loop.controller.omega, slowest(response, rocket), response.stable, m
-
-
-def margin_cells(m):
-    if "error" in m:
-        return [m["error"]] * 3
-    return [f"{m['gain_margin']:.3g}", f"{m['phase_margin']:.3g}",
-            f"{1e3 * m['delay_margin']:.3g}"]
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, check=True, cwd=here).stdout.strip()
+        changed = subprocess.run(["git", "status", "--porcelain", "--", "src", "bench"],
+                                 capture_output=True, text=True, check=True, cwd=here).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+changes" if changed.strip() else "")
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--segments", default="10,20,40,80")
-    parser.add_argument("--lag", type=float, default=0.0, help="actuator time constant [s]")
     parser.add_argument("--gain-margin", type=float, default=2.0)
-    parser.add_argument("--phase-margin", type=float, default=30.0)
-    parser.add_argument("--delay-margin", type=float, default=0.0)
-    parser.add_argument("--servo", default="50,0.7",
-                        help="bandwidth [rad/s],damping of the gimbal servo of the WBC / PD / "
-                             "LQG comparison (0: skip it)")
-    parser.add_argument("--sample-rate", type=float, default=0.0,
-                        help="[Hz] digital control in the WBC / PD / LQG comparison "
-                             "(0: continuous)")
+    parser.add_argument("--write", type=Path, help="write the numbers as JSON here")
+    parser.add_argument("--figure", type=Path, help="write the frontier figure (PNG) here")
     args = parser.parse_args(argv)
     sizes = [int(n) for n in args.segments.split(",")]
-    print("command: python bench/launcher.py " + " ".join(sys.argv[1:] if argv is None
-                                                           else argv))
-    print(f"segrocket {segrocket.__version__}; 30 m vehicle, zeta = {ZETA}, pair (delta, "
-          f"alpha1), actuator lag {args.lag:g} s\n")
-    print("The paper's tuning (full chain, omega = sqrt(k1/m1), k0 = k1):\n")
-    print(row(["N", "omega [rad/s]", "settling [s]", "stable", "gain margin",
-               "phase margin [deg]", "delay margin [ms]"]))
-    print(row(["---"] * 7))
+    command = "python bench/launcher.py " + " ".join(sys.argv[1:] if argv is None else argv)
+    start = time.perf_counter()
     models = {n: vehicle(n) for n in sizes}
-    for n, rocket in models.items():
-        omega, settle, stable, m = paper_tuning(rocket, args.lag)
-        print(row([str(n), f"{omega:.4g}", f"{settle:.3f}", str(stable), *margin_cells(m)]))
-    print(f"\nTuned on margins (tune_wbc, modes=2; gain margin >= {args.gain_margin:g}, phase "
-          f"margin >= {args.phase_margin:g} deg, delay margin >= "
-          f"{1e3 * args.delay_margin:g} ms):\n")
-    print(row(["N", "omega [rad/s]", "k0", "settling [s]", "gain margin",
-               "phase margin [deg]", "delay margin [ms]", "tunings", "search [s]"]))
-    print(row(["---"] * 9))
-    designs = {}
-    for n, rocket in models.items():
-        start = time.perf_counter()
-        try:
-            design = segrocket.tune_wbc(rocket, "delta", "alpha1", modes=2,
-                                        actuator=args.lag or None,
-                                        gain_margin=args.gain_margin,
-                                        phase_margin=args.phase_margin,
-                                        delay_margin=args.delay_margin)
-        except segrocket.TuningError as exc:
-            print(row([str(n), f"refused: {exc}"] + [""] * 7))
-            continue
-        took = time.perf_counter() - start
-        designs[n] = design
-        print(row([str(n), f"{design.omega:.5g}", f"{design.k0:.5g}",
-                   f"{design.settling_time:.4f}", *margin_cells(design.margins),
-                   str(design.evaluations), f"{took:.1f}"]))
-    pairs = [(a, b) for a, b in itertools.pairwise(sizes) if a in designs and b in designs]
-    if pairs:
-        print("\nChange of the tuned design between consecutive N:\n")
-        print(row(["N", "omega change [%]", "settling change [%]"]))
-        print(row(["---"] * 3))
-        for a, b in pairs:
-            da = 100 * (designs[b].omega / designs[a].omega - 1)
-            ds = 100 * (designs[b].settling_time / designs[a].settling_time - 1)
-            print(row([f"{a} -> {b}", f"{da:+.2f}", f"{ds:+.2f}"]))
+    servo = segrocket.Servo(**SERVO)
+    record = {
+        "segrocket": segrocket.__version__, "python": platform.python_version(),
+        "command": command.strip(), "date": datetime.date.today().isoformat(),
+        "revision": revision(), "load_average": round(os.getloadavg()[0], 2),
+        "requirements": {"gain_margin": args.gain_margin, "phase_margin": PHASE_MARGIN,
+                         "delay_margin": DELAY_MARGIN,
+                         "relaxed_gain_margin": RELAXED_GAIN_MARGIN},
+        "servo": SERVO, "sample_rate": SAMPLE_RATE, "zeta": ZETA, "beam": BEAM,
+        "paper_rule": [paper_rule(r) for r in models.values()],
+        "tuned_ideal": [tuned_ideal(r, args.gain_margin) for r in models.values()],
+        "launcher": [], "launcher_relaxed": []}
+    for rocket in models.values():
+        record["launcher"] += comparison(rocket, servo, args.gain_margin, [DELAY_MARGIN])[1]
+        record["launcher_relaxed"] += comparison(rocket, servo, RELAXED_GAIN_MARGIN,
+                                                 [DELAY_MARGIN])[1]
     small, big = min(sizes), max(sizes)
-    if small in designs and small != big:
-        design = designs[small]
-        flown = segrocket.simulate(models[small], "delta", "alpha1", omega=design.omega,
-                                   k0=design.k0, modes=2, plant=models[big],
-                                   actuator_lag=args.lag)
-        own = design.settling_time
-        settle = slowest(flown, models[big])
-        change = 100 * (settle / own - 1) if math.isfinite(settle) else math.inf
-        print(f"\nThe N = {small} design flown on the N = {big} model: stable "
-              f"{flown.stable}, slowest attitude settles in {settle:.4f} s "
-              f"({change:+.2f} % against the design model's {own:.4f} s).")
-
-    if args.servo.strip() != "0":
-        bandwidth, damping = (float(x) for x in args.servo.split(","))
-        baselines(models, segrocket.Servo(bandwidth, damping), args)
-
-
-def baselines(models, servo, args):
-    """Tuned WBC, PD and LQG (modes=2) with the servo, per N: one tuning_frontier point."""
-    rate = args.sample_rate or None
-    sampled = f", sampled at {rate:g} Hz" if rate else ""
-    print(f"\nTuned WBC vs PD vs LQG (tuning_frontier, modes=2, {servo.describe()}{sampled}; gain "
-          f"margin >= {args.gain_margin:g}, phase margin >= {args.phase_margin:g} deg, delay "
-          f"margin >= {1e3 * args.delay_margin:g} ms; peak gimbal and rate per rad of "
-          f"step; infeasible: the best margins reached):\n")
-    print(row(["N", "controller", "settling [s]", "overshoot [%]", "gain margin",
-               "phase margin [deg]", "delay margin [ms]", "peak gimbal [rad/rad]",
-               "peak rate [1/s]", "search, all three [s]"]))
-    print(row(["---"] * 10))
-    for n, rocket in models.items():
-        start = time.perf_counter()
-        front = segrocket.tuning_frontier(rocket, "delta", "alpha1", modes=2, actuator=servo,
-                                          sample_rate=rate, delay_margins=[args.delay_margin],
-                                          gain_margin=args.gain_margin,
-                                          phase_margin=args.phase_margin)
-        took = time.perf_counter() - start
-        for family in front.families:
-            m = {key: getattr(front, key)[family][0]
-                 for key in ("gain_margin", "phase_margin", "delay_margin")}
-            if front.feasible[family][0]:
-                cells = [f"{front.settling_time[family][0]:.4f}",
-                         f"{front.overshoot[family][0]:.3g}", *margin_cells(m),
-                         f"{front.peak_actuator[family][0]:.3g}",
-                         f"{front.peak_rate[family][0]:.3g}"]
-            elif max(m.values()) > 0:
-                cells = ["infeasible", "", *(f"best {c}" for c in margin_cells(m)), "", ""]
-            else:
-                cells = ["infeasible", "", "no stable loop", "", "", "", ""]
-            print(row([str(n), family.upper(), *cells, f"{took:.1f}" if family == "wbc" else ""]))
+    design = segrocket.tune_wbc(models[small], "delta", "alpha1", modes=2, actuator=servo,
+                                sample_rate=SAMPLE_RATE, gain_margin=RELAXED_GAIN_MARGIN,
+                                phase_margin=PHASE_MARGIN, delay_margin=DELAY_MARGIN)
+    nonlinear = segrocket.derive_nonlinear(small).numeric(dashpots(small))
+    record["flown"] = [flown(models[small], design.controller, models[small], servo,
+                             f"N = {small} (the design model)"),
+                       flown(models[small], design.controller, models[big], servo,
+                             f"N = {big}"),
+                       flown(models[small], design.controller, nonlinear, servo,
+                             f"nonlinear N = {small}, joint dashpots")]
+    front, record["frontier"] = comparison(models[small], servo, RELAXED_GAIN_MARGIN,
+                                           FRONTIER_DELAYS)
+    record["seconds"] = round(time.perf_counter() - start, 1)
+    print(f"command: {record['command']}\nsegrocket {record['segrocket']}, revision "
+          f"{record['revision']}, {record['date']}, {record['seconds']} s\n")
+    print(tables(record))
+    if args.write:
+        args.write.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+    if args.figure:
+        import matplotlib
+        matplotlib.use("Agg")
+        from segrocket.plotting import plot_tuning_frontier
+        fig = plot_tuning_frontier(front)
+        fig.savefig(args.figure, dpi=110, bbox_inches="tight")
 
 
 if __name__ == "__main__":
