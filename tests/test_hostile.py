@@ -613,3 +613,11 @@ def test_fuzz_controller_and_loop(chain, plant, omega, k0, lag, delay):
         _finite(sr.close_loop(plant, controller, actuator_lag=lag, sensor_delay=delay))
     except SegrocketError:
         pass
+
+
+def test_a_subnormal_eigenvalue_is_refused_not_nan():
+    """Hypothesis found it: eigenvalues (5e-324, 0.5) make the springs' data w / lambda
+    overflow; the chain is refused by name instead of a NaN warning inside the solver."""
+    with pytest.raises(sr.IllConditionedError, match="w_i / lambda_i overflow"):
+        sr.equivalent_chain(np.array([5e-324, 0.5]), np.array([1.0, 1.0]),
+                            np.array([1e-300, 1e-300]), method="rkpw", allow_sign_flip=True)

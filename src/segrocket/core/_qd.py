@@ -88,6 +88,11 @@ def solve_spectra(lam: FloatArray, w: FloatArray, method: str,
             dual_w = lam[1:] * w[1:]
         else:
             dual_w = w / lam
+    if not np.all(np.isfinite(dual_w)):
+        raise IllConditionedError(
+            f"equivalent_chain: the springs' data w_i / lambda_i overflow (smallest "
+            f"eigenvalue {nodes[0] * scale:.3g}, largest "
+            f"{lam[-1] * scale:.3g}): the chain is not representable in double precision")
     dual = solve_scaled(nodes, dual_w, method) if nodes.shape[0] > 1 else None
     return Spectra(lam, w, scale, primal, dual, dual_w)
 
