@@ -305,6 +305,15 @@ def _search_family(make: Callable[[float, float], LinearController], chain: Equi
     weakest = {"gain_margin": gm, "phase_margin": pm, "delay_margin": float(delays.min())}
     cache: dict[tuple[float, float], _Trial] = {}
     checked: dict[tuple[float, float], _Trial] = {}
+    kept: dict[tuple[float, float], _Trial] = {}
+
+    def chosen(t: _Trial) -> _Trial:
+        """The chosen tuning evaluated again on the truth model, with its response."""
+        key = (t.rho, t.kappa)
+        if key not in kept:
+            kept[key] = _evaluate(t.rho, t.kappa, chain, None, full, actuator, weakest,
+                                  attitudes, make, keep=True)
+        return kept[key]
 
     def base(a: float, b: float) -> _Trial:
         key = (round(a, 9), round(b, 9))
@@ -330,7 +339,7 @@ def _search_family(make: Callable[[float, float], LinearController], chain: Equi
             out.append((None, best_margins(list(cache.values()))))
             continue
         if surrogate is None:
-            out.append(ranked[0])
+            out.append(chosen(ranked[0]))
             continue
         def on_truth(t: _Trial) -> _Trial:
             key = (t.rho, t.kappa)
@@ -343,7 +352,7 @@ def _search_family(make: Callable[[float, float], LinearController], chain: Equi
             return meets(t, need)
 
         passed, verified = verify(ranked, on_truth, ok)
-        out.append(passed if passed is not None else (None, best_margins(verified)))
+        out.append(chosen(passed) if passed is not None else (None, best_margins(verified)))
     return out
 
 

@@ -286,6 +286,8 @@ def tune_wbc(rocket: NumericRocket, input: BlendSpec, output: BlendSpec, *,
         if passed is None:
             raise _refusal(checked, _infeasible(checked, need, False, verified=True))
         best = passed
+    best = _evaluate(best.rho, best.kappa, chain, rule, full, (lag, servo, rate), need,
+                     attitudes, keep=True)
     assert best.loop is not None and best.response is not None and best.margins is not None
     assert isinstance(best.loop.controller, WBCController)
     return WBCDesign(best.loop.controller, chain, best.loop, best.response, best.margins,
@@ -375,11 +377,15 @@ def _surrogate(plant: MechanicalPlant, truth: NumericRocket, cutoff: float
 def _evaluate(rho: float, kappa: float, chain: EquivalentChain, rule: WBCController | None,
               plant: MechanicalPlant, actuator: tuple[float, Servo | None, float | None],
               need: Mapping[str, float], attitudes: list[str],
-              make: Callable[[float, float], LinearController] | None = None) -> _Trial:
+              make: Callable[[float, float], LinearController] | None = None, *,
+              keep: bool = False) -> _Trial:
     """One tuning: stability, then margins, then (when they are met) the step response.
 
     ``make(rho, kappa)`` builds another controller than the WBC tuning (the baselines of
-    :func:`segrocket.tuning_frontier`)."""
+    :func:`segrocket.tuning_frontier`). The response is kept only with ``keep`` (a
+    search visits hundreds of tunings; on a fine model each response holds megabytes),
+    and the loop likewise: the result's tuning is evaluated again with them, to the same
+    bits."""
     t = _Trial(rho, kappa)
     try:
         if make is not None:
@@ -392,7 +398,7 @@ def _evaluate(rho: float, kappa: float, chain: EquivalentChain, rule: WBCControl
         if not analyse(loop, 1.0).stable:
             return t
         t.margins = loop.margins()
-        t.loop = loop
+        t.loop = loop if keep else None
         if not (t.margins["gain_margin"] >= need["gain_margin"]
                 and abs(t.margins["phase_margin"]) >= need["phase_margin"]
                 and t.margins["delay_margin"] >= need["delay_margin"]):
@@ -402,7 +408,7 @@ def _evaluate(rho: float, kappa: float, chain: EquivalentChain, rule: WBCControl
         return t          # a tuning out of the double range, or margins unresolved
     if not response.at_rest:
         return t
-    t.response = response
+    t.response = response if keep else None
     t.settling = max(response.settling_time[name] for name in attitudes)
     t.feasible = math.isfinite(t.settling)
     return t
