@@ -19,8 +19,8 @@ modal damping ``zeta = 0.005`` and the pair (delta, alpha1). The study:
    servo's limits at 100 Hz on the design model and on the nonlinear N = 10 rocket (Kane's
    equations with joint dashpots that damp its first elastic mode by zeta; both
    integrated), and on the N = 80 model (the exact sampled linear response: too stiff to
-   integrate, and the limits act only where its peaks reach them), for a 0.05 rad step:
-   stable, settling, peak gimbal and rate.
+   integrate, and the limits act only where its peaks reach them; over four design settling
+   times, its samples bounded), for a 0.05 rad step: stable, settling, peak gimbal and rate.
 5. **The frontier** at N = 10 (gain margin >= 1.5, phase margin >= 30 deg): settling against
    the required delay margin, 0 to 100 ms, for the three families.
 
@@ -129,7 +129,7 @@ def comparison(rocket, servo, gain_margin, delays):
     return front, rows
 
 
-def flown(design_model, controller, truth, servo, label):
+def flown(design_model, controller, truth, servo, label, t_end=None):
     """The design flown on ``truth``: integrated with the servo's limits on the design model
     and a nonlinear plant; the exact sampled linear response on a fine linear model (too
     stiff to integrate; the limits act only if its peaks reach them, reported)."""
@@ -137,7 +137,7 @@ def flown(design_model, controller, truth, servo, label):
     actuator = servo if limited else segrocket.Servo(servo.bandwidth, servo.damping)
     response = segrocket.simulate(design_model, "delta", "alpha1", omega=controller.omega,
                                   k0=controller.k0, modes=2, plant=truth, actuator=actuator,
-                                  sample_rate=SAMPLE_RATE, r=STEP)
+                                  sample_rate=SAMPLE_RATE, r=STEP, t_end=t_end)
     outputs = [name for name in response.settling_time if name.startswith("alpha")]
     return {"truth": label, "limits": "integrated" if limited else "linear",
             "stable": bool(response.stable), "settling": number(slowest(response, outputs)),
@@ -266,7 +266,7 @@ def main(argv=None):
     record["flown"] = [flown(models[small], design.controller, models[small], servo,
                              f"N = {small} (the design model)"),
                        flown(models[small], design.controller, models[big], servo,
-                             f"N = {big}"),
+                             f"N = {big}", t_end=4.0 * design.settling_time),
                        flown(models[small], design.controller, nonlinear, servo,
                              f"nonlinear N = {small}, joint dashpots")]
     front, record["frontier"] = comparison(models[small], servo, RELAXED_GAIN_MARGIN,
