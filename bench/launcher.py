@@ -120,7 +120,7 @@ def comparison(rocket, servo, gain_margin, delays):
             ok = bool(front.feasible[family][j])
             rows.append({
                 "N": rocket.n_segments, "family": family, "required_delay_margin": float(need),
-                "feasible": ok, "stable_found": max(m.values()) > 0,
+                "feasible": ok, "stable_found": bool(max(m.values()) > 0),
                 "settling": number(front.settling_time[family][j]) if ok else None,
                 "overshoot": number(front.overshoot[family][j]) if ok else None,
                 "margins": margins_of(m),
@@ -161,10 +161,12 @@ def margin_cells(m, prefix=""):
                          ".3g")]
 
 
-def comparison_table(rows):
-    lines = [row(["N", "controller", "settling [s]", "overshoot [%]", "gain margin",
-                  "phase margin [deg]", "delay margin [ms]", "peak gimbal [rad/rad]",
-                  "peak rate [1/s per rad]"]), row(["---"] * 9)]
+def comparison_table(rows, required=False):
+    """The rows of :func:`comparison`; with ``required``, the required delay margin too."""
+    head = ["N", "controller", *(["required delay margin [ms]"] if required else []),
+            "settling [s]", "overshoot [%]", "gain margin", "phase margin [deg]",
+            "delay margin [ms]", "peak gimbal [rad/rad]", "peak rate [1/s per rad]"]
+    lines = [row(head), row(["---"] * len(head))]
     for r in rows:
         if r["feasible"]:
             cells = [fmt(r["settling"]), fmt(r["overshoot"], ".3g"), *margin_cells(r["margins"]),
@@ -173,7 +175,8 @@ def comparison_table(rows):
             cells = ["infeasible", "-", *margin_cells(r["margins"], "best "), "-", "-"]
         else:
             cells = ["no stable loop", "-", "-", "-", "-", "-", "-"]
-        lines.append(row([r["N"], r["family"].upper(), *cells]))
+        need = [fmt(1e3 * r["required_delay_margin"], "g")] if required else []
+        lines.append(row([r["N"], r["family"].upper(), *need, *cells]))
     return "\n".join(lines)
 
 
@@ -214,7 +217,7 @@ def tables(record):
                         fmt(r["peak_gimbal"], ".3g"), fmt(r["peak_rate"], ".3g")]))
     out += ["", (f"The frontier at N = 10 (gain margin >= {req['relaxed_gain_margin']:g}, phase "
                 f"margin >= {req['phase_margin']:g} deg):"), "",
-            comparison_table(record["frontier"])]
+            comparison_table(record["frontier"], required=True)]
     return "\n".join(out)
 
 
@@ -274,9 +277,10 @@ def main(argv=None):
     record["seconds"] = round(time.perf_counter() - start, 1)
     print(f"command: {record['command']}\nsegrocket {record['segrocket']}, revision "
           f"{record['revision']}, {record['date']}, {record['seconds']} s\n")
+    text = json.dumps(record, indent=1) + "\n"
     print(tables(record))
     if args.write:
-        args.write.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+        args.write.write_text(text, encoding="utf-8")
     if args.figure:
         import matplotlib
         matplotlib.use("Agg")
