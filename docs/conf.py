@@ -15,8 +15,9 @@ start of every build this file copies or generates the rest (git-ignored):
 * ``_generated/*.md``: the tables whose numbers the code computes (the paper checks, the
   stability margins of the paper's loops, the continuum convergence study, the damped
   critical thrusts of ``bench/damping_paradox.py``), computed by this build so that no
-  number in them is older than the code; and the one recorded table of measured times,
-  ``dev/scale.json`` of ``bench/scale.py``, shown with its date and commands.
+  number in them is older than the code; and two recorded studies, shown with their date and
+  commands: the measured times of ``bench/scale.py`` (``dev/scale.json``) and the launcher
+  study of ``bench/launcher.py`` (``notebooks/data/launcher_study.json``).
 """
 
 from __future__ import annotations
@@ -248,6 +249,25 @@ def _generate_damping_paradox() -> None:
     _write(GENERATED / "damping_paradox.md", module.markdown())
 
 
+def _generate_launcher() -> None:
+    """The launcher study's tables, rendered by ``bench/launcher.py`` from its record
+    ``notebooks/data/launcher_study.json`` (minutes of tuning: recorded with its command,
+    date and revision, not recomputed by the build)."""
+    import importlib.util
+    import json
+
+    spec = importlib.util.spec_from_file_location("launcher", ROOT / "bench" / "launcher.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    record = json.loads((ROOT / "notebooks" / "data" / "launcher_study.json").read_text(
+        encoding="utf-8"))
+    _write(GENERATED / "launcher.md",
+           f"Recorded by `{record['command']}` on {record['date']} (revision "
+           f"{record['revision']}, segrocket {record['segrocket']}, Python "
+           f"{record['python']}, {record['seconds']} s).\n\n" + module.tables(record) + "\n")
+
+
 def _generate_benchmarks() -> None:
     parts = []
     for script in sorted((ROOT / "bench").glob("*.py")):
@@ -300,4 +320,5 @@ _generate_convergence()
 _generate_damping_paradox()
 _generate_cli_help()
 _generate_scale()
+_generate_launcher()
 _generate_benchmarks()

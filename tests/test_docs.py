@@ -12,8 +12,8 @@ import pytest
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 GENERATED = {"api", "derivation", "notebooks", "_build", "_generated", "jupyter_execute"}
-#: Pages whose examples run an optimiser or integrate the nonlinear plant.
-SLOW = {"guide/blends.md"}
+#: Pages whose examples run an optimiser, a tuning search or the nonlinear plant.
+SLOW = {"guide/blends.md", "guide/launcher.md"}
 
 
 def _pages(examples_only=False):
@@ -70,6 +70,8 @@ STATED = {
     "guide/blends.md": {"30"},                # the 30 m vehicle of numeric.md
     "guide/nonlinear.md": {"0.1"},            # the saturation of the example
     "guide/control.md": {"16", "4", "1024", "65536"},  # the range of tune_wbc's grid
+    # the study of bench/launcher.py (its constants) and notebook 07
+    "guide/launcher.md": {"0.05", "07", "1.5", "10", "100", "30", "80"},
     "guide/python-control.md": {"0.10"},      # the python-control floor of pyproject.toml
     "index.md": {"3.11"},                     # requires-python
     "paper.md": {"50"},                       # the tolerance of "0.0965e6"
@@ -105,6 +107,20 @@ def test_docs_stated_numbers_are_checked(page):
         from segrocket.core._continuum import BEAL_FLUTTER
 
         assert BEAL_FLUTTER == 109.69
+    if rel == "guide/launcher.md":
+        import importlib.util
+
+        spec = importlib.util.spec_from_file_location("launcher", DOCS.parent / "bench" /
+                                                      "launcher.py")
+        assert spec is not None and spec.loader is not None
+        bench = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(bench)
+        assert (bench.STEP, bench.SAMPLE_RATE, bench.RELAXED_GAIN_MARGIN) == (0.05, 100.0, 1.5)
+        assert bench.BEAM["length"] == 30 and bench.DELAY_MARGIN == 0.010
+        assert (DOCS.parent / "notebooks" / "07_launcher_design.ipynb").exists()
+        assert bench.main.__defaults__ == (None,)
+        sizes = bench.__doc__.split("[--segments ")[1].split("]")[0]
+        assert sizes.split(",")[0] == "10" and sizes.split(",")[-1] == "80"
     if rel == "guide/control.md":
         from segrocket.wavecontrol._tuning import _FLOOR, _GRID
 

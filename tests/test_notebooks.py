@@ -40,6 +40,12 @@ EXPECTED = {
                           "(delta, alpha1): gain margin 1.866 (5.42 dB)",
                           "python-control: gain margin 3.144, phase margin 15.61 deg",
                           "LQR: phase margin"],
+    # the paper's rule follows the bottom segment; with the 50 rad/s servo and 100 Hz no WBC
+    # tuning keeps gain margin 2 (the f0 path -G^2/(1 - G^2) is +1/2 at the filter frequency)
+    "07_launcher_design": ["no tuning visited meets the margins",
+                           "f0 -> f_r at the filter frequency: (0.5+0j)",
+                           "phase margin >= 30: True",
+                           "recorded by python bench/launcher.py --write"],
     # the paper's question on the multibody systems: the wet rocket keeps the dry rocket's two
     # feasible pairs with one more chain mass per slosh mode; the uneven hub's collocated pair
     "08_multibody": ["EquivalentChain(delta, alpha1; n=5, free-free)",
@@ -93,17 +99,19 @@ def test_stored_outputs_show_the_figures_and_numbers(path):
     _check_outputs(nb, path.stem)
 
 
-DATA = {"04_nonlinear_validation": ("nonlinear_study.json", "bench/nonlinear_study.py"),
-        "05_blending": ("blend_study.json", "bench/blend_study.py")}
+DATA = {"04_nonlinear_validation": ("nonlinear_study.json", "bench/nonlinear_study.py", ""),
+        "05_blending": ("blend_study.json", "bench/blend_study.py", ""),
+        "07_launcher_design": ("launcher_study.json", "bench/launcher.py",
+                               " --figure docs/images/launcher_frontier.png")}
 
 
 @pytest.mark.parametrize("stem", sorted(DATA))
 def test_precomputed_results_name_their_command(stem):
     """A notebook that reads precomputed results says, in a cell, the command that writes
     them, and the file records the same command."""
-    name, script = DATA[stem]
+    name, script, more = DATA[stem]
     folder = NOTEBOOKS[0].parent
-    command = f"python {script} --write notebooks/data/{name}"
+    command = f"python {script} --write notebooks/data/{name}{more}"
     data = json.loads((folder / "data" / name).read_text(encoding="utf-8"))
     assert data["command"] == command
     nb = nbformat.read(folder / f"{stem}.ipynb", as_version=4)
@@ -143,3 +151,31 @@ def test_stored_nonlinear_rows_are_what_the_code_computes(vega):
                 assert value == pytest.approx(kept[key], rel=1e-6), key
             else:
                 assert value == kept[key], key
+
+
+@pytest.mark.slow
+def test_stored_launcher_rows_are_what_the_code_computes():
+    """The N = 10 rows of notebooks/data/launcher_study.json (the paper's rule and the
+    design tuned on margins with the ideal actuator), recomputed now by bench/launcher.py's
+    own functions, give the stored numbers (to 1e-9 relative: both are deterministic)."""
+    import importlib.util
+
+    folder = NOTEBOOKS[0].parent
+    spec = importlib.util.spec_from_file_location("launcher",
+                                                  folder.parent / "bench" / "launcher.py")
+    assert spec is not None and spec.loader is not None
+    launcher = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(launcher)
+    data = json.loads((folder / "data" / "launcher_study.json").read_text(encoding="utf-8"))
+    rocket = launcher.vehicle(10)
+    kept = next(r for r in data["paper_rule"] if r["N"] == 10)
+    again = launcher.paper_rule(rocket)
+    assert again["stable"] == kept["stable"]
+    assert again["omega"] == pytest.approx(kept["omega"], rel=1e-9)
+    assert again["settling"] == pytest.approx(kept["settling"], rel=1e-9)
+    for key, value in again["margins"].items():
+        assert value == pytest.approx(kept["margins"][key], rel=1e-9), key
+    kept = next(r for r in data["tuned_ideal"] if r["N"] == 10)
+    again = launcher.tuned_ideal(rocket, data["requirements"]["gain_margin"])
+    for key in ("omega", "k0", "settling"):
+        assert again[key] == pytest.approx(kept[key], rel=1e-9), key
