@@ -26,7 +26,7 @@ EXPECTED = {
     "03_continuum_limit": ["divergence at T = 36000000 N",
                            "extrapolated (order 2.00): P L^2/EI = 109.69",
                            "finite elements: P L^2/EI = 109.689"],
-    # the exact linearisation is the linear model; the limited run respects the 0.1 rad limit
+    # the linearisation is the linear model to rounding; the limited run respects the 0.1 rad limit
     # (the study's rows come from notebooks/data/nonlinear_study.json)
     "04_nonlinear_validation": ["{'M': True, 'K': True, 'B': True, 'C': True}",
                                 "peak |delta| = 0.1", "deviation / r"],
